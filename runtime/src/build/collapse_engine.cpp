@@ -1,0 +1,794 @@
+// SPDX-License-Identifier: MIT
+// Greedy quadric edge collapse: Garland & Heckbert, "Surface simplification using quadric error
+// metrics" (SIGGRAPH 1997), with the pose-independent quadrics and weight rule of DeCoro &
+// Rusinkiewicz, "Pose-independent simplification of articulated meshes" (I3D 2005), and the
+// per-pose cost of Mohr & Gleicher, "Deformation sensitive decimation" (2003) as a baseline.
+// The heap uses lazy invalidation: an entry carries the version stamps of its two points and is
+// dropped when either point has changed since it was pushed.
+#include "internal/collapse_engine.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "poselod/base/assert.h"
+#include "poselod/build/quadric.h"
+
+namespace poselod {
+namespace internal {
+namespace {
+
+constexpr uint8_t kLevelFree = 0;     // interior point with a single wedge
+constexpr uint8_t kLevelFeature = 1;  // border or seam point: moves only along its feature
+constexpr uint8_t kLevelLocked = 2;   // never moves
+
+bool heap_less(const float ca, uint32_t aa, uint32_t ab, const float cb, uint32_t ba, uint32_t bb) {
+  if (ca != cb) return ca < cb;
+  if (aa != ba) return aa < ba;
+  return ab < bb;
+}
+
+struct HeapGreater {
+  template <class E>
+  bool operator()(const E& x, const E& y) const {
+    return heap_less(y.cost, y.a, y.b, x.cost, x.a, x.b);
+  }
+};
+
+void cross(const double a[3], const double b[3], const double c[3], double n[3]) {
+  const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+  const double e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+  n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+  n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+  n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+}
+
+double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+// Sum of two stored quadrics (11 floats each) in double precision.
+Quadric sum_quadrics(const float* a, const float* b) {
+  Quadric q;
+  q.a00 = double(a[kA00]) + b[kA00]; q.a11 = double(a[kA11]) + b[kA11]; q.a22 = double(a[kA22]) + b[kA22];
+  q.a01 = double(a[kA01]) + b[kA01]; q.a02 = double(a[kA02]) + b[kA02]; q.a12 = double(a[kA12]) + b[kA12];
+  q.b0 = double(a[kB0]) + b[kB0]; q.b1 = double(a[kB1]) + b[kB1]; q.b2 = double(a[kB2]) + b[kB2];
+  q.c = double(a[kC]) + b[kC]; q.w = double(a[kW]) + b[kW];
+  return q;
+}
+
+double distance(const double a[3], const double b[3]) {
+  const double d[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+  return std::sqrt(dot3(d, d));
+}
+
+}  // namespace
+
+CollapseEngine::CollapseEngine(EngineSetup setup) : s_(std::move(setup)) {
+  const WeldedMesh& w = *s_.welded;
+  const SkinnedMesh& mesh = *s_.mesh;
+  point_count_ = w.point_count;
+  slot_count_ = w.influence_count;
+  const size_t np = point_count_;
+
+  x_.resize(np);
+  y_.resize(np);
+  z_.resize(np);
+  for (size_t p = 0; p < np; ++p) {
+    x_[p] = (double(w.x[p]) - s_.center[0]) / s_.scale;
+    y_[p] = (double(w.y[p]) - s_.center[1]) / s_.scale;
+    z_[p] = (double(w.z[p]) - s_.center[2]) / s_.scale;
+  }
+  alive_.assign(np, 1);
+  moved_.assign(np, 0);
+  stamp_.assign(np, 0);
+  infl_.resize(np);
+  for (size_t p = 0; p < np; ++p) {
+    InfluenceSet in;
+    in.count = slot_count_;
+    for (uint32_t k = 0; k < slot_count_; ++k) {
+      in.joint[k] = w.joints[k][p];
+      in.weight[k] = w.weights[k][p];
+    }
+    infl_[p] = normalize_influences(in, kMaxInfluences);
+  }
+  q_ = std::move(s_.quadrics);
+
+  attributes_ = mesh.attributes;
+
+  const size_t nt = w.triangle_count();
+  tri_p_ = w.triangle_points;
+  tri_w_ = w.triangle_vertices;
+  tri_alive_.assign(nt, 1);
+  alive_triangle_count_ = nt;
+
+  // Adjacency pool: each point's list starts with room to grow by half.
+  adj_offset_.resize(np);
+  adj_count_.resize(np);
+  adj_capacity_.resize(np);
+  size_t total = 0;
+  for (size_t p = 0; p < np; ++p) {
+    const uint32_t n = w.point_triangle_offsets[p + 1] - w.point_triangle_offsets[p];
+    adj_offset_[p] = uint32_t(total);
+    adj_count_[p] = n;
+    adj_capacity_[p] = n + n / 2 + 2;
+    total += adj_capacity_[p];
+  }
+  pool_.resize(total);
+  for (size_t p = 0; p < np; ++p)
+    std::copy(w.point_triangles.begin() + w.point_triangle_offsets[p],
+              w.point_triangles.begin() + w.point_triangle_offsets[p + 1], pool_.begin() + adj_offset_[p]);
+  mark_.assign(np, 0);
+
+  // Posed positions for the flip check.
+  if (s_.check_poses && s_.options.pose_flip_check && slot_count_ > 0) check_count_ = s_.check_poses->pose_count;
+  check_pos_.resize(np * check_count_ * 3);
+  for (size_t p = 0; p < np && check_count_ > 0; ++p) {
+    const double pos[3] = {x_[p], y_[p], z_[p]};
+    skin_check(infl_[p], pos, &check_pos_[p * check_count_ * 3]);
+  }
+
+  classify_points();
+}
+
+void CollapseEngine::skin_check(const InfluenceSet& infl, const double w[3], float* out) const {
+  for (size_t k = 0; k < check_count_; ++k) {
+    double m[12] = {};
+    for (uint32_t i = 0; i < infl.count; ++i) {
+      const float* K = s_.check_poses->matrix(k, infl.joint[i]);
+      for (int e = 0; e < 12; ++e) m[e] += double(infl.weight[i]) * K[e];
+    }
+    for (int r = 0; r < 3; ++r) out[k * 3 + r] = float(m[r * 4] * w[0] + m[r * 4 + 1] * w[1] + m[r * 4 + 2] * w[2] + m[r * 4 + 3]);
+  }
+}
+
+void CollapseEngine::classify_points() {
+  const size_t np = point_count_;
+  level_.assign(np, kLevelFree);
+  border_.assign(np, 0);
+  std::vector<uint32_t> nbr, uses, wedges;
+  for (size_t p = 0; p < np; ++p) {
+    nbr.clear();
+    uses.clear();
+    wedges.clear();
+    const uint32_t begin = adj_offset_[p], end = begin + adj_count_[p];
+    for (uint32_t k = begin; k < end; ++k) {
+      const uint32_t t = pool_[k];
+      for (int c = 0; c < 3; ++c) {
+        const uint32_t q = tri_p_[t * 3 + c];
+        if (q == p) {
+          const uint32_t wv = tri_w_[t * 3 + c];
+          if (std::find(wedges.begin(), wedges.end(), wv) == wedges.end()) wedges.push_back(wv);
+          continue;
+        }
+        auto it = std::find(nbr.begin(), nbr.end(), q);
+        if (it == nbr.end()) {
+          nbr.push_back(q);
+          uses.push_back(1);
+        } else {
+          ++uses[size_t(it - nbr.begin())];
+        }
+      }
+    }
+    size_t border_edges = 0;
+    bool non_manifold = false;
+    for (uint32_t u : uses) {
+      if (u == 1) ++border_edges;
+      if (u > 2) non_manifold = true;
+    }
+    // A single fan: the triangles around p are connected through shared edges.
+    bool single_fan = true;
+    if (!non_manifold && end > begin) {
+      std::vector<uint32_t> tris(pool_.begin() + begin, pool_.begin() + end), stack{tris[0]}, seen{tris[0]};
+      while (!stack.empty()) {
+        const uint32_t t = stack.back();
+        stack.pop_back();
+        for (uint32_t o : tris) {
+          if (std::find(seen.begin(), seen.end(), o) != seen.end()) continue;
+          int shared = 0;
+          for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b)
+              if (tri_p_[t * 3 + a] == tri_p_[o * 3 + b] && tri_p_[t * 3 + a] != p) ++shared;
+          if (shared > 0) {
+            seen.push_back(o);
+            stack.push_back(o);
+          }
+        }
+      }
+      single_fan = seen.size() == tris.size();
+    }
+    border_[p] = border_edges > 0;
+    if (non_manifold || !single_fan || (border_edges != 0 && border_edges != 2) || wedges.size() > 2 || end == begin) {
+      level_[p] = kLevelLocked;
+    } else if (border_edges == 2 || wedges.size() == 2) {
+      level_[p] = kLevelFeature;
+    }
+  }
+}
+
+size_t CollapseEngine::locked_point_count() const {
+  size_t n = 0;
+  for (size_t p = 0; p < point_count_; ++p) n += level_[p] == kLevelLocked;
+  return n;
+}
+
+int CollapseEngine::edge_triangles(uint32_t a, uint32_t b, uint32_t* out) const {
+  int n = 0;
+  const uint32_t begin = adj_offset_[a], end = begin + adj_count_[a];
+  for (uint32_t k = begin; k < end; ++k) {
+    const uint32_t t = pool_[k];
+    const uint32_t* tp = &tri_p_[size_t(t) * 3];
+    if (tp[0] == b || tp[1] == b || tp[2] == b) {
+      if (n < 3) out[n] = t;
+      ++n;
+    }
+  }
+  return n;
+}
+
+// Half-edge u -> v: u's wedges must each map to exactly one of v's wedges through the
+// triangles on the edge (seams and material boundaries then move along themselves only).
+bool CollapseEngine::can_move(uint32_t u, uint32_t v, bool border_edge, WedgeMap* map) const {
+  if (level_[u] == kLevelLocked) return false;
+  if (border_[u] && !border_edge) return false;
+  WedgeMap m;
+  uint32_t et[3];
+  const int ne = edge_triangles(u, v, et);
+  if (ne < 1 || ne > 2) return false;
+  for (int i = 0; i < ne; ++i) {
+    uint32_t wu = ~0u, wv = ~0u;
+    for (int c = 0; c < 3; ++c) {
+      if (tri_p_[et[i] * 3 + c] == u) wu = tri_w_[et[i] * 3 + c];
+      if (tri_p_[et[i] * 3 + c] == v) wv = tri_w_[et[i] * 3 + c];
+    }
+    bool found = false;
+    for (uint32_t k = 0; k < m.count; ++k) {
+      if (m.from[k] == wu) {
+        if (m.to[k] != wv) return false;  // one wedge of u would split over two wedges of v
+        found = true;
+      }
+    }
+    if (!found) {
+      m.from[m.count] = wu;
+      m.to[m.count] = wv;
+      ++m.count;
+    }
+  }
+  const uint32_t begin = adj_offset_[u], end = begin + adj_count_[u];
+  for (uint32_t k = begin; k < end; ++k) {
+    const uint32_t t = pool_[k];
+    for (int c = 0; c < 3; ++c) {
+      if (tri_p_[t * 3 + c] != u) continue;
+      const uint32_t wu = tri_w_[t * 3 + c];
+      bool found = false;
+      for (uint32_t i = 0; i < m.count; ++i) found |= m.from[i] == wu;
+      if (!found) return false;  // a wedge of u that no edge triangle carries over
+    }
+  }
+  if (map) *map = m;
+  return true;
+}
+
+InfluenceSet CollapseEngine::blended(const Candidate& c) const {
+  if (c.t >= 1.0) return infl_[c.keep];
+  return blend_influences(infl_[c.remove], infl_[c.keep], c.t, s_.options.influence_cap);
+}
+
+double CollapseEngine::cost_at(uint32_t u, uint32_t v, const double w[3], double t) const {
+  const size_t stride = s_.quadric_slices * kQuadricCoeffCount;
+  const float* qu = &q_[size_t(u) * stride];
+  const float* qv = &q_[size_t(v) * stride];
+  if (s_.options.method != Method::kDsd || s_.quadric_slices == 1) {
+    const Quadric q = sum_quadrics(qu, qv);
+    return std::max(0.0, q.error(w[0], w[1], w[2])) / std::max(q.w, 1e-30);
+  }
+  // DSD: each pose's quadric at the new point skinned into that pose.
+  const InfluenceSet infl =
+      t >= 1.0 ? infl_[v] : blend_influences(infl_[u], infl_[v], t, s_.options.influence_cap);
+  double err = 0, weight = 0;
+  for (size_t i = 0; i < s_.quadric_slices; ++i) {
+    const Quadric q = sum_quadrics(qu + i * kQuadricCoeffCount, qv + i * kQuadricCoeffCount);
+    double m[12] = {};
+    for (uint32_t k = 0; k < infl.count; ++k) {
+      const float* K = s_.dsd_poses->matrix(i, infl.joint[k]);
+      for (int e = 0; e < 12; ++e) m[e] += double(infl.weight[k]) * K[e];
+    }
+    const double px = m[0] * w[0] + m[1] * w[1] + m[2] * w[2] + m[3];
+    const double py = m[4] * w[0] + m[5] * w[1] + m[6] * w[2] + m[7];
+    const double pz = m[8] * w[0] + m[9] * w[1] + m[10] * w[2] + m[11];
+    const double rho = s_.dsd_poses->weights[i];
+    err += rho * std::max(0.0, q.error(px, py, pz));
+    weight += rho * q.w;
+  }
+  return err / std::max(weight, 1e-30);
+}
+
+void CollapseEngine::evaluate(Candidate& c, bool optimal) const {
+  const uint32_t u = c.remove, v = c.keep;
+  const double pu[3] = {x_[u], y_[u], z_[u]}, pv[3] = {x_[v], y_[v], z_[v]};
+  auto t_of = [&](const double w[3]) {
+    const double d1 = distance(pu, w), d2 = distance(pv, w);
+    return d1 + d2 > 0 ? d1 / (d1 + d2) : 1.0;
+  };
+  if (!optimal) {
+    std::memcpy(c.pos, pv, sizeof(pv));
+    c.t = 1.0;
+    c.moves = false;
+    c.cost = cost_at(u, v, c.pos, 1.0);
+    return;
+  }
+  // Candidate positions: the quadric minimizer (when well conditioned and near the edge), both
+  // endpoints and the midpoint; the cheapest wins.
+  double cands[4][3];
+  int n = 0;
+  {
+    const size_t stride = s_.quadric_slices * kQuadricCoeffCount;
+    Quadric q;
+    if (s_.options.method != Method::kDsd || s_.quadric_slices == 1) {
+      q = sum_quadrics(&q_[size_t(u) * stride], &q_[size_t(v) * stride]);
+    } else {
+      // DSD: pull each pose's quadric back through the midpoint's skinning to solve.
+      const InfluenceSet mid = blend_influences(infl_[u], infl_[v], 0.5, s_.options.influence_cap);
+      for (size_t i = 0; i < s_.quadric_slices; ++i) {
+        const Quadric qi =
+            sum_quadrics(&q_[size_t(u) * stride + i * kQuadricCoeffCount], &q_[size_t(v) * stride + i * kQuadricCoeffCount]);
+        Affine3 m;
+        std::memset(m.m, 0, sizeof(m.m));
+        for (uint32_t k = 0; k < mid.count; ++k) {
+          const float* K = s_.dsd_poses->matrix(i, mid.joint[k]);
+          for (int e = 0; e < 12; ++e) m.m[e / 4][e % 4] += double(mid.weight[k]) * K[e];
+        }
+        q += qi.transformed(m).scaled(s_.dsd_poses->weights[i]);
+      }
+    }
+    double w[3];
+    const double edge = distance(pu, pv);
+    const double mid[3] = {0.5 * (pu[0] + pv[0]), 0.5 * (pu[1] + pv[1]), 0.5 * (pu[2] + pv[2])};
+    if (q.minimize(w, 1e-7) && distance(w, mid) <= 2.0 * edge) {
+      std::memcpy(cands[n++], w, sizeof(w));
+    }
+    std::memcpy(cands[n++], pv, sizeof(pv));
+    std::memcpy(cands[n++], pu, sizeof(pu));
+    std::memcpy(cands[n++], mid, sizeof(mid));
+  }
+  double best = HUGE_VAL;
+  for (int i = 0; i < n; ++i) {
+    const double t = t_of(cands[i]);
+    const double cost = cost_at(u, v, cands[i], t);
+    if (cost < best) {
+      best = cost;
+      std::memcpy(c.pos, cands[i], sizeof(c.pos));
+      c.t = t;
+    }
+  }
+  c.cost = best;
+  c.moves = !(c.pos[0] == pv[0] && c.pos[1] == pv[1] && c.pos[2] == pv[2]);
+  if (!c.moves) c.t = 1.0;
+}
+
+int CollapseEngine::options_for_edge(uint32_t a, uint32_t b, Candidate* out) const {
+  if (a == b || !alive_[a] || !alive_[b]) return 0;
+  if (level_[a] == kLevelLocked && level_[b] == kLevelLocked) return 0;
+  uint32_t et[3];
+  const int ne = edge_triangles(a, b, et);
+  if (ne < 1 || ne > 2) return 0;
+  const bool border_edge = ne == 1;
+  const bool ab = can_move(a, b, border_edge, nullptr);
+  const bool ba = can_move(b, a, border_edge, nullptr);
+  int n = 0;
+  const bool optimal = s_.options.placement == Placement::kOptimal;
+  if (optimal && ab && ba && level_[a] == level_[b]) {
+    Candidate c;
+    c.remove = std::max(a, b);
+    c.keep = std::min(a, b);
+    evaluate(c, true);
+    out[n++] = c;
+    return n;
+  }
+  if (ab) {
+    Candidate c;
+    c.remove = a;
+    c.keep = b;
+    evaluate(c, false);
+    out[n++] = c;
+  }
+  if (ba) {
+    Candidate c;
+    c.remove = b;
+    c.keep = a;
+    evaluate(c, false);
+    out[n++] = c;
+  }
+  return n;
+}
+
+bool CollapseEngine::link_condition(uint32_t u, uint32_t v) {
+  if (mark_generation_ > 0xfffffff0u) {
+    std::fill(mark_.begin(), mark_.end(), 0u);
+    mark_generation_ = 0;
+  }
+  const uint32_t g1 = ++mark_generation_, g2 = ++mark_generation_;
+  for (uint32_t k = adj_offset_[u], e = k + adj_count_[u]; k < e; ++k)
+    for (int c = 0; c < 3; ++c) {
+      const uint32_t q = tri_p_[pool_[k] * 3 + c];
+      if (q != u) mark_[q] = g1;
+    }
+  int common = 0;
+  for (uint32_t k = adj_offset_[v], e = k + adj_count_[v]; k < e; ++k)
+    for (int c = 0; c < 3; ++c) {
+      const uint32_t q = tri_p_[pool_[k] * 3 + c];
+      if (q != v && q != u && mark_[q] == g1) {
+        mark_[q] = g2;
+        ++common;
+      }
+    }
+  uint32_t et[3];
+  const int ne = edge_triangles(u, v, et);
+  if (common != ne) return false;
+  if (ne == 2) {
+    // Tetrahedron-like pockets: both u and v have a triangle on the two opposite points.
+    uint32_t opp[2];
+    for (int i = 0; i < 2; ++i)
+      for (int c = 0; c < 3; ++c) {
+        const uint32_t q = tri_p_[et[i] * 3 + c];
+        if (q != u && q != v) opp[i] = q;
+      }
+    auto has_face = [&](uint32_t p, uint32_t other) {
+      for (uint32_t k = adj_offset_[p], e = k + adj_count_[p]; k < e; ++k) {
+        const uint32_t* tp = &tri_p_[size_t(pool_[k]) * 3];
+        const bool has_other = tp[0] == other || tp[1] == other || tp[2] == other;
+        const bool has_c = tp[0] == opp[0] || tp[1] == opp[0] || tp[2] == opp[0];
+        const bool has_d = tp[0] == opp[1] || tp[1] == opp[1] || tp[2] == opp[1];
+        if (!has_other && has_c && has_d) return true;
+      }
+      return false;
+    };
+    if (has_face(u, v) && has_face(v, u)) return false;
+  }
+  return true;
+}
+
+bool CollapseEngine::geometry_ok(const Candidate& c, const InfluenceSet& infl) {
+  const double w[3] = {c.pos[0], c.pos[1], c.pos[2]};
+  float wp[8 * 3];
+  const bool checks = check_count_ > 0;
+  if (checks) {
+    if (c.moves || c.t < 1.0)
+      skin_check(infl, w, wp);
+    else
+      std::memcpy(wp, &check_pos_[size_t(c.keep) * check_count_ * 3], check_count_ * 3 * sizeof(float));
+  }
+  const uint32_t sides[2] = {c.remove, c.keep};
+  for (int side = 0; side < (c.moves ? 2 : 1); ++side) {
+    const uint32_t p = sides[side], other = sides[1 - side];
+    for (uint32_t k = adj_offset_[p], e = k + adj_count_[p]; k < e; ++k) {
+      const uint32_t t = pool_[k];
+      const uint32_t* tp = &tri_p_[size_t(t) * 3];
+      if (tp[0] == other || tp[1] == other || tp[2] == other) continue;  // vanishes
+      double before[3][3], after[3][3];
+      for (int i = 0; i < 3; ++i) {
+        const uint32_t q = tp[i];
+        before[i][0] = x_[q];
+        before[i][1] = y_[q];
+        before[i][2] = z_[q];
+        for (int j = 0; j < 3; ++j) after[i][j] = q == p ? w[j] : before[i][j];
+      }
+      double n0[3], n1[3];
+      cross(before[0], before[1], before[2], n0);
+      cross(after[0], after[1], after[2], n1);
+      const double l1 = dot3(n1, n1);
+      if (!(l1 > 1e-24)) return false;  // degenerate in the reference pose
+      if (dot3(n0, n1) <= 0.0) return false;  // turned by 90 degrees or more
+      for (size_t k2 = 0; k2 < check_count_; ++k2) {
+        double pb[3][3], pa[3][3];
+        for (int i = 0; i < 3; ++i) {
+          const float* src = &check_pos_[(size_t(tp[i]) * check_count_ + k2) * 3];
+          for (int j = 0; j < 3; ++j) {
+            pb[i][j] = src[j];
+            pa[i][j] = tp[i] == p ? double(wp[k2 * 3 + j]) : pb[i][j];
+          }
+        }
+        double m0[3], m1[3];
+        cross(pb[0], pb[1], pb[2], m0);
+        cross(pa[0], pa[1], pa[2], m1);
+        const double l0 = dot3(m0, m0);
+        if (!(l0 > 1e-24)) continue;  // already degenerate in this pose
+        if (dot3(m0, m1) < 0.0) return false;  // flips in a sampled pose
+      }
+    }
+  }
+  return true;
+}
+
+bool CollapseEngine::valid(const Candidate& c, WedgeMap* map) {
+  uint32_t et[3];
+  const int ne = edge_triangles(c.remove, c.keep, et);
+  if (ne < 1 || ne > 2) return false;
+  if (!can_move(c.remove, c.keep, ne == 1, map)) return false;
+  if (!link_condition(c.remove, c.keep)) return false;
+  return geometry_ok(c, blended(c));
+}
+
+void CollapseEngine::push_edge(uint32_t a, uint32_t b) {
+  Candidate opts[3];
+  const int n = options_for_edge(a, b, opts);
+  if (n == 0) return;
+  double best = opts[0].cost;
+  for (int i = 1; i < n; ++i) best = std::min(best, opts[i].cost);
+  const uint32_t lo = std::min(a, b), hi = std::max(a, b);
+  heap_.push_back({float(best), lo, hi, stamp_[lo], stamp_[hi]});
+  std::push_heap(heap_.begin(), heap_.end(), HeapGreater());
+}
+
+void CollapseEngine::build_heap() {
+  heap_.clear();
+  std::vector<uint64_t> edges;
+  edges.reserve(alive_triangle_count_ * 3);
+  for (size_t t = 0; t < tri_alive_.size(); ++t) {
+    if (!tri_alive_[t]) continue;
+    for (int c = 0; c < 3; ++c) {
+      const uint32_t a = tri_p_[t * 3 + c], b = tri_p_[t * 3 + (c + 1) % 3];
+      edges.push_back((uint64_t(std::min(a, b)) << 32) | std::max(a, b));
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  for (uint64_t e : edges) push_edge(uint32_t(e >> 32), uint32_t(e & 0xffffffffu));
+}
+
+void CollapseEngine::adjacency_push(uint32_t p, uint32_t t) {
+  if (adj_count_[p] == adj_capacity_[p]) {
+    const uint32_t capacity = adj_capacity_[p] * 2 + 4;
+    const uint32_t offset = uint32_t(pool_.size());
+    pool_.resize(pool_.size() + capacity);
+    std::copy(pool_.begin() + adj_offset_[p], pool_.begin() + adj_offset_[p] + adj_count_[p], pool_.begin() + offset);
+    adj_offset_[p] = offset;
+    adj_capacity_[p] = capacity;
+  }
+  pool_[adj_offset_[p] + adj_count_[p]++] = t;
+}
+
+void CollapseEngine::adjacency_remove(uint32_t p, uint32_t t) {
+  uint32_t* list = &pool_[adj_offset_[p]];
+  const uint32_t n = adj_count_[p];
+  for (uint32_t i = 0; i < n; ++i) {
+    if (list[i] == t) {
+      std::copy(list + i + 1, list + n, list + i);  // keep ascending order of insertion
+      --adj_count_[p];
+      return;
+    }
+  }
+}
+
+void CollapseEngine::apply(const Candidate& c, const WedgeMap& map) {
+  const uint32_t u = c.remove, v = c.keep;
+  const InfluenceSet infl = blended(c);
+
+  // Attributes of the kept wedges: interpolate towards the removed wedge they absorb.
+  if (c.t < 1.0) {
+    const double t = c.t;
+    for (uint32_t i = 0; i < map.count; ++i) {
+      bool first = true;
+      for (uint32_t k = 0; k < i; ++k) first &= map.to[k] != map.to[i];
+      if (!first) continue;
+      const uint32_t from = map.from[i], to = map.to[i];
+      for (VertexAttribute& a : attributes_) {
+        const uint32_t nc = a.component_count;
+        float* dst = &a.values[size_t(to) * nc];
+        const float* src = &a.values[size_t(from) * nc];
+        if (a.kind == AttributeKind::kDiscrete) {
+          if (t < 0.5) std::copy(src, src + nc, dst);
+          continue;
+        }
+        const float keep_w = nc == 4 ? dst[3] : 0.0f;
+        for (uint32_t k = 0; k < nc; ++k) dst[k] = float((1.0 - t) * src[k] + t * dst[k]);
+        if (a.kind == AttributeKind::kNormal || a.kind == AttributeKind::kTangent) {
+          const double len = std::sqrt(double(dst[0]) * dst[0] + double(dst[1]) * dst[1] + double(dst[2]) * dst[2]);
+          if (len > 0)
+            for (int k = 0; k < 3; ++k) dst[k] = float(dst[k] / len);
+        }
+        if (a.kind == AttributeKind::kTangent && nc == 4) dst[3] = t >= 0.5 ? keep_w : src[3];
+      }
+    }
+    infl_[v] = infl;
+    moved_[v] = 1;
+  }
+  if (c.moves) {
+    x_[v] = c.pos[0];
+    y_[v] = c.pos[1];
+    z_[v] = c.pos[2];
+    moved_[v] = 1;
+  }
+  if ((c.moves || c.t < 1.0) && check_count_ > 0) skin_check(infl, c.pos, &check_pos_[size_t(v) * check_count_ * 3]);
+
+  const size_t stride = s_.quadric_slices * kQuadricCoeffCount;
+  for (size_t k = 0; k < stride; ++k) q_[size_t(v) * stride + k] += q_[size_t(u) * stride + k];
+
+  // Triangles around u: the two on the edge vanish, the rest move to v with mapped wedges.
+  std::vector<uint32_t> list(pool_.begin() + adj_offset_[u], pool_.begin() + adj_offset_[u] + adj_count_[u]);
+  for (uint32_t t : list) {
+    uint32_t* tp = &tri_p_[size_t(t) * 3];
+    uint32_t* tw = &tri_w_[size_t(t) * 3];
+    if (tp[0] == v || tp[1] == v || tp[2] == v) {
+      tri_alive_[t] = 0;
+      --alive_triangle_count_;
+      for (int k = 0; k < 3; ++k)
+        if (tp[k] != u) adjacency_remove(tp[k], t);
+      continue;
+    }
+    for (int k = 0; k < 3; ++k) {
+      if (tp[k] != u) continue;
+      tp[k] = v;
+      for (uint32_t i = 0; i < map.count; ++i)
+        if (map.from[i] == tw[k]) {
+          tw[k] = map.to[i];
+          break;
+        }
+    }
+    adjacency_push(v, t);
+  }
+  adj_count_[u] = 0;
+  alive_[u] = 0;
+  ++stamp_[u];
+  ++stamp_[v];
+  const double error = std::sqrt(c.cost) * s_.scale;
+  max_error_ = std::max(max_error_, error);
+  records_.push_back({u, v, float(error)});
+}
+
+void CollapseEngine::run(ProgressFn progress, void* progress_user) {
+  const size_t target = s_.options.target_triangle_count;
+  const double max_cost =
+      std::isfinite(s_.options.max_error) ? (s_.options.max_error / s_.scale) * (s_.options.max_error / s_.scale) : HUGE_VAL;
+  const size_t start = alive_triangle_count_;
+  const size_t span = start > target ? start - target : 1;
+  size_t next_report = 0;
+  bool stopped_by_error = false;
+  size_t collapses_since_build = 1;
+  std::vector<uint32_t> nbr;
+  while (alive_triangle_count_ > target && !stopped_by_error) {
+    if (heap_.empty()) {
+      if (collapses_since_build == 0) break;  // a full sweep found nothing valid
+      collapses_since_build = 0;
+      build_heap();
+      if (heap_.empty()) break;
+    }
+    std::pop_heap(heap_.begin(), heap_.end(), HeapGreater());
+    const HeapEntry e = heap_.back();
+    heap_.pop_back();
+    if (!alive_[e.a] || !alive_[e.b] || stamp_[e.a] != e.stamp_a || stamp_[e.b] != e.stamp_b) continue;
+
+    Candidate opts[3];
+    const int n = options_for_edge(e.a, e.b, opts);
+    for (int i = 1; i < n; ++i)  // order by (cost, removed point); n <= 2
+      for (int k = i; k > 0 && (opts[k].cost < opts[k - 1].cost ||
+                                (opts[k].cost == opts[k - 1].cost && opts[k].remove < opts[k - 1].remove));
+           --k)
+        std::swap(opts[k], opts[k - 1]);
+    int chosen = -1;
+    WedgeMap map;
+    for (int i = 0; i < n; ++i) {
+      if (valid(opts[i], &map)) {
+        chosen = i;
+        break;
+      }
+    }
+    if (chosen < 0) continue;
+    const Candidate& c = opts[chosen];
+    if (float(c.cost) > e.cost) {  // the cheaper option became invalid: requeue at the real cost
+      heap_.push_back({float(c.cost), e.a, e.b, e.stamp_a, e.stamp_b});
+      std::push_heap(heap_.begin(), heap_.end(), HeapGreater());
+      continue;
+    }
+    if (c.cost > max_cost) {
+      stopped_by_error = true;
+      break;
+    }
+    apply(c, map);
+    ++collapses_since_build;
+
+    // Requeue every edge around the kept point.
+    const uint32_t v = c.keep;
+    nbr.clear();
+    for (uint32_t k = adj_offset_[v], end = k + adj_count_[v]; k < end; ++k)
+      for (int j = 0; j < 3; ++j) {
+        const uint32_t q = tri_p_[pool_[k] * 3 + j];
+        if (q != v) nbr.push_back(q);
+      }
+    std::sort(nbr.begin(), nbr.end());
+    nbr.erase(std::unique(nbr.begin(), nbr.end()), nbr.end());
+    for (uint32_t q : nbr) push_edge(v, q);
+
+    if (progress) {
+      const size_t done = start - alive_triangle_count_;
+      if (done >= next_report) {
+        progress(progress_user, "collapse", std::min(1.0, double(done) / double(span)));
+        next_report = done + span / 100 + 1;
+      }
+    }
+  }
+  if (progress) progress(progress_user, "collapse", 1.0);
+}
+
+void CollapseEngine::write_mesh(SkinnedMesh* out) const {
+  const SkinnedMesh& in = *s_.mesh;
+  const WeldedMesh& w = *s_.welded;
+  const uint32_t cap = std::min<uint32_t>(s_.options.influence_cap, slot_count_);
+  std::vector<uint32_t> remap(in.vertex_count(), ~0u);
+  std::vector<uint32_t> order;
+  for (size_t t = 0; t < tri_alive_.size(); ++t) {
+    if (!tri_alive_[t]) continue;
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = tri_w_[t * 3 + k];
+      if (remap[v] == ~0u) {
+        remap[v] = 0;
+        order.push_back(v);
+      }
+    }
+  }
+  std::sort(order.begin(), order.end());  // keep the input's vertex order
+  for (size_t i = 0; i < order.size(); ++i) remap[order[i]] = uint32_t(i);
+  const size_t nv = order.size();
+
+  SkinnedMesh m;
+  m.x.resize(nv);
+  m.y.resize(nv);
+  m.z.resize(nv);
+  m.influence_count = in.influence_count;
+  m.joint_count = in.joint_count;
+  for (uint32_t s = 0; s < in.influence_count; ++s) {
+    m.joints[s].assign(nv, 0);
+    m.weights[s].assign(nv, 0.0f);
+  }
+  m.attributes.resize(attributes_.size());
+  for (size_t a = 0; a < attributes_.size(); ++a) {
+    m.attributes[a].name = attributes_[a].name;
+    m.attributes[a].kind = attributes_[a].kind;
+    m.attributes[a].component_count = attributes_[a].component_count;
+    m.attributes[a].values.resize(nv * attributes_[a].component_count);
+  }
+  for (size_t i = 0; i < nv; ++i) {
+    const uint32_t v = order[i];
+    const uint32_t p = w.point_of_vertex[v];
+    if (moved_[p]) {
+      m.x[i] = float(x_[p] * s_.scale + s_.center[0]);
+      m.y[i] = float(y_[p] * s_.scale + s_.center[1]);
+      m.z[i] = float(z_[p] * s_.scale + s_.center[2]);
+    } else {
+      m.x[i] = in.x[v];
+      m.y[i] = in.y[v];
+      m.z[i] = in.z[v];
+    }
+    if (in.influence_count > 0) {
+      InfluenceSet set;
+      if (moved_[p]) {
+        set = infl_[p];
+      } else {
+        set.count = in.influence_count;
+        for (uint32_t s = 0; s < in.influence_count; ++s) {
+          set.joint[s] = in.joints[s][v];
+          set.weight[s] = in.weights[s][v];
+        }
+      }
+      uint32_t nonzero = 0;
+      for (uint32_t s = 0; s < set.count; ++s) nonzero += set.weight[s] > 0;
+      if (nonzero > cap || moved_[p]) set = normalize_influences(set, cap);
+      for (uint32_t s = 0; s < in.influence_count; ++s) {
+        m.joints[s][i] = s < set.count && set.weight[s] > 0 ? set.joint[s] : 0;
+        m.weights[s][i] = s < set.count ? set.weight[s] : 0.0f;
+      }
+    }
+    for (size_t a = 0; a < attributes_.size(); ++a) {
+      const uint32_t nc = attributes_[a].component_count;
+      std::copy(attributes_[a].values.begin() + size_t(v) * nc, attributes_[a].values.begin() + size_t(v) * nc + nc,
+                m.attributes[a].values.begin() + i * nc);
+    }
+  }
+  for (size_t t = 0; t < tri_alive_.size(); ++t) {
+    if (!tri_alive_[t]) continue;
+    for (int k = 0; k < 3; ++k) m.indices.push_back(remap[tri_w_[t * 3 + k]]);
+    m.materials.push_back(in.materials[w.triangle_source[t]]);
+  }
+  *out = std::move(m);
+}
+
+}  // namespace internal
+}  // namespace poselod

@@ -1,0 +1,114 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// The greedy edge-collapse loop behind SimplifyJob (see simplify_job.h for the rules it keeps).
+// Works in normalized coordinates (the mesh's bounding box mapped into [-1, 1]) so float
+// quadrics keep their precision; errors are converted back to model units at the edges.
+// Single-threaded: the collapse order is a strict priority order and must be deterministic.
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "poselod/build/influences.h"
+#include "poselod/build/simplify_job.h"
+#include "poselod/build/skinned_mesh.h"
+#include "poselod/build/skinning_poses.h"
+#include "poselod/build/welded_mesh.h"
+
+namespace poselod {
+namespace internal {
+
+struct EngineSetup {
+  const SkinnedMesh* mesh = nullptr;
+  const WeldedMesh* welded = nullptr;
+  double center[3] = {0, 0, 0};
+  double scale = 1;                   // model = normalized * scale + center
+  SimplifyOptions options;
+  std::vector<float> quadrics;        // [point][slice][11], normalized space
+  size_t quadric_slices = 1;          // 1, or the pose count for kDsd
+  const SkinningPoses* dsd_poses = nullptr;    // normalized space, kDsd only
+  const SkinningPoses* check_poses = nullptr;  // normalized space, may be null
+};
+
+class CollapseEngine {
+ public:
+  explicit CollapseEngine(EngineSetup setup);
+
+  // Collapses until at most `target_triangle_count` triangles are left, no valid collapse is
+  // left, or the next collapse would exceed options.max_error.
+  void run(ProgressFn progress, void* progress_user);
+
+  void write_mesh(SkinnedMesh* out) const;
+  const std::vector<CollapseRecord>& records() const { return records_; }
+  size_t triangle_count() const { return alive_triangle_count_; }
+  size_t locked_point_count() const;
+  double max_error() const { return max_error_; }
+
+ private:
+  struct Candidate {
+    double cost = 0;
+    uint32_t remove = 0, keep = 0;
+    double pos[3] = {0, 0, 0};
+    double t = 1;       // interpolation parameter towards `keep`
+    bool moves = false; // the kept point takes a new position
+  };
+  struct HeapEntry {
+    float cost;
+    uint32_t a, b, stamp_a, stamp_b;
+  };
+  struct WedgeMap {
+    uint32_t count = 0;
+    uint32_t from[8], to[8];
+  };
+
+  // Setup.
+  void classify_points();
+  void build_heap();
+  // Candidates.
+  int edge_triangles(uint32_t a, uint32_t b, uint32_t* out) const;
+  bool can_move(uint32_t u, uint32_t v, bool border_edge, WedgeMap* map) const;
+  int options_for_edge(uint32_t a, uint32_t b, Candidate* out) const;
+  void evaluate(Candidate& c, bool optimal) const;
+  double cost_at(uint32_t u, uint32_t v, const double w[3], double t) const;
+  bool valid(const Candidate& c, WedgeMap* map);
+  bool link_condition(uint32_t u, uint32_t v);
+  bool geometry_ok(const Candidate& c, const InfluenceSet& infl);
+  void push_edge(uint32_t a, uint32_t b);
+  // Mutation.
+  void apply(const Candidate& c, const WedgeMap& map);
+  void adjacency_push(uint32_t p, uint32_t t);
+  void adjacency_remove(uint32_t p, uint32_t t);
+  InfluenceSet blended(const Candidate& c) const;
+  void skin_check(const InfluenceSet& infl, const double w[3], float* out) const;
+
+  EngineSetup s_;
+  size_t point_count_ = 0;
+  uint32_t slot_count_ = 0;  // influence slots of the input (0, 4 or 8)
+  std::vector<double> x_, y_, z_;
+  std::vector<uint8_t> alive_, level_, border_, moved_;
+  std::vector<uint32_t> stamp_;
+  std::vector<InfluenceSet> infl_;
+  std::vector<float> q_;
+  size_t check_count_ = 0;
+  std::vector<float> check_pos_;  // [point][check][3]
+
+  std::vector<VertexAttribute> attributes_;  // working copies, per render vertex
+  std::vector<uint8_t> vertex_changed_;
+
+  std::vector<uint32_t> tri_p_, tri_w_;
+  std::vector<uint8_t> tri_alive_;
+  size_t alive_triangle_count_ = 0;
+
+  std::vector<uint32_t> adj_offset_, adj_count_, adj_capacity_, pool_;
+
+  mutable std::vector<uint32_t> mark_;
+  mutable uint32_t mark_generation_ = 0;
+
+  std::vector<HeapEntry> heap_;
+  std::vector<CollapseRecord> records_;
+  double max_error_ = 0;
+};
+
+}  // namespace internal
+}  // namespace poselod

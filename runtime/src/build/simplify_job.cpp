@@ -1,0 +1,198 @@
+// SPDX-License-Identifier: MIT
+#include "poselod/build/simplify_job.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "internal/collapse_engine.h"
+#include "poselod/base/simd.h"
+#include "poselod/build/quadric_accumulate_job.h"
+#include "poselod/build/welded_mesh.h"
+
+namespace poselod {
+namespace {
+
+Status fail(std::string* out, const std::string& message) {
+  if (out) *out = message;
+  return Status::kInvalidArgument;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// K in normalized coordinates x_n = (x - c) / s: K_n = [A | (A c + t - c) / s].
+SkinningPoses normalized_poses(const SkinningPoses& poses, const double c[3], double s) {
+  SkinningPoses out = poses;
+  for (size_t i = 0; i < poses.pose_count; ++i) {
+    for (size_t j = 0; j < poses.joint_count; ++j) {
+      const float* k = poses.matrix(i, j);
+      float* o = out.matrix(i, j);
+      for (int r = 0; r < 3; ++r) {
+        const double ac = double(k[r * 4]) * c[0] + double(k[r * 4 + 1]) * c[1] + double(k[r * 4 + 2]) * c[2];
+        o[r * 4 + 3] = float((ac + k[r * 4 + 3] - c[r]) / s);
+      }
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+const char* to_string(Method method) {
+  switch (method) {
+    case Method::kPose: return "pose";
+    case Method::kStatic: return "static";
+    case Method::kDsd: return "dsd";
+  }
+  return "unknown";
+}
+
+const char* to_string(Placement placement) {
+  switch (placement) {
+    case Placement::kOptimal: return "optimal";
+    case Placement::kSubset: return "subset";
+  }
+  return "unknown";
+}
+
+Status SimplifyJob::validate(std::string* out_message) const {
+  if (!mesh || !out_mesh) return fail(out_message, "mesh and out_mesh must be set");
+  if (Status s = mesh->validate(out_message); s != Status::kOk) return s;
+  const bool skinned = mesh->influence_count > 0;
+  if (skinned && options.method != Method::kStatic) {
+    if (!poses) return fail(out_message, "a skinned mesh needs poses for the pose and dsd methods");
+    if (poses->validate() != Status::kOk) return fail(out_message, "invalid poses");
+    if (poses->joint_count < mesh->joint_count) return fail(out_message, "poses have fewer joints than the mesh");
+  }
+  if (skinned && (options.influence_cap == 0 || options.influence_cap > mesh->influence_count))
+    return fail(out_message, "influence_cap must be between 1 and the mesh's influence count");
+  if (poses && skinned && poses->validate() != Status::kOk) return fail(out_message, "invalid poses");
+  return Status::kOk;
+}
+
+Status SimplifyJob::run(std::string* out_message) const {
+  if (Status s = validate(out_message); s != Status::kOk) return s;
+  const auto t0 = std::chrono::steady_clock::now();
+  const bool skinned = mesh->influence_count > 0;
+  const Method method = skinned ? options.method : Method::kStatic;
+
+  const WeldedMesh welded = weld_mesh(*mesh);
+  const size_t np = welded.point_count, padded = padded_count(np);
+
+  // Normalization: bounding box centre, half the largest extent.
+  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  for (size_t p = 0; p < np; ++p) {
+    const double v[3] = {welded.x[p], welded.y[p], welded.z[p]};
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], v[k]);
+      hi[k] = std::max(hi[k], v[k]);
+    }
+  }
+  internal::EngineSetup setup;
+  setup.mesh = mesh;
+  setup.welded = &welded;
+  setup.options = options;
+  double extent = 0;
+  for (int k = 0; k < 3; ++k) {
+    setup.center[k] = np ? 0.5 * (lo[k] + hi[k]) : 0.0;
+    extent = std::max(extent, np ? hi[k] - lo[k] : 0.0);
+  }
+  setup.scale = extent > 0 ? 0.5 * extent : 1.0;
+
+  // Poses in normalized space.
+  const size_t joint_count = std::max<size_t>(mesh->joint_count, 1);
+  SkinningPoses quadric_poses = SkinningPoses::make_bind_pose(poses ? poses->joint_count : joint_count);
+  SkinningPoses sampled;
+  const bool have_poses = skinned && poses && poses->validate() == Status::kOk;
+  if (have_poses) sampled = normalized_poses(*poses, setup.center, setup.scale);
+  if (method != Method::kStatic) quadric_poses = sampled;
+
+  std::vector<float> xn(padded), yn(padded), zn(padded);
+  for (size_t p = 0; p < padded; ++p) {
+    xn[p] = float((double(welded.x[p]) - setup.center[0]) / setup.scale);
+    yn[p] = float((double(welded.y[p]) - setup.center[1]) / setup.scale);
+    zn[p] = float((double(welded.z[p]) - setup.center[2]) / setup.scale);
+  }
+
+  std::vector<QuadricStreams> quadrics;
+  if (progress) progress(progress_user, "quadrics", 0.0);
+  if (np > 0) {
+    QuadricAccumulateJob job;
+    job.point_count = np;
+    job.x = xn;
+    job.y = yn;
+    job.z = zn;
+    job.influence_count = welded.influence_count;
+    for (uint32_t s = 0; s < welded.influence_count; ++s) {
+      job.joints[s] = welded.joints[s];
+      job.weights[s] = welded.weights[s];
+    }
+    job.triangles = welded.triangle_points;
+    job.point_triangle_offsets = welded.point_triangle_offsets;
+    job.point_triangles = welded.point_triangles;
+    job.border_edges = welded.border_edges;
+    job.border_edge_triangle = welded.border_edge_triangle;
+    job.point_border_offsets = welded.point_border_offsets;
+    job.point_borders = welded.point_borders;
+    job.border_weight = options.border_weight;
+    job.poses = &quadric_poses;
+    job.separate_poses = method == Method::kDsd;
+    job.out = &quadrics;
+    if (Status s = job.run(); s != Status::kOk) return fail(out_message, "quadric accumulation failed");
+  }
+  if (progress) progress(progress_user, "quadrics", 1.0);
+  const double seconds_quadrics = seconds_since(t0);
+
+  // Point-major layout for the collapse loop: [point][slice][11].
+  const size_t slices = quadrics.size();
+  setup.quadric_slices = std::max<size_t>(slices, 1);
+  setup.quadrics.assign(np * setup.quadric_slices * kQuadricCoeffCount, 0.0f);
+  for (size_t s = 0; s < slices; ++s)
+    for (unsigned c = 0; c < kQuadricCoeffCount; ++c) {
+      const float* src = quadrics[s].coeff[c].data();
+      for (size_t p = 0; p < np; ++p) setup.quadrics[(p * setup.quadric_slices + s) * kQuadricCoeffCount + c] = src[p];
+    }
+  quadrics.clear();
+  quadrics.shrink_to_fit();
+  if (method == Method::kDsd) setup.dsd_poses = &quadric_poses;
+
+  // Flip-check poses: evenly spaced through the sampled set.
+  SkinningPoses check;
+  if (have_poses && options.pose_flip_check && options.flip_check_pose_count > 0) {
+    const size_t n = std::min<size_t>(options.flip_check_pose_count, sampled.pose_count);
+    std::vector<size_t> pick;
+    for (size_t i = 0; i < n; ++i) pick.push_back(i * sampled.pose_count / n);
+    check = sampled.select(pick);
+    setup.check_poses = &check;
+  }
+
+  const auto t1 = std::chrono::steady_clock::now();
+  internal::CollapseEngine engine(std::move(setup));
+  engine.run(progress, progress_user);
+  engine.write_mesh(out_mesh);
+  const double seconds_collapse = seconds_since(t1);
+
+  if (out_records) *out_records = engine.records();
+  if (out_stats) {
+    SimplifyStats st;
+    st.input_vertex_count = mesh->vertex_count();
+    st.input_triangle_count = mesh->triangle_count();
+    st.output_vertex_count = out_mesh->vertex_count();
+    st.output_triangle_count = out_mesh->triangle_count();
+    st.point_count = np;
+    st.locked_point_count = engine.locked_point_count();
+    st.dropped_degenerate_count = mesh->triangle_count() - welded.triangle_count();
+    st.collapse_count = engine.records().size();
+    st.pose_count = method == Method::kStatic ? 1 : quadric_poses.pose_count;
+    st.max_error = engine.max_error();
+    st.seconds_quadrics = seconds_quadrics;
+    st.seconds_collapse = seconds_collapse;
+    st.reached_target = out_mesh->triangle_count() <= options.target_triangle_count;
+    *out_stats = st;
+  }
+  return Status::kOk;
+}
+
+}  // namespace poselod

@@ -1,0 +1,184 @@
+// SPDX-License-Identifier: MIT
+#include "poselod/build/welded_mesh.h"
+
+#include <algorithm>
+#include <cstring>
+#include <unordered_map>
+
+#include "poselod/base/simd.h"
+
+namespace poselod {
+namespace {
+
+// Key of a render vertex for welding: position bits and the sorted non-zero influences.
+struct WeldKey {
+  uint32_t bits[3 + 2 * kMaxInfluences];
+  uint32_t size;
+  bool operator==(const WeldKey& o) const {
+    return size == o.size && std::memcmp(bits, o.bits, size * sizeof(uint32_t)) == 0;
+  }
+};
+
+struct WeldKeyHash {
+  size_t operator()(const WeldKey& k) const {
+    uint64_t h = 1469598103934665603ull;
+    for (uint32_t i = 0; i < k.size; ++i) h = (h ^ k.bits[i]) * 1099511628211ull;
+    return size_t(h ^ (h >> 29));
+  }
+};
+
+struct VectorHash {
+  size_t operator()(const std::vector<uint32_t>& k) const {
+    uint64_t h = 1469598103934665603ull;
+    for (uint32_t x : k) h = (h ^ x) * 1099511628211ull;
+    return size_t(h ^ (h >> 29));
+  }
+};
+
+uint32_t float_bits(float f) {
+  if (f == 0.0f) f = 0.0f;  // +0 and -0 weld
+  uint32_t u;
+  std::memcpy(&u, &f, sizeof(u));
+  return u;
+}
+
+WeldKey make_key(const SkinnedMesh& mesh, size_t v) {
+  WeldKey key{};
+  key.bits[0] = float_bits(mesh.x[v]);
+  key.bits[1] = float_bits(mesh.y[v]);
+  key.bits[2] = float_bits(mesh.z[v]);
+  key.size = 3;
+  // Influences in a canonical order (by joint), zero weights dropped.
+  std::pair<uint16_t, float> infl[kMaxInfluences];
+  uint32_t n = 0;
+  for (uint32_t s = 0; s < mesh.influence_count; ++s)
+    if (mesh.weights[s][v] > 0) infl[n++] = {mesh.joints[s][v], mesh.weights[s][v]};
+  for (uint32_t i = 1; i < n; ++i)  // insertion sort by joint (n <= 8)
+    for (uint32_t k = i; k > 0 && infl[k - 1].first > infl[k].first; --k) std::swap(infl[k - 1], infl[k]);
+  for (uint32_t i = 0; i < n; ++i) {
+    key.bits[key.size++] = infl[i].first;
+    key.bits[key.size++] = float_bits(infl[i].second);
+  }
+  return key;
+}
+
+}  // namespace
+
+WeldedMesh weld_mesh(const SkinnedMesh& mesh) {
+  WeldedMesh w;
+  const size_t n = mesh.vertex_count();
+  w.point_of_vertex.resize(n);
+  std::unordered_map<WeldKey, uint32_t, WeldKeyHash> map;
+  map.reserve(n);
+  for (size_t v = 0; v < n; ++v) {
+    auto it = map.emplace(make_key(mesh, v), uint32_t(w.representative.size()));
+    if (it.second) w.representative.push_back(uint32_t(v));
+    w.point_of_vertex[v] = it.first->second;
+  }
+  w.point_count = w.representative.size();
+  const size_t np = w.point_count, padded = padded_count(np);
+
+  w.x.resize(padded);
+  w.y.resize(padded);
+  w.z.resize(padded);
+  for (size_t p = 0; p < padded; ++p) {
+    const size_t v = w.representative[p < np ? p : np - 1];
+    w.x[p] = mesh.x[v];
+    w.y[p] = mesh.y[v];
+    w.z[p] = mesh.z[v];
+  }
+  w.influence_count = mesh.influence_count;
+  for (uint32_t s = 0; s < mesh.influence_count; ++s) {
+    w.joints[s].assign(padded, 0);
+    w.weights[s].assign(padded, 0.0f);
+  }
+  for (size_t p = 0; p < np; ++p) {
+    const size_t v = w.representative[p];
+    float sum = 0;
+    for (uint32_t s = 0; s < mesh.influence_count; ++s) sum += mesh.weights[s][v];
+    for (uint32_t s = 0; s < mesh.influence_count; ++s) {
+      w.joints[s][p] = mesh.weights[s][v] > 0 ? mesh.joints[s][v] : 0;
+      w.weights[s][p] = mesh.weights[s][v] / sum;
+    }
+  }
+
+  // Wedges: identical render vertices (point, material, every attribute bit) are one.
+  const size_t nt = mesh.triangle_count();
+  {
+    std::vector<uint32_t> material(n, ~0u);
+    for (size_t t = 0; t < nt; ++t)
+      for (int k = 0; k < 3; ++k) {
+        uint32_t& m = material[mesh.indices[t * 3 + k]];
+        m = std::min(m, mesh.materials[t]);
+      }
+    std::unordered_map<std::vector<uint32_t>, uint32_t, VectorHash> wedges;
+    wedges.reserve(n);
+    w.wedge_of_vertex.resize(n);
+    std::vector<uint32_t> key;
+    for (size_t v = 0; v < n; ++v) {
+      key.clear();
+      key.push_back(w.point_of_vertex[v]);
+      key.push_back(material[v]);
+      for (const VertexAttribute& a : mesh.attributes)
+        for (uint32_t c = 0; c < a.component_count; ++c) key.push_back(float_bits(a.values[v * a.component_count + c]));
+      w.wedge_of_vertex[v] = wedges.emplace(key, uint32_t(v)).first->second;
+    }
+  }
+
+  // Triangles in point space; drop those that collapse to an edge or a point.
+  w.triangle_points.reserve(nt * 3);
+  w.triangle_vertices.reserve(nt * 3);
+  w.triangle_source.reserve(nt);
+  for (size_t t = 0; t < nt; ++t) {
+    const uint32_t v0 = w.wedge_of_vertex[mesh.indices[t * 3]], v1 = w.wedge_of_vertex[mesh.indices[t * 3 + 1]],
+                   v2 = w.wedge_of_vertex[mesh.indices[t * 3 + 2]];
+    const uint32_t a = w.point_of_vertex[v0], b = w.point_of_vertex[v1], c = w.point_of_vertex[v2];
+    if (a == b || b == c || a == c) continue;
+    w.triangle_points.insert(w.triangle_points.end(), {a, b, c});
+    w.triangle_vertices.insert(w.triangle_vertices.end(), {v0, v1, v2});
+    w.triangle_source.push_back(uint32_t(t));
+  }
+
+  // CSR point -> triangles.
+  const size_t kt = w.triangle_source.size();
+  w.point_triangle_offsets.assign(np + 1, 0);
+  for (uint32_t p : w.triangle_points) ++w.point_triangle_offsets[p + 1];
+  for (size_t p = 0; p < np; ++p) w.point_triangle_offsets[p + 1] += w.point_triangle_offsets[p];
+  w.point_triangles.resize(kt * 3);
+  {
+    std::vector<uint32_t> fill(w.point_triangle_offsets.begin(), w.point_triangle_offsets.end() - 1);
+    for (size_t t = 0; t < kt; ++t)
+      for (int k = 0; k < 3; ++k) w.point_triangles[fill[w.triangle_points[t * 3 + k]]++] = uint32_t(t);
+  }
+
+  // Border edges: a directed edge a->b whose reverse b->a and duplicate a->b occur nowhere else.
+  // Count undirected edge uses per point pair through the CSR of the lower endpoint.
+  for (size_t t = 0; t < kt; ++t) {
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = w.triangle_points[t * 3 + k], b = w.triangle_points[t * 3 + (k + 1) % 3];
+      int uses = 0;
+      for (uint32_t i = w.point_triangle_offsets[a]; i < w.point_triangle_offsets[a + 1]; ++i) {
+        const uint32_t* tp = &w.triangle_points[size_t(w.point_triangles[i]) * 3];
+        if (tp[0] == b || tp[1] == b || tp[2] == b) ++uses;
+      }
+      if (uses == 1) {
+        w.border_edges.push_back(a);
+        w.border_edges.push_back(b);
+        w.border_edge_triangle.push_back(uint32_t(t));
+      }
+    }
+  }
+  const size_t ne = w.border_edge_triangle.size();
+  w.point_border_offsets.assign(np + 1, 0);
+  for (uint32_t p : w.border_edges) ++w.point_border_offsets[p + 1];
+  for (size_t p = 0; p < np; ++p) w.point_border_offsets[p + 1] += w.point_border_offsets[p];
+  w.point_borders.resize(ne * 2);
+  {
+    std::vector<uint32_t> fill(w.point_border_offsets.begin(), w.point_border_offsets.end() - 1);
+    for (size_t e = 0; e < ne; ++e)
+      for (int k = 0; k < 2; ++k) w.point_borders[fill[w.border_edges[e * 2 + k]]++] = uint32_t(e);
+  }
+  return w;
+}
+
+}  // namespace poselod

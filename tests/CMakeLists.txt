@@ -1,0 +1,51 @@
+# SPDX-License-Identifier: MIT
+find_package(Catch2 REQUIRED)
+include(Catch)
+
+add_library(poselod_test_support STATIC support/test_main.cpp support/test_support.cpp)
+target_include_directories(poselod_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(poselod_test_support PUBLIC Catch2::Catch2 poselod_build poselod_procedural PRIVATE poselod_warnings)
+target_compile_definitions(poselod_test_support PUBLIC
+  POSELOD_BIN="$<TARGET_FILE:poselod>"
+  POSELOD_SHARED_MODELS="${CMAKE_SOURCE_DIR}/../shared/models"
+  POSELOD_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
+
+add_executable(poselod_tests_build
+  build/test_influences.cpp
+  build/test_leg.cpp
+  build/test_pose_sampler.cpp
+  build/test_quadric.cpp
+  build/test_quadric_accumulate_job.cpp
+  build/test_rig_tables.cpp
+  build/test_simplify_job.cpp
+  build/test_skeleton.cpp
+  build/test_welded_mesh.cpp)
+target_include_directories(poselod_tests_build PRIVATE ${CMAKE_SOURCE_DIR}/runtime/src/build)
+target_link_libraries(poselod_tests_build PRIVATE poselod_test_support poselod_warnings)
+catch_discover_tests(poselod_tests_build)
+
+add_executable(poselod_tests_tools
+  tools/test_bad_input.cpp
+  tools/test_bake.cpp
+  tools/test_gltf_roundtrip.cpp
+  tools/test_pose_config.cpp
+  tools/test_procedural_rig.cpp
+  tools/test_shared_models.cpp)
+target_link_libraries(poselod_tests_tools PRIVATE poselod_test_support poselod_bake poselod_warnings)
+add_dependencies(poselod_tests_tools poselod)
+catch_discover_tests(poselod_tests_tools)
+
+# Every public header compiles on its own.
+file(GLOB_RECURSE POSELOD_PUBLIC_HEADERS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/include/poselod/*.h)
+set(header_sources)
+foreach(header ${POSELOD_PUBLIC_HEADERS})
+  file(RELATIVE_PATH rel ${CMAKE_SOURCE_DIR}/runtime/include ${header})
+  string(MAKE_C_IDENTIFIER ${rel} id)
+  set(src ${CMAKE_CURRENT_BINARY_DIR}/headers/${id}.cpp)
+  file(GENERATE OUTPUT ${src} CONTENT "#include \"${rel}\"\n")
+  list(APPEND header_sources ${src})
+endforeach()
+add_library(poselod_header_check OBJECT ${header_sources})
+target_link_libraries(poselod_header_check PRIVATE poselod_base poselod_warnings)
+add_test(NAME headers_compile_alone
+  COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target poselod_header_check)

@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// `poselod bake IN -o OUT`: load a glTF, choose and sample the pose distribution, simplify every
+// triangle mesh of the default scene (skinned meshes with the chosen method, static meshes with
+// the bind pose), write the glTF with skins, animations, materials and textures kept, and
+// optionally a JSON report. Nothing is written unless the whole bake succeeds.
+
+#include <cstdint>
+#include <limits>
+#include <string>
+
+#include "pose_setup.h"
+#include "poselod/build/simplify_job.h"
+
+namespace poselod {
+
+struct BakeOptions {
+  std::string input, output, report;
+  double ratio = 0.5;           // target triangles / input triangles, per mesh
+  size_t triangles = 0;         // absolute target for the whole file (0: use ratio)
+  double max_error = std::numeric_limits<double>::infinity();  // model units
+  Method method = Method::kPose;
+  Placement placement = Placement::kOptimal;
+  PoseSetupOptions poses;
+  std::string pose_config;
+  uint32_t influence_cap = 0;   // 0: 4, or 8 when the mesh has JOINTS_1
+  bool pose_flip_check = true;
+  uint32_t flip_check_poses = 8;
+  float border_weight = 1.0f;
+  int threads = 0;              // 0: all hardware threads
+  bool quiet = false;
+};
+
+// Returns the process exit code: 0 on success (also when a target was not reached, which is
+// reported), 1 when the input is bad or the bake failed (one-line error on stderr).
+int run_bake(const BakeOptions& options);
+
+}  // namespace poselod

@@ -1,0 +1,345 @@
+// SPDX-License-Identifier: MIT
+#include "gltf_export.h"
+
+#include <algorithm>
+#include <cstring>
+#include <set>
+
+#include "gltf_accessors.h"
+#include "poselod/build/influences.h"
+
+namespace poselod {
+namespace {
+
+constexpr int kNewBuffer = -1;  // buffer index of views that live in AccessorWriter bytes
+
+// Extensions known not to refer to accessors or buffer views by index (or handled here).
+bool extension_is_safe(const std::string& name) {
+  static const char* kSafe[] = {"KHR_materials_", "KHR_texture_transform", "KHR_lights_punctual", "KHR_texture_basisu",
+                                "EXT_texture_webp", "EXT_texture_avif", "KHR_mesh_quantization", "KHR_materials_variants",
+                                "KHR_xmp", "KHR_animation_pointer", "EXT_lights_image_based"};
+  for (const char* s : kSafe)
+    if (name.rfind(s, 0) == 0) return true;
+  return false;
+}
+
+std::string sniff_mime(const std::vector<unsigned char>& b, const std::string& uri) {
+  if (b.size() >= 8 && std::memcmp(b.data(), "\x89PNG", 4) == 0) return "image/png";
+  if (b.size() >= 3 && b[0] == 0xff && b[1] == 0xd8) return "image/jpeg";
+  if (b.size() >= 12 && std::memcmp(b.data(), "RIFF", 4) == 0 && std::memcmp(b.data() + 8, "WEBP", 4) == 0)
+    return "image/webp";
+  if (b.size() >= 12 && std::memcmp(b.data() + 4, "ftypavif", 8) == 0) return "image/avif";
+  if (b.size() >= 12 && std::memcmp(b.data(), "\xabKTX 20", 7) == 0) return "image/ktx2";
+  const size_t dot = uri.rfind('.');
+  const std::string ext = dot == std::string::npos ? "" : uri.substr(dot + 1);
+  if (ext == "png") return "image/png";
+  if (ext == "jpg" || ext == "jpeg") return "image/jpeg";
+  return "application/octet-stream";
+}
+
+int weight_type_max(int component_type) {
+  return component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ? 255
+         : component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 65535
+                                                                     : 0;
+}
+
+// New primitives for one simplified mesh.
+bool write_mesh(const tinygltf::Model& input, const MeshSource& source, const SkinnedMesh& mesh, tinygltf::Model* out,
+                AccessorWriter* writer, std::string* error, std::vector<std::string>* warnings) {
+  const tinygltf::Mesh& in_mesh = input.meshes[size_t(source.mesh)];
+  tinygltf::Mesh& out_mesh = out->meshes[size_t(source.mesh)];
+  std::vector<tinygltf::Primitive> primitives;
+  const size_t nt = mesh.triangle_count();
+  for (size_t si = 0; si < source.slots.size(); ++si) {
+    const PrimitiveSlot& slot = source.slots[si];
+    // Triangles and vertices of this slot.
+    // The slot's vertices in their order in the mesh (the input's order, maybe cache-optimized).
+    std::vector<uint32_t> remap(mesh.vertex_count(), ~0u), order;
+    for (size_t t = 0; t < nt; ++t)
+      if (mesh.materials[t] == si)
+        for (int k = 0; k < 3; ++k) remap[mesh.indices[t * 3 + size_t(k)]] = 0;
+    for (uint32_t v = 0; v < remap.size(); ++v)
+      if (remap[v] == 0) {
+        remap[v] = uint32_t(order.size());
+        order.push_back(v);
+      }
+    std::vector<uint32_t> indices;
+    for (size_t t = 0; t < nt; ++t)
+      if (mesh.materials[t] == si)
+        for (int k = 0; k < 3; ++k) indices.push_back(remap[mesh.indices[t * 3 + size_t(k)]]);
+    if (indices.empty()) {
+      warnings->push_back("mesh " + std::to_string(source.mesh) + " primitive " + std::to_string(slot.primitive) +
+                          " lost all its triangles and was dropped");
+      continue;
+    }
+    const size_t nv = order.size();
+    tinygltf::Primitive prim = in_mesh.primitives[size_t(slot.primitive)];
+    prim.mode = TINYGLTF_MODE_TRIANGLES;
+    prim.attributes.clear();
+    prim.targets.assign(slot.targets.size(), {});
+
+    std::vector<float> pos(nv * 3);
+    for (size_t i = 0; i < nv; ++i) {
+      pos[i * 3] = mesh.x[order[i]];
+      pos[i * 3 + 1] = mesh.y[order[i]];
+      pos[i * 3 + 2] = mesh.z[order[i]];
+    }
+    prim.attributes["POSITION"] =
+        writer->add_floats(out, pos, TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT, false, true, TINYGLTF_TARGET_ARRAY_BUFFER);
+
+    for (const VertexAttribute& a : mesh.attributes) {
+      const size_t slash = a.name.find('/');
+      const bool is_target = a.name.rfind("TARGET", 0) == 0 && slash != std::string::npos;
+      const AttributeFormat* format = nullptr;
+      size_t target = 0;
+      std::string name = a.name;
+      if (is_target) {
+        target = size_t(std::stoul(a.name.substr(6, slash - 6)));
+        name = a.name.substr(slash + 1);
+        if (target >= slot.targets.size()) continue;
+        auto it = slot.targets[target].find(name);
+        if (it == slot.targets[target].end()) continue;
+        format = &it->second;
+      } else {
+        auto it = slot.attributes.find(a.name);
+        if (it == slot.attributes.end()) continue;
+        format = &it->second;
+      }
+      const uint32_t nc = std::min<uint32_t>(a.component_count, uint32_t(component_count(format->type)));
+      std::vector<float> values(nv * nc);
+      for (size_t i = 0; i < nv; ++i)
+        for (uint32_t c = 0; c < nc; ++c) values[i * nc + c] = a.values[size_t(order[i]) * a.component_count + c];
+      const int type = format->type;
+      int component = TINYGLTF_COMPONENT_TYPE_FLOAT;
+      bool normalized = false;
+      if (a.kind == AttributeKind::kDiscrete) {
+        component = format->component_type;
+        normalized = format->normalized;
+      }
+      const int index = writer->add_floats(out, values, type, component, normalized, is_target && name == "POSITION",
+                                           TINYGLTF_TARGET_ARRAY_BUFFER);
+      if (is_target)
+        prim.targets[target][name] = index;
+      else
+        prim.attributes[a.name] = index;
+    }
+
+    if (mesh.influence_count > 0) {
+      uint32_t max_joint = 0;
+      for (size_t i = 0; i < nv; ++i)
+        for (uint32_t s = 0; s < mesh.influence_count; ++s) max_joint = std::max<uint32_t>(max_joint, mesh.joints[s][order[i]]);
+      for (uint32_t set = 0; set < mesh.influence_count / 4; ++set) {
+        const std::string jn = "JOINTS_" + std::to_string(set), wn = "WEIGHTS_" + std::to_string(set);
+        auto jf = slot.attributes.find(jn);
+        auto wf = slot.attributes.find(wn);
+        if (jf == slot.attributes.end() || wf == slot.attributes.end()) continue;
+        int jtype = jf->second.component_type;
+        if (max_joint > 255) jtype = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+        std::vector<uint32_t> joints(nv * 4);
+        std::vector<float> weights(nv * 4);
+        const int wmax = weight_type_max(wf->second.component_type);
+        for (size_t i = 0; i < nv; ++i) {
+          const uint32_t v = order[i];
+          float w[kMaxInfluences];
+          for (uint32_t s = 0; s < mesh.influence_count; ++s) w[s] = mesh.weights[s][v];
+          uint32_t q[kMaxInfluences];
+          if (wmax > 0) quantize_weights(w, mesh.influence_count, uint32_t(wmax), q);
+          for (uint32_t k = 0; k < 4; ++k) {
+            const uint32_t s = set * 4 + k;
+            joints[i * 4 + k] = w[s] > 0 ? mesh.joints[s][v] : 0;
+            weights[i * 4 + k] = wmax > 0 ? float(q[s]) / float(wmax) : w[s];
+          }
+        }
+        prim.attributes[jn] = writer->add_uints(out, joints, TINYGLTF_TYPE_VEC4, jtype, TINYGLTF_TARGET_ARRAY_BUFFER);
+        prim.attributes[wn] = writer->add_floats(out, weights, TINYGLTF_TYPE_VEC4, wf->second.component_type,
+                                                 wf->second.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT, false,
+                                                 TINYGLTF_TARGET_ARRAY_BUFFER);
+      }
+    }
+    const int itype = nv <= 65535 ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+    prim.indices = writer->add_uints(out, indices, TINYGLTF_TYPE_SCALAR, itype, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    primitives.push_back(std::move(prim));
+  }
+  for (int p : source.untouched_primitives) primitives.push_back(in_mesh.primitives[size_t(p)]);
+  if (primitives.empty()) {
+    *error = "mesh " + std::to_string(source.mesh) + " has no triangles left after simplification";
+    return false;
+  }
+  out_mesh.primitives = std::move(primitives);
+  return true;
+}
+
+}  // namespace
+
+bool pack_buffers(tinygltf::Model* model, const std::vector<unsigned char>& appended, std::string* error,
+                  std::vector<std::string>* warnings) {
+  for (const std::string& ext : model->extensionsUsed)
+    if (!extension_is_safe(ext))
+      warnings->push_back("extension " + ext + " is kept as it is; if it refers to accessors or buffer views by index, "
+                                                "check the output");
+  // Referenced accessors.
+  std::vector<uint8_t> used_accessor(model->accessors.size(), 0);
+  auto use_accessor = [&](int a) {
+    if (a >= 0 && size_t(a) < used_accessor.size()) used_accessor[size_t(a)] = 1;
+  };
+  for (const tinygltf::Mesh& m : model->meshes)
+    for (const tinygltf::Primitive& p : m.primitives) {
+      for (const auto& kv : p.attributes) use_accessor(kv.second);
+      for (const auto& t : p.targets)
+        for (const auto& kv : t) use_accessor(kv.second);
+      use_accessor(p.indices);
+    }
+  for (const tinygltf::Skin& s : model->skins) use_accessor(s.inverseBindMatrices);
+  for (const tinygltf::Animation& a : model->animations)
+    for (const tinygltf::AnimationSampler& s : a.samplers) {
+      use_accessor(s.input);
+      use_accessor(s.output);
+    }
+  for (const tinygltf::Node& n : model->nodes) {
+    auto it = n.extensions.find("EXT_mesh_gpu_instancing");
+    if (it == n.extensions.end() || !it->second.Has("attributes")) continue;
+    const tinygltf::Value& attrs = it->second.Get("attributes");
+    for (const std::string& key : attrs.Keys()) use_accessor(attrs.Get(key).GetNumberAsInt());
+  }
+  // Referenced buffer views.
+  std::vector<uint8_t> used_view(model->bufferViews.size(), 0);
+  auto use_view = [&](int v) {
+    if (v >= 0 && size_t(v) < used_view.size()) used_view[size_t(v)] = 1;
+  };
+  for (size_t i = 0; i < model->accessors.size(); ++i) {
+    if (!used_accessor[i]) continue;
+    const tinygltf::Accessor& a = model->accessors[i];
+    use_view(a.bufferView);
+    if (a.sparse.isSparse) {
+      use_view(a.sparse.indices.bufferView);
+      use_view(a.sparse.values.bufferView);
+    }
+  }
+  for (const tinygltf::Image& img : model->images) use_view(img.bufferView);
+
+  // New single buffer: kept input views, then the appended bytes.
+  std::vector<unsigned char> data;
+  std::vector<int> view_remap(model->bufferViews.size(), -1);
+  std::vector<tinygltf::BufferView> views;
+  std::vector<size_t> appended_views;
+  for (size_t i = 0; i < model->bufferViews.size(); ++i) {
+    if (!used_view[i]) continue;
+    tinygltf::BufferView v = model->bufferViews[i];
+    if (v.buffer == kNewBuffer) {
+      appended_views.push_back(views.size());
+    } else {
+      if (v.buffer < 0 || size_t(v.buffer) >= model->buffers.size() ||
+          v.byteOffset + v.byteLength > model->buffers[size_t(v.buffer)].data.size()) {
+        *error = "buffer view " + std::to_string(i) + " runs past the end of its buffer";
+        return false;
+      }
+      while (data.size() % 16) data.push_back(0);
+      const unsigned char* src = model->buffers[size_t(v.buffer)].data.data() + v.byteOffset;
+      const size_t offset = data.size();
+      data.insert(data.end(), src, src + v.byteLength);
+      v.byteOffset = offset;
+      v.buffer = 0;
+    }
+    view_remap[i] = int(views.size());
+    views.push_back(v);
+  }
+  while (data.size() % 16) data.push_back(0);
+  const size_t base = data.size();
+  data.insert(data.end(), appended.begin(), appended.end());
+  for (size_t k : appended_views) {
+    views[k].byteOffset += base;
+    views[k].buffer = 0;
+  }
+  while (data.size() % 4) data.push_back(0);
+
+  // Accessors.
+  std::vector<int> acc_remap(model->accessors.size(), -1);
+  std::vector<tinygltf::Accessor> accessors;
+  for (size_t i = 0; i < model->accessors.size(); ++i) {
+    if (!used_accessor[i]) continue;
+    tinygltf::Accessor a = model->accessors[i];
+    if (a.bufferView >= 0) a.bufferView = view_remap[size_t(a.bufferView)];
+    if (a.sparse.isSparse) {
+      a.sparse.indices.bufferView = view_remap[size_t(a.sparse.indices.bufferView)];
+      a.sparse.values.bufferView = view_remap[size_t(a.sparse.values.bufferView)];
+    }
+    acc_remap[i] = int(accessors.size());
+    accessors.push_back(std::move(a));
+  }
+  auto remap_accessor = [&](int& a) {
+    if (a >= 0) a = acc_remap[size_t(a)];
+  };
+  for (tinygltf::Mesh& m : model->meshes)
+    for (tinygltf::Primitive& p : m.primitives) {
+      for (auto& kv : p.attributes) remap_accessor(kv.second);
+      for (auto& t : p.targets)
+        for (auto& kv : t) remap_accessor(kv.second);
+      remap_accessor(p.indices);
+    }
+  for (tinygltf::Skin& s : model->skins) remap_accessor(s.inverseBindMatrices);
+  for (tinygltf::Animation& a : model->animations)
+    for (tinygltf::AnimationSampler& s : a.samplers) {
+      remap_accessor(s.input);
+      remap_accessor(s.output);
+    }
+  for (tinygltf::Node& n : model->nodes) {
+    auto it = n.extensions.find("EXT_mesh_gpu_instancing");
+    if (it == n.extensions.end() || !it->second.Has("attributes")) continue;
+    tinygltf::Value::Object ext = it->second.Get<tinygltf::Value::Object>();
+    tinygltf::Value::Object attrs = ext["attributes"].Get<tinygltf::Value::Object>();
+    for (auto& kv : attrs) {
+      int a = kv.second.GetNumberAsInt();
+      remap_accessor(a);
+      kv.second = tinygltf::Value(a);
+    }
+    ext["attributes"] = tinygltf::Value(attrs);
+    it->second = tinygltf::Value(ext);
+  }
+  for (tinygltf::Image& img : model->images)
+    if (img.bufferView >= 0) img.bufferView = view_remap[size_t(img.bufferView)];
+
+  model->accessors = std::move(accessors);
+  model->bufferViews = std::move(views);
+  tinygltf::Buffer buffer;
+  buffer.data = std::move(data);
+  if (!model->buffers.empty()) {
+    buffer.name = model->buffers[0].name;
+    buffer.extras = model->buffers[0].extras;
+  }
+  model->buffers.clear();
+  if (!buffer.data.empty()) model->buffers.push_back(std::move(buffer));
+  return true;
+}
+
+bool export_scene(const tinygltf::Model& input, const ImportedScene& scene, const std::vector<SkinnedMesh>& simplified,
+                  tinygltf::Model* out, std::string* error, std::vector<std::string>* warnings) {
+  if (simplified.size() != scene.meshes.size()) {
+    *error = "internal error: one simplified mesh per imported mesh expected";
+    return false;
+  }
+  tinygltf::Model model = input;
+  AccessorWriter writer;
+  for (size_t i = 0; i < scene.meshes.size(); ++i)
+    if (!write_mesh(input, scene.meshes[i], simplified[i], &model, &writer, error, warnings)) return false;
+
+  // Embed URI images; drop the decoded copy tinygltf kept for buffer-view images.
+  for (tinygltf::Image& img : model.images) {
+    if (img.bufferView < 0 && !img.image.empty()) {
+      if (img.mimeType.empty()) img.mimeType = sniff_mime(img.image, img.uri);
+      img.bufferView = writer.add_bytes(&model, img.image.data(), img.image.size());
+      img.uri.clear();
+    } else if (img.bufferView < 0 && !img.uri.empty()) {
+      warnings->push_back("image '" + img.uri + "' could not be read; its URI is kept as it is");
+    }
+    img.image.clear();
+    img.as_is = false;
+  }
+  // Views created by the writer live in its bytes until pack_buffers places them.
+  const size_t first_new = input.bufferViews.size();
+  for (size_t v = first_new; v < model.bufferViews.size(); ++v) model.bufferViews[v].buffer = kNewBuffer;
+  if (!pack_buffers(&model, writer.bytes(), error, warnings)) return false;
+  *out = std::move(model);
+  return true;
+}
+
+}  // namespace poselod

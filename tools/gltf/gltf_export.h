@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// export_scene: the input model with each simplified mesh's triangle primitives replaced.
+//
+// Everything else is kept: nodes (same names and hierarchy), skins and inverse bind matrices,
+// animations, materials, textures and samplers, cameras, extensions and extras. Each replaced
+// primitive keeps its material, mode becomes TRIANGLES, and gets new accessors for exactly the
+// attributes it had: POSITION (with min/max), NORMAL, TANGENT, TEXCOORD_n, COLOR_n as floats,
+// custom attributes in their own component type, JOINTS_n in their own type (unsigned short when
+// a joint index no longer fits a byte), WEIGHTS_n in their own type, quantized so each vertex's
+// weights sum exactly to the type's maximum; morph targets likewise; indices as unsigned short
+// when the vertices fit, else unsigned int.
+//
+// The output has one buffer: the bytes of every buffer view still referenced (accessors,
+// sparse data, images), then the new data. Images given by URI (data: or a file next to the
+// input) are embedded as buffer views, so the output stands alone. Buffer views and accessors
+// that nothing references any more (the replaced geometry) are dropped and indices remapped.
+
+#include <string>
+#include <vector>
+
+#include <tiny_gltf.h>
+
+#include "gltf_import.h"
+
+namespace poselod {
+
+// `simplified[i]` replaces scene.meshes[i].geometry; its material ids are slot indices.
+bool export_scene(const tinygltf::Model& input, const ImportedScene& scene, const std::vector<SkinnedMesh>& simplified,
+                  tinygltf::Model* out, std::string* error, std::vector<std::string>* warnings);
+
+// Moves every buffer view into a single buffer made of the still-referenced input bytes followed
+// by `appended` (whose views carry buffer index -1 and offsets into `appended`), drops what
+// nothing references and remaps indices. Used by export_scene and by writers that build models.
+bool pack_buffers(tinygltf::Model* model, const std::vector<unsigned char>& appended, std::string* error,
+                  std::vector<std::string>* warnings);
+
+}  // namespace poselod

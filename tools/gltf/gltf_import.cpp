@@ -1,0 +1,499 @@
+// SPDX-License-Identifier: MIT
+#include "gltf_import.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "gltf_accessors.h"
+
+namespace poselod {
+namespace {
+
+using Attributes = std::map<std::string, int>;
+
+std::string mesh_label(const tinygltf::Model& model, int mesh) {
+  const std::string& name = model.meshes[size_t(mesh)].name;
+  return "mesh " + std::to_string(mesh) + (name.empty() ? "" : " '" + name + "'");
+}
+
+bool starts_with(const std::string& s, const char* p) { return s.rfind(p, 0) == 0; }
+
+AttributeKind kind_of(const std::string& name, const AttributeFormat& f) {
+  if (name == "NORMAL") return AttributeKind::kNormal;
+  if (name == "TANGENT") return AttributeKind::kTangent;
+  if (starts_with(name, "TEXCOORD_") || starts_with(name, "COLOR_")) return AttributeKind::kGeneric;
+  if (f.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT && !f.normalized) return AttributeKind::kDiscrete;
+  return AttributeKind::kGeneric;
+}
+
+bool read_nodes(const tinygltf::Model& model, ImportedScene* scene, std::string* error) {
+  Skeleton& sk = scene->skeleton;
+  const size_t n = model.nodes.size();
+  sk.nodes.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    const tinygltf::Node& node = model.nodes[i];
+    SkeletonNode& out = sk.nodes[i];
+    out.name = node.name.empty() ? "node" + std::to_string(i) : node.name;
+    if (node.matrix.size() == 16) {
+      out.has_matrix = true;
+      out.rest_matrix = Affine3::from_column_major(node.matrix.data());
+    } else {
+      if (!node.matrix.empty()) {
+        *error = "node " + std::to_string(i) + " has a matrix with " + std::to_string(node.matrix.size()) + " values";
+        return false;
+      }
+      if (node.translation.size() == 3) std::copy(node.translation.begin(), node.translation.end(), out.rest.t);
+      if (node.rotation.size() == 4) std::copy(node.rotation.begin(), node.rotation.end(), out.rest.r);
+      if (node.scale.size() == 3) std::copy(node.scale.begin(), node.scale.end(), out.rest.s);
+      out.rest_matrix = out.rest.matrix();
+    }
+  }
+  for (size_t i = 0; i < n; ++i) {
+    for (int c : model.nodes[i].children) {
+      if (c < 0 || size_t(c) >= n) {
+        *error = "node " + std::to_string(i) + " has child " + std::to_string(c) + ", which does not exist";
+        return false;
+      }
+      if (sk.nodes[size_t(c)].parent != -1) {
+        *error = "node " + std::to_string(c) + " has more than one parent";
+        return false;
+      }
+      sk.nodes[size_t(c)].parent = int32_t(i);
+    }
+  }
+  for (size_t s = 0; s < model.skins.size(); ++s) {
+    const tinygltf::Skin& skin = model.skins[s];
+    Skin out;
+    out.name = skin.name;
+    for (int j : skin.joints) {
+      if (j < 0 || size_t(j) >= n) {
+        *error = "skin " + std::to_string(s) + " lists joint node " + std::to_string(j) + ", which does not exist";
+        return false;
+      }
+      out.joints.push_back(uint32_t(j));
+    }
+    if (skin.inverseBindMatrices >= 0) {
+      std::vector<float> m;
+      int nc = 0;
+      if (!read_accessor_floats(model, skin.inverseBindMatrices, {TINYGLTF_TYPE_MAT4}, &m, &nc, error)) {
+        *error = "skin " + std::to_string(s) + " inverse bind matrices: " + *error;
+        return false;
+      }
+      if (m.size() / 16 < out.joints.size()) {
+        *error = "skin " + std::to_string(s) + " has " + std::to_string(m.size() / 16) +
+                 " inverse bind matrices for " + std::to_string(out.joints.size()) + " joints";
+        return false;
+      }
+      for (size_t j = 0; j < out.joints.size(); ++j) out.inverse_bind.push_back(Affine3::from_column_major(&m[j * 16]));
+    } else {
+      out.inverse_bind.assign(out.joints.size(), Affine3::identity());
+    }
+    sk.skins.push_back(std::move(out));
+  }
+  if (Status st = sk.validate(error); st != Status::kOk) return false;
+  sk.finalize();
+  return true;
+}
+
+bool read_clips(const tinygltf::Model& model, ImportedScene* scene, std::string* error) {
+  for (size_t a = 0; a < model.animations.size(); ++a) {
+    const tinygltf::Animation& anim = model.animations[a];
+    AnimationClip clip;
+    clip.name = anim.name.empty() ? "animation" + std::to_string(a) : anim.name;
+    const std::string where = "animation " + std::to_string(a) + " '" + clip.name + "'";
+    for (size_t c = 0; c < anim.channels.size(); ++c) {
+      const tinygltf::AnimationChannel& ch = anim.channels[c];
+      if (ch.target_node < 0) continue;  // targets defined by an extension
+      if (size_t(ch.target_node) >= model.nodes.size()) {
+        *error = where + " channel " + std::to_string(c) + " targets node " + std::to_string(ch.target_node) +
+                 ", which does not exist";
+        return false;
+      }
+      AnimationChannel out;
+      out.node = uint32_t(ch.target_node);
+      if (ch.target_path == "translation")
+        out.path = ChannelPath::kTranslation;
+      else if (ch.target_path == "rotation")
+        out.path = ChannelPath::kRotation;
+      else if (ch.target_path == "scale")
+        out.path = ChannelPath::kScale;
+      else
+        continue;  // morph weights
+      if (ch.sampler < 0 || size_t(ch.sampler) >= anim.samplers.size()) {
+        *error = where + " channel " + std::to_string(c) + " has no valid sampler";
+        return false;
+      }
+      const tinygltf::AnimationSampler& sampler = anim.samplers[size_t(ch.sampler)];
+      if (sampler.interpolation == "STEP")
+        out.interpolation = Interpolation::kStep;
+      else if (sampler.interpolation == "CUBICSPLINE")
+        out.interpolation = Interpolation::kCubicSpline;
+      else
+        out.interpolation = Interpolation::kLinear;
+      int nc = 0;
+      if (!read_accessor_floats(model, sampler.input, {TINYGLTF_TYPE_SCALAR}, &out.times, &nc, error) ||
+          !read_accessor_floats(model, sampler.output,
+                                {out.path == ChannelPath::kRotation ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3},
+                                &out.values, &nc, error)) {
+        *error = where + " sampler " + std::to_string(ch.sampler) + ": " + *error;
+        return false;
+      }
+      const size_t per_key = size_t(nc) * (out.interpolation == Interpolation::kCubicSpline ? 3 : 1);
+      if (out.values.size() != out.times.size() * per_key) {
+        *error = where + " sampler " + std::to_string(ch.sampler) + " has " + std::to_string(out.times.size()) +
+                 " input keys but " + std::to_string(out.values.size() / size_t(nc)) + " output values";
+        return false;
+      }
+      clip.channels.push_back(std::move(out));
+    }
+    if (Status st = clip.validate(scene->skeleton, error); st != Status::kOk) return false;
+    scene->clips.push_back(std::move(clip));
+  }
+  return true;
+}
+
+// Triangle corner list of a primitive (indices or implicit), strips and fans converted.
+bool triangle_corners(const tinygltf::Model& model, const tinygltf::Primitive& prim, size_t vertex_count,
+                      const std::string& where, std::vector<uint32_t>* out, std::string* error) {
+  std::vector<uint32_t> idx;
+  if (prim.indices >= 0) {
+    int nc = 0;
+    if (!read_accessor_uints(model, prim.indices, {TINYGLTF_TYPE_SCALAR}, &idx, &nc, error)) {
+      *error = where + " indices: " + *error;
+      return false;
+    }
+    for (size_t i = 0; i < idx.size(); ++i) {
+      if (idx[i] >= vertex_count) {
+        *error = where + ": index " + std::to_string(idx[i]) + " at position " + std::to_string(i) +
+                 " is out of range (" + std::to_string(vertex_count) + " vertices)";
+        return false;
+      }
+    }
+  } else {
+    idx.resize(vertex_count);
+    for (size_t i = 0; i < vertex_count; ++i) idx[i] = uint32_t(i);
+  }
+  out->clear();
+  if (prim.mode == TINYGLTF_MODE_TRIANGLES || prim.mode == -1) {
+    if (idx.size() % 3 != 0) {
+      *error = where + ": " + std::to_string(idx.size()) + " triangle indices is not a multiple of 3";
+      return false;
+    }
+    *out = std::move(idx);
+  } else if (prim.mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+    for (size_t i = 0; i + 2 < idx.size(); ++i) {
+      if (i % 2 == 0)
+        out->insert(out->end(), {idx[i], idx[i + 1], idx[i + 2]});
+      else
+        out->insert(out->end(), {idx[i + 1], idx[i], idx[i + 2]});
+    }
+  } else {  // fan
+    for (size_t i = 1; i + 1 < idx.size(); ++i) out->insert(out->end(), {idx[0], idx[i], idx[i + 1]});
+  }
+  return true;
+}
+
+bool read_mesh(const tinygltf::Model& model, int mesh_index, int skin_index, ImportedScene* scene, MeshSource* out,
+               std::string* error) {
+  const tinygltf::Mesh& mesh = model.meshes[size_t(mesh_index)];
+  const std::string label = mesh_label(model, mesh_index);
+  out->mesh = mesh_index;
+  out->skin = skin_index;
+  SkinnedMesh& g = out->geometry;
+  const size_t skin_joints = skin_index >= 0 ? scene->skeleton.skins[size_t(skin_index)].joints.size() : 0;
+
+  // Which primitives are triangles, and the union of their attributes.
+  std::map<std::string, uint32_t> attr_components;
+  bool eight = false;
+  for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+    const tinygltf::Primitive& prim = mesh.primitives[p];
+    const int mode = prim.mode == -1 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+    if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
+      out->untouched_primitives.push_back(int(p));
+      continue;
+    }
+    if (!prim.attributes.count("POSITION")) {
+      scene->warnings.push_back(label + " primitive " + std::to_string(p) + " has no POSITION; left as it is");
+      out->untouched_primitives.push_back(int(p));
+      continue;
+    }
+    PrimitiveSlot slot;
+    slot.primitive = int(p);
+    slot.mode = mode;
+    for (const auto& kv : prim.attributes) {
+      if (kv.second < 0 || size_t(kv.second) >= model.accessors.size()) {
+        *error = label + " primitive " + std::to_string(p) + " attribute " + kv.first + " refers to a missing accessor";
+        return false;
+      }
+      const tinygltf::Accessor& a = model.accessors[size_t(kv.second)];
+      slot.attributes[kv.first] = {a.componentType, a.normalized, a.type};
+      if (kv.first == "JOINTS_1") eight = true;
+      if (kv.first == "POSITION" || starts_with(kv.first, "JOINTS_") || starts_with(kv.first, "WEIGHTS_")) continue;
+      uint32_t& c = attr_components[kv.first];
+      c = std::max<uint32_t>(c, uint32_t(std::min(component_count(a.type), 4)));
+    }
+    for (size_t t = 0; t < prim.targets.size(); ++t) {
+      std::map<std::string, AttributeFormat> target;
+      for (const auto& kv : prim.targets[t]) {
+        if (kv.second < 0 || size_t(kv.second) >= model.accessors.size()) {
+          *error = label + " primitive " + std::to_string(p) + " morph target " + std::to_string(t) +
+                   " refers to a missing accessor";
+          return false;
+        }
+        const tinygltf::Accessor& a = model.accessors[size_t(kv.second)];
+        target[kv.first] = {a.componentType, a.normalized, a.type};
+        uint32_t& c = attr_components["TARGET" + std::to_string(t) + "/" + kv.first];
+        c = std::max<uint32_t>(c, uint32_t(std::min(component_count(a.type), 4)));
+      }
+      slot.targets.push_back(std::move(target));
+    }
+    out->slots.push_back(std::move(slot));
+  }
+  if (out->slots.empty()) return true;
+
+  const bool skinned = skin_index >= 0;
+  g.influence_count = skinned ? (eight ? 8 : 4) : 0;
+  g.joint_count = uint32_t(skin_joints);
+  for (const auto& kv : attr_components) {
+    VertexAttribute a;
+    a.name = kv.first;
+    a.component_count = kv.second;
+    AttributeFormat f;
+    for (const PrimitiveSlot& s : out->slots) {
+      auto it = s.attributes.find(kv.first);
+      if (it != s.attributes.end()) f = it->second;
+    }
+    a.kind = starts_with(kv.first, "TARGET") ? AttributeKind::kGeneric : kind_of(kv.first, f);
+    g.attributes.push_back(std::move(a));
+  }
+
+  size_t renormalized = 0;
+  for (size_t si = 0; si < out->slots.size(); ++si) {
+    PrimitiveSlot& slot = out->slots[si];
+    const tinygltf::Primitive& prim = mesh.primitives[size_t(slot.primitive)];
+    const std::string where = label + " primitive " + std::to_string(slot.primitive);
+    std::vector<float> pos;
+    int nc = 0;
+    if (!read_accessor_floats(model, prim.attributes.at("POSITION"), {TINYGLTF_TYPE_VEC3}, &pos, &nc, error)) {
+      *error = where + " POSITION: " + *error;
+      return false;
+    }
+    const size_t nv = pos.size() / 3, base = g.x.size();
+    slot.first_vertex = uint32_t(base);
+    slot.vertex_count = uint32_t(nv);
+    for (size_t v = 0; v < nv; ++v) {
+      if (!std::isfinite(pos[v * 3]) || !std::isfinite(pos[v * 3 + 1]) || !std::isfinite(pos[v * 3 + 2])) {
+        *error = where + ": vertex " + std::to_string(v) + " has a NaN or infinite position";
+        return false;
+      }
+      g.x.push_back(pos[v * 3]);
+      g.y.push_back(pos[v * 3 + 1]);
+      g.z.push_back(pos[v * 3 + 2]);
+    }
+    for (VertexAttribute& a : g.attributes) {
+      std::vector<float> values;
+      int anc = 0;
+      int accessor = -1;
+      const size_t slash = a.name.find('/');
+      if (starts_with(a.name, "TARGET") && slash != std::string::npos) {
+        const size_t t = size_t(std::stoul(a.name.substr(6, slash - 6)));
+        if (t < prim.targets.size()) {
+          auto it = prim.targets[t].find(a.name.substr(slash + 1));
+          if (it != prim.targets[t].end()) accessor = it->second;
+        }
+      } else {
+        auto it = prim.attributes.find(a.name);
+        if (it != prim.attributes.end()) accessor = it->second;
+      }
+      a.values.resize((base + nv) * a.component_count, 0.0f);
+      if (accessor < 0) {
+        if (starts_with(a.name, "COLOR_"))  // a missing colour is white
+          std::fill(a.values.begin() + long(base * a.component_count), a.values.end(), 1.0f);
+        continue;
+      }
+      if (!read_accessor_floats(model, accessor,
+                                {TINYGLTF_TYPE_SCALAR, TINYGLTF_TYPE_VEC2, TINYGLTF_TYPE_VEC3, TINYGLTF_TYPE_VEC4},
+                                &values, &anc, error)) {
+        *error = where + " " + a.name + ": " + *error;
+        return false;
+      }
+      if (values.size() / size_t(anc) != nv) {
+        *error = where + ": " + a.name + " has " + std::to_string(values.size() / size_t(anc)) + " elements for " +
+                 std::to_string(nv) + " vertices";
+        return false;
+      }
+      for (size_t v = 0; v < nv; ++v)
+        for (uint32_t c = 0; c < a.component_count; ++c)
+          a.values[(base + v) * a.component_count + c] =
+              c < uint32_t(anc) ? values[v * size_t(anc) + c] : (c == 3 ? 1.0f : 0.0f);
+    }
+    if (skinned) {
+      for (uint32_t s = 0; s < g.influence_count; ++s) {
+        g.joints[s].resize(base + nv, 0);
+        g.weights[s].resize(base + nv, 0.0f);
+      }
+      const uint32_t sets = g.influence_count / 4;
+      for (uint32_t set = 0; set < sets; ++set) {
+        const std::string jn = "JOINTS_" + std::to_string(set), wn = "WEIGHTS_" + std::to_string(set);
+        const bool has_j = prim.attributes.count(jn) > 0, has_w = prim.attributes.count(wn) > 0;
+        if (!has_j || !has_w) {
+          if (set == 0) {
+            *error = where + " is skinned (its node has a skin) but has no " + (has_j ? wn : jn);
+            return false;
+          }
+          continue;
+        }
+        std::vector<uint32_t> joints;
+        std::vector<float> weights;
+        int jc = 0, wc = 0;
+        if (!read_accessor_uints(model, prim.attributes.at(jn), {TINYGLTF_TYPE_VEC4}, &joints, &jc, error) ||
+            !read_accessor_floats(model, prim.attributes.at(wn), {TINYGLTF_TYPE_VEC4}, &weights, &wc, error)) {
+          *error = where + " " + jn + "/" + wn + ": " + *error;
+          return false;
+        }
+        if (joints.size() != nv * 4 || weights.size() != nv * 4) {
+          *error = where + ": " + jn + "/" + wn + " do not have one element per vertex";
+          return false;
+        }
+        for (size_t v = 0; v < nv; ++v)
+          for (uint32_t k = 0; k < 4; ++k) {
+            const float w = weights[v * 4 + k];
+            const uint32_t j = joints[v * 4 + k];
+            if (!std::isfinite(w) || w < 0) {
+              *error = where + ": vertex " + std::to_string(v) + " has a negative or non-finite weight";
+              return false;
+            }
+            if (w > 0 && j >= skin_joints) {
+              *error = where + ": vertex " + std::to_string(v) + " uses joint " + std::to_string(j) + " but the skin has " +
+                       std::to_string(skin_joints) + " joints";
+              return false;
+            }
+            g.joints[set * 4 + k][base + v] = w > 0 ? uint16_t(j) : 0;
+            g.weights[set * 4 + k][base + v] = w;
+          }
+      }
+      for (size_t v = 0; v < nv; ++v) {
+        double sum = 0;
+        for (uint32_t s = 0; s < g.influence_count; ++s) sum += g.weights[s][base + v];
+        if (!(sum > 0)) {
+          *error = where + ": vertex " + std::to_string(v) + " has all-zero weights";
+          return false;
+        }
+        if (std::fabs(sum - 1.0) > 2e-3) {
+          ++renormalized;
+          for (uint32_t s = 0; s < g.influence_count; ++s) g.weights[s][base + v] = float(g.weights[s][base + v] / sum);
+        }
+      }
+    }
+    std::vector<uint32_t> corners;
+    if (!triangle_corners(model, prim, nv, where, &corners, error)) return false;
+    for (uint32_t c : corners) g.indices.push_back(uint32_t(base) + c);
+    g.materials.insert(g.materials.end(), corners.size() / 3, uint32_t(si));
+  }
+  if (renormalized > 0)
+    scene->warnings.push_back(label + ": " + std::to_string(renormalized) +
+                              " vertices had weights that do not sum to one; renormalized");
+  std::string message;
+  if (g.validate(&message) != Status::kOk) {
+    *error = label + ": " + message;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+size_t ImportedScene::triangle_count() const {
+  size_t n = 0;
+  for (const MeshSource& m : meshes) n += m.geometry.triangle_count();
+  return n;
+}
+
+bool import_scene(const tinygltf::Model& model, ImportedScene* out, std::string* error) {
+  ImportedScene scene;
+  if (!read_nodes(model, &scene, error)) return false;
+
+  // Nodes of the default scene (scene 0 when none is named; every root when there are no scenes).
+  const size_t n = model.nodes.size();
+  scene.in_scene.assign(n, 0);
+  std::vector<int> roots;
+  if (!model.scenes.empty()) {
+    const int s = model.defaultScene >= 0 ? model.defaultScene : 0;
+    if (size_t(s) >= model.scenes.size()) {
+      *error = "the default scene " + std::to_string(s) + " does not exist";
+      return false;
+    }
+    roots = model.scenes[size_t(s)].nodes;
+  } else {
+    for (size_t i = 0; i < n; ++i)
+      if (scene.skeleton.nodes[i].parent < 0) roots.push_back(int(i));
+  }
+  std::vector<int> stack;
+  for (size_t k = roots.size(); k-- > 0;) {  // reversed: the first root is visited first
+    const int r = roots[k];
+    if (r < 0 || size_t(r) >= n) {
+      *error = "the scene lists node " + std::to_string(r) + ", which does not exist";
+      return false;
+    }
+    stack.push_back(r);
+  }
+  std::vector<int> order;
+  while (!stack.empty()) {
+    const int i = stack.back();
+    stack.pop_back();
+    if (scene.in_scene[size_t(i)]) continue;
+    scene.in_scene[size_t(i)] = 1;
+    order.push_back(i);
+    const auto& children = model.nodes[size_t(i)].children;
+    for (size_t k = children.size(); k-- > 0;) stack.push_back(children[k]);
+  }
+
+  if (!read_clips(model, &scene, error)) return false;
+
+  // Meshes in scene order, each with the skin of its first instancing node.
+  std::vector<int> mesh_skin(model.meshes.size(), -2), mesh_node(model.meshes.size(), -1);
+  std::vector<int> mesh_order;
+  for (int i : order) {
+    const tinygltf::Node& node = model.nodes[size_t(i)];
+    if (node.mesh < 0) continue;
+    if (size_t(node.mesh) >= model.meshes.size()) {
+      *error = "node " + std::to_string(i) + " refers to mesh " + std::to_string(node.mesh) + ", which does not exist";
+      return false;
+    }
+    if (node.skin >= 0 && size_t(node.skin) >= model.skins.size()) {
+      *error = "node " + std::to_string(i) + " refers to skin " + std::to_string(node.skin) + ", which does not exist";
+      return false;
+    }
+    if (mesh_skin[size_t(node.mesh)] == -2) {
+      mesh_skin[size_t(node.mesh)] = node.skin;
+      mesh_node[size_t(node.mesh)] = i;
+      mesh_order.push_back(node.mesh);
+    } else if (mesh_skin[size_t(node.mesh)] != node.skin) {
+      scene.warnings.push_back(mesh_label(model, node.mesh) + " is instanced with different skins; using the first");
+    }
+    if (node.skin >= 0) {
+      for (uint32_t j : scene.skeleton.skins[size_t(node.skin)].joints) {
+        if (!scene.in_scene[j]) {
+          *error = "skin " + std::to_string(node.skin) + " uses joint node " + std::to_string(j) + " ('" +
+                   scene.skeleton.nodes[j].name + "'), which is not in the scene";
+          return false;
+        }
+      }
+    }
+  }
+  for (int m : mesh_order) {
+    MeshSource source;
+    source.node = mesh_node[size_t(m)];
+    if (!read_mesh(model, m, mesh_skin[size_t(m)], &scene, &source, error)) return false;
+    if (!source.slots.empty()) scene.meshes.push_back(std::move(source));
+  }
+  if (scene.triangle_count() == 0) {
+    *error = "no triangles in the default scene";
+    return false;
+  }
+  *out = std::move(scene);
+  return true;
+}
+
+}  // namespace poselod

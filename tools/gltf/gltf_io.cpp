@@ -1,0 +1,192 @@
+// SPDX-License-Identifier: MIT
+#include "gltf_io.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <climits>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+namespace poselod {
+namespace {
+
+struct FsContext {
+  std::string root;  // canonical folder of the input file, with a trailing '/'
+  std::string refused;
+};
+
+std::string canonical(const std::string& path) {
+  char buf[PATH_MAX];
+  if (!realpath(path.c_str(), buf)) return std::string();
+  return std::string(buf);
+}
+
+bool inside_root(const FsContext& ctx, const std::string& path) {
+  const std::string c = canonical(path);
+  return !c.empty() && c.compare(0, ctx.root.size(), ctx.root) == 0;
+}
+
+bool fs_file_exists(const std::string& path, void* user) {
+  auto* ctx = static_cast<FsContext*>(user);
+  if (!inside_root(*ctx, path)) {
+    if (tinygltf::FileExists(path, nullptr)) ctx->refused = path;
+    return false;
+  }
+  return tinygltf::FileExists(path, nullptr);
+}
+
+std::string fs_expand(const std::string& path, void*) { return path; }  // no ~ or $VAR expansion
+
+bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+  auto* ctx = static_cast<FsContext*>(user);
+  if (!inside_root(*ctx, path)) {
+    ctx->refused = path;
+    if (err) *err += "refusing to read '" + path + "': it is outside the input file's folder\n";
+    return false;
+  }
+  return tinygltf::ReadWholeFile(out, err, path, nullptr);
+}
+
+bool fs_write(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+  if (err) *err += "writing side files is not supported\n";
+  return false;
+}
+
+// Keeps the encoded image bytes as they are.
+bool keep_image_bytes(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                      const unsigned char* bytes, int size, void*) {
+  image->image.assign(bytes, bytes + size);
+  image->as_is = true;
+  image->width = image->height = image->component = image->bits = image->pixel_type = -1;
+  return true;
+}
+
+// Leaves images untouched on write (they are embedded by the exporter as buffer views).
+bool no_image_write(const std::string*, const std::string*, const tinygltf::Image*, bool, std::string*, void*) {
+  return false;
+}
+
+bool ends_with(const std::string& s, const char* suffix) {
+  const size_t n = std::strlen(suffix);
+  if (s.size() < n) return false;
+  for (size_t i = 0; i < n; ++i)
+    if (std::tolower(static_cast<unsigned char>(s[s.size() - n + i])) != suffix[i]) return false;
+  return true;
+}
+
+std::string first_line(std::string s) {
+  while (!s.empty() && (s.back() == '\n' || s.back() == '\r' || s.back() == ' ')) s.pop_back();
+  const size_t nl = s.find('\n');
+  return nl == std::string::npos ? s : s.substr(0, nl);
+}
+
+}  // namespace
+
+bool load_gltf(const std::string& path, tinygltf::Model* out, std::string* error, std::vector<std::string>* warnings) {
+  std::ifstream probe(path, std::ios::binary);
+  if (!probe) {
+    *error = path + ": cannot open file (" + std::strerror(errno) + ")";
+    return false;
+  }
+  char magic[4] = {};
+  probe.read(magic, 4);
+  const bool binary = probe.gcount() == 4 && std::memcmp(magic, "glTF", 4) == 0;
+  probe.close();
+
+  FsContext ctx;
+  const std::string file = canonical(path);
+  const size_t slash = file.rfind('/');
+  ctx.root = slash == std::string::npos ? std::string("/") : file.substr(0, slash + 1);
+
+  tinygltf::TinyGLTF loader;
+  tinygltf::FsCallbacks fs{&fs_file_exists, &fs_expand, &fs_read, &fs_write, &ctx};
+  loader.SetFsCallbacks(fs);
+  loader.SetImageLoader(&keep_image_bytes, nullptr);
+  std::string err, warn;
+  tinygltf::Model model;
+  const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                         : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  if (!ctx.refused.empty()) {
+    *error = path + ": refers to '" + ctx.refused + "', which is outside the input file's folder";
+    return false;
+  }
+  if (!ok) {
+    *error = path + ": not a readable glTF file: " + (err.empty() ? std::string("unknown error") : first_line(err));
+    return false;
+  }
+  if (warnings && !warn.empty()) {
+    std::istringstream lines(warn);
+    for (std::string line; std::getline(lines, line);)
+      if (!line.empty()) warnings->push_back(line);
+  }
+  for (const std::vector<std::string>* list : {&model.extensionsRequired, &model.extensionsUsed}) {
+    for (const std::string& ext : *list) {
+      if (ext == "KHR_draco_mesh_compression" || ext == "EXT_meshopt_compression" || ext == "KHR_meshopt_compression") {
+        *error = path + ": uses " + ext + ", compressed geometry this tool cannot simplify (decompress it first, e.g. "
+                                          "with gltf-transform or gltfpack without compression)";
+        return false;
+      }
+    }
+  }
+  *out = std::move(model);
+  return true;
+}
+
+bool write_file_atomic(const std::string& path, const std::string& bytes, std::string* error) {
+  const size_t slash = path.rfind('/');
+  const std::string dir = slash == std::string::npos ? std::string(".") : path.substr(0, slash);
+  const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
+  std::string tmpl = dir + "/." + base + ".tmp-XXXXXX";
+  std::vector<char> name(tmpl.begin(), tmpl.end());
+  name.push_back('\0');
+  const int fd = mkstemp(name.data());
+  if (fd < 0) {
+    *error = path + ": cannot create a temporary file in '" + dir + "' (" + std::strerror(errno) + ")";
+    return false;
+  }
+  size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      *error = path + ": write failed (" + std::strerror(errno) + ")";
+      ::close(fd);
+      ::unlink(name.data());
+      return false;
+    }
+    done += size_t(n);
+  }
+  if (::fsync(fd) != 0 || ::fchmod(fd, 0644) != 0) {
+    *error = path + ": cannot flush the output (" + std::strerror(errno) + ")";
+    ::close(fd);
+    ::unlink(name.data());
+    return false;
+  }
+  ::close(fd);
+  if (std::rename(name.data(), path.c_str()) != 0) {
+    *error = path + ": cannot rename the temporary file into place (" + std::strerror(errno) + ")";
+    ::unlink(name.data());
+    return false;
+  }
+  return true;
+}
+
+bool save_gltf(const tinygltf::Model& model, const std::string& path, std::string* error) {
+  tinygltf::TinyGLTF writer;
+  writer.SetImageWriter(&no_image_write, nullptr);
+  const bool json = ends_with(path, ".gltf");
+  std::ostringstream stream;
+  if (!writer.WriteGltfSceneToStream(&model, stream, json, !json)) {
+    *error = path + ": cannot serialize the glTF";
+    return false;
+  }
+  return write_file_atomic(path, stream.str(), error);
+}
+
+}  // namespace poselod
