@@ -2,9 +2,9 @@
 find_package(Catch2 REQUIRED)
 include(Catch)
 
-add_library(poselod_test_support STATIC support/test_main.cpp support/test_support.cpp)
+add_library(poselod_test_support STATIC support/gltf_edit.cpp support/test_main.cpp support/test_support.cpp)
 target_include_directories(poselod_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(poselod_test_support PUBLIC Catch2::Catch2 poselod_build poselod_procedural PRIVATE poselod_warnings)
+target_link_libraries(poselod_test_support PUBLIC Catch2::Catch2 poselod_build poselod_procedural TinyGLTF::TinyGLTF PRIVATE poselod_warnings)
 target_compile_definitions(poselod_test_support PUBLIC
   POSELOD_BIN="$<TARGET_FILE:poselod>"
   POSELOD_SHARED_MODELS="${CMAKE_SOURCE_DIR}/../shared/models"
@@ -27,6 +27,7 @@ catch_discover_tests(poselod_tests_build)
 add_executable(poselod_tests_tools
   tools/test_bad_input.cpp
   tools/test_bake.cpp
+  tools/test_gltf_import.cpp
   tools/test_gltf_roundtrip.cpp
   tools/test_pose_config.cpp
   tools/test_procedural_rig.cpp

@@ -1,0 +1,151 @@
+// SPDX-License-Identifier: MIT
+#include "gltf_edit.h"
+
+#include <cmath>
+#include <cstring>
+
+namespace poselod {
+namespace test {
+
+int add_accessor(tinygltf::Model* m, const std::vector<float>& values, int type, int component_type, bool normalized) {
+  const int nc = tinygltf::GetNumComponentsInType(uint32_t(type));
+  const int cs = tinygltf::GetComponentSizeInBytes(uint32_t(component_type));
+  std::vector<unsigned char>& data = m->buffers[0].data;
+  while (data.size() % 4) data.push_back(0);
+  const size_t offset = data.size();
+  data.resize(offset + values.size() * size_t(cs));
+  for (size_t i = 0; i < values.size(); ++i) {
+    unsigned char* p = data.data() + offset + i * size_t(cs);
+    const double scale = !normalized ? 1.0 : cs == 1 ? 255.0 : 65535.0;
+    if (component_type == TINYGLTF_COMPONENT_TYPE_FLOAT) {
+      std::memcpy(p, &values[i], 4);
+    } else if (cs == 1) {
+      p[0] = (unsigned char)std::lround(values[i] * scale);
+    } else if (cs == 2) {
+      const uint16_t u = (uint16_t)std::lround(values[i] * scale);
+      std::memcpy(p, &u, 2);
+    } else {
+      const uint32_t u = (uint32_t)std::lround(values[i] * scale);
+      std::memcpy(p, &u, 4);
+    }
+  }
+  tinygltf::BufferView view;
+  view.buffer = 0;
+  view.byteOffset = offset;
+  view.byteLength = values.size() * size_t(cs);
+  m->bufferViews.push_back(view);
+  tinygltf::Accessor a;
+  a.bufferView = int(m->bufferViews.size() - 1);
+  a.componentType = component_type;
+  a.normalized = normalized;
+  a.type = type;
+  a.count = values.size() / size_t(nc);
+  if (type == TINYGLTF_TYPE_VEC3 && component_type == TINYGLTF_COMPONENT_TYPE_FLOAT) {
+    a.minValues = {HUGE_VAL, HUGE_VAL, HUGE_VAL};
+    a.maxValues = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    for (size_t i = 0; i < values.size(); ++i) {
+      a.minValues[i % 3] = std::min(a.minValues[i % 3], double(values[i]));
+      a.maxValues[i % 3] = std::max(a.maxValues[i % 3], double(values[i]));
+    }
+  }
+  m->accessors.push_back(a);
+  return int(m->accessors.size() - 1);
+}
+
+std::vector<float> accessor_values(const tinygltf::Model& m, int index) {
+  const tinygltf::Accessor& a = m.accessors[size_t(index)];
+  const tinygltf::BufferView& v = m.bufferViews[size_t(a.bufferView)];
+  const int nc = tinygltf::GetNumComponentsInType(uint32_t(a.type));
+  const int cs = tinygltf::GetComponentSizeInBytes(uint32_t(a.componentType));
+  const size_t stride = v.byteStride ? v.byteStride : size_t(nc * cs);
+  std::vector<float> out;
+  const unsigned char* base = m.buffers[size_t(v.buffer)].data.data() + v.byteOffset + a.byteOffset;
+  for (size_t i = 0; i < a.count; ++i)
+    for (int c = 0; c < nc; ++c) {
+      const unsigned char* p = base + i * stride + size_t(c * cs);
+      double x = 0;
+      if (a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT) {
+        float f;
+        std::memcpy(&f, p, 4);
+        x = f;
+      } else if (cs == 1) {
+        x = p[0] / (a.normalized ? 255.0 : 1.0);
+      } else if (cs == 2) {
+        uint16_t u;
+        std::memcpy(&u, p, 2);
+        x = u / (a.normalized ? 65535.0 : 1.0);
+      } else {
+        uint32_t u;
+        std::memcpy(&u, p, 4);
+        x = u;
+      }
+      out.push_back(float(x));
+    }
+  return out;
+}
+
+void expand_indices(tinygltf::Model* m) {
+  for (tinygltf::Mesh& mesh : m->meshes)
+    for (tinygltf::Primitive& p : mesh.primitives) {
+      if (p.indices < 0) continue;
+      const std::vector<float> idx = accessor_values(*m, p.indices);
+      for (auto& kv : p.attributes) {
+        const tinygltf::Accessor a = m->accessors[size_t(kv.second)];
+        const int nc = tinygltf::GetNumComponentsInType(uint32_t(a.type));
+        const std::vector<float> v = accessor_values(*m, kv.second);
+        std::vector<float> expanded;
+        for (float i : idx)
+          for (int c = 0; c < nc; ++c) expanded.push_back(v[size_t(i) * size_t(nc) + size_t(c)]);
+        kv.second = add_accessor(m, expanded, a.type, a.componentType, a.normalized);
+      }
+      p.indices = -1;
+    }
+}
+
+void merge_models(tinygltf::Model* a, const tinygltf::Model& b) {
+  const int nodes = int(a->nodes.size()), meshes = int(a->meshes.size()), skins = int(a->skins.size());
+  const int materials = int(a->materials.size()), accessors = int(a->accessors.size());
+  const int views = int(a->bufferViews.size());
+  std::vector<unsigned char>& data = a->buffers[0].data;
+  while (data.size() % 16) data.push_back(0);
+  const size_t offset = data.size();
+  data.insert(data.end(), b.buffers[0].data.begin(), b.buffers[0].data.end());
+  for (tinygltf::BufferView v : b.bufferViews) {
+    v.byteOffset += offset;
+    a->bufferViews.push_back(v);
+  }
+  for (tinygltf::Accessor x : b.accessors) {
+    x.bufferView += views;
+    a->accessors.push_back(x);
+  }
+  for (tinygltf::Material x : b.materials) a->materials.push_back(x);
+  for (tinygltf::Mesh x : b.meshes) {
+    for (auto& p : x.primitives) {
+      for (auto& kv : p.attributes) kv.second += accessors;
+      if (p.indices >= 0) p.indices += accessors;
+      if (p.material >= 0) p.material += materials;
+    }
+    a->meshes.push_back(x);
+  }
+  for (tinygltf::Skin x : b.skins) {
+    for (int& j : x.joints) j += nodes;
+    if (x.inverseBindMatrices >= 0) x.inverseBindMatrices += accessors;
+    if (x.skeleton >= 0) x.skeleton += nodes;
+    a->skins.push_back(x);
+  }
+  for (tinygltf::Node x : b.nodes) {
+    for (int& c : x.children) c += nodes;
+    if (x.mesh >= 0) x.mesh += meshes;
+    if (x.skin >= 0) x.skin += skins;
+    a->nodes.push_back(x);
+  }
+  for (tinygltf::Animation x : b.animations) {
+    for (auto& s : x.samplers) s.input += accessors, s.output += accessors;
+    for (auto& c : x.channels) c.target_node += nodes;
+    a->animations.push_back(x);
+  }
+  for (int r : b.scenes[0].nodes) a->scenes[0].nodes.push_back(r + nodes);
+}
+
+}  // namespace test
+}  // namespace poselod

@@ -1,0 +1,30 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// Editing tinygltf models in tests: add attribute accessors, expand indexed primitives, merge
+// two models into one file.
+
+#include <string>
+#include <vector>
+
+#include <tiny_gltf.h>
+
+namespace poselod {
+namespace test {
+
+// Appends `values` (count * components floats) as an accessor of the given component type
+// (integers are rounded; normalized types take values in [0, 1]) and returns its index.
+int add_accessor(tinygltf::Model* m, const std::vector<float>& values, int type, int component_type, bool normalized);
+
+// Reads any accessor as floats (normalized integers mapped to [0, 1]).
+std::vector<float> accessor_values(const tinygltf::Model& m, int accessor);
+
+// Replaces every indexed primitive by a non-indexed one with the same triangles.
+void expand_indices(tinygltf::Model* m);
+
+// Appends b's nodes, meshes, skins, materials, accessors, views and animations to a, with its
+// scene roots added to a's default scene.
+void merge_models(tinygltf::Model* a, const tinygltf::Model& b);
+
+}  // namespace test
+}  // namespace poselod

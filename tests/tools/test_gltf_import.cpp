@@ -1,0 +1,207 @@
+// SPDX-License-Identifier: MIT
+// The glTF variants a bake must read and write back: 8 influences (JOINTS_1/WEIGHTS_1),
+// unsigned short joints and weights, non-indexed primitives, strips and fans, tangents, colours,
+// custom attributes, morph targets, and several skins in one file.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "gltf/gltf_import.h"
+#include "gltf/gltf_io.h"
+#include "procedural/procedural_gltf.h"
+#include "support/gltf_edit.h"
+#include "support/test_support.h"
+
+using namespace poselod;
+
+namespace {
+
+tinygltf::Model rig_model(const ProceduralRig& rig) {
+  tinygltf::Model m;
+  std::string error;
+  REQUIRE(rig_to_gltf(rig, &m, &error));
+  return m;
+}
+
+tinygltf::Model bake(const tinygltf::Model& in, const std::string& name, const std::vector<std::string>& extra,
+                     nlohmann::json* report = nullptr) {
+  const std::string dir = test::temp_dir("import_" + name);
+  std::string error, output;
+  REQUIRE(save_gltf(in, dir + "/in.glb", &error));
+  std::vector<std::string> args = {"bake", dir + "/in.glb", "-o", dir + "/out.glb", "--report", dir + "/r.json", "--quiet"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const int rc = test::run_poselod(args, &output);
+  INFO(output);
+  REQUIRE(rc == 0);
+  if (report) *report = nlohmann::json::parse(test::read_file(dir + "/r.json"));
+  tinygltf::Model out;
+  std::vector<std::string> warnings;
+  REQUIRE(load_gltf(dir + "/out.glb", &out, &error, &warnings));
+  ImportedScene scene;
+  REQUIRE(import_scene(out, &scene, &error));  // the output is valid input again
+  return out;
+}
+
+int attr(const tinygltf::Model& m, size_t mesh, const char* name) {
+  const auto& a = m.meshes[mesh].primitives[0].attributes;
+  auto it = a.find(name);
+  return it == a.end() ? -1 : it->second;
+}
+
+}  // namespace
+
+TEST_CASE("Eight influences in unsigned short joints and weights are read, capped and quantized exactly",
+          "[tools][gltf][import]") {
+  tinygltf::Model m = rig_model(make_figure(FigureOptions{24, 1}));
+  auto& attrs = m.meshes[0].primitives[0].attributes;
+  const std::vector<float> j0 = test::accessor_values(m, attrs["JOINTS_0"]);
+  std::vector<float> w0 = test::accessor_values(m, attrs["WEIGHTS_0"]);
+  const size_t nv = w0.size() / 4;
+  std::vector<float> j1(nv * 4), w1(nv * 4);
+  for (size_t v = 0; v < nv; ++v) {
+    for (int k = 0; k < 4; ++k) {
+      w0[v * 4 + size_t(k)] *= 0.92f;
+      j1[v * 4 + size_t(k)] = float(20 + k);  // Left/RightToeBase region joints, distinct from set 0 mostly
+      w1[v * 4 + size_t(k)] = 0.02f;
+    }
+  }
+  attrs["JOINTS_0"] = test::add_accessor(&m, j0, TINYGLTF_TYPE_VEC4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, false);
+  attrs["WEIGHTS_0"] = test::add_accessor(&m, w0, TINYGLTF_TYPE_VEC4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, true);
+  attrs["JOINTS_1"] = test::add_accessor(&m, j1, TINYGLTF_TYPE_VEC4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, false);
+  attrs["WEIGHTS_1"] = test::add_accessor(&m, w1, TINYGLTF_TYPE_VEC4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, true);
+
+  for (const char* cap : {"8", "4"}) {
+    CAPTURE(cap);
+    const tinygltf::Model out = bake(m, std::string("eight_") + cap, {"--ratio", "0.2", "--influences", cap});
+    REQUIRE(attr(out, 0, "JOINTS_1") >= 0);
+    REQUIRE(attr(out, 0, "WEIGHTS_1") >= 0);
+    CHECK(out.accessors[size_t(attr(out, 0, "WEIGHTS_1"))].componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
+    CHECK(out.accessors[size_t(attr(out, 0, "JOINTS_0"))].componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
+    const std::vector<float> a = test::accessor_values(out, attr(out, 0, "WEIGHTS_0"));
+    const std::vector<float> b = test::accessor_values(out, attr(out, 0, "WEIGHTS_1"));
+    size_t max_used = 0;
+    for (size_t v = 0; v < a.size() / 4; ++v) {
+      long sum = 0;
+      size_t used = 0;
+      for (int k = 0; k < 4; ++k) {
+        sum += std::lround(a[v * 4 + size_t(k)] * 65535.0) + std::lround(b[v * 4 + size_t(k)] * 65535.0);
+        used += (a[v * 4 + size_t(k)] > 0) + (b[v * 4 + size_t(k)] > 0);
+      }
+      CHECK(sum == 65535);
+      max_used = std::max(max_used, used);
+    }
+    CHECK(max_used == size_t(std::atoi(cap)));
+  }
+}
+
+TEST_CASE("Non-indexed primitives weld into the same mesh", "[tools][gltf][import]") {
+  tinygltf::Model indexed = rig_model(make_figure(FigureOptions{24, 1}));
+  tinygltf::Model expanded = indexed;
+  test::expand_indices(&expanded);
+  REQUIRE(expanded.meshes[0].primitives[0].indices == -1);
+  nlohmann::json ra, rb;
+  bake(indexed, "indexed", {"--ratio", "0.1"}, &ra);
+  bake(expanded, "expanded", {"--ratio", "0.1"}, &rb);
+  CHECK(rb["triangles"]["after"] == ra["triangles"]["after"]);
+  CHECK(rb["meshes"][0]["points"] == ra["meshes"][0]["points"]);
+  // Identical corners became shared vertices again: not three per triangle.
+  CHECK(rb["vertices"]["after"].get<double>() < 1.1 * ra["vertices"]["after"].get<double>());
+}
+
+TEST_CASE("Triangle strips and fans are converted and simplified", "[tools][gltf][import]") {
+  tinygltf::Model m = rig_model(make_leg());
+  // A static ribbon as a strip (2 x 41 vertices) and a disc as a fan, in a second mesh.
+  std::vector<float> strip, fan;
+  for (int i = 0; i <= 40; ++i) {
+    const float x = float(i) * 0.05f, z = 0.02f * std::sin(float(i) * 0.3f);
+    strip.insert(strip.end(), {x, 0.0f, z, x, 0.1f, z});
+  }
+  fan.insert(fan.end(), {0, 0, 0});
+  for (int i = 0; i <= 32; ++i) {
+    const float a = float(i) / 32.0f * 6.2831853f;
+    fan.insert(fan.end(), {std::cos(a), std::sin(a), 0.05f * std::cos(3 * a)});
+  }
+  tinygltf::Mesh mesh;
+  mesh.name = "ribbons";
+  for (const auto* p : {&strip, &fan}) {
+    tinygltf::Primitive prim;
+    prim.mode = p == &strip ? TINYGLTF_MODE_TRIANGLE_STRIP : TINYGLTF_MODE_TRIANGLE_FAN;
+    prim.attributes["POSITION"] = test::add_accessor(&m, *p, TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT, false);
+    mesh.primitives.push_back(prim);
+  }
+  m.meshes.push_back(mesh);
+  tinygltf::Node node;
+  node.mesh = int(m.meshes.size() - 1);
+  m.nodes.push_back(node);
+  m.scenes[0].nodes.push_back(int(m.nodes.size() - 1));
+  nlohmann::json r;
+  const tinygltf::Model out = bake(m, "strips", {"--ratio", "0.5"}, &r);
+  REQUIRE(out.meshes[1].primitives.size() == 2);
+  for (const auto& p : out.meshes[1].primitives) CHECK(p.mode == TINYGLTF_MODE_TRIANGLES);
+  CHECK(r["meshes"][1]["triangles"]["before"] == 80 + 32);
+  CHECK(r["meshes"][1]["skinned"] == false);
+}
+
+TEST_CASE("Tangents, colours, custom attributes and morph targets are carried", "[tools][gltf][import]") {
+  const ProceduralRig leg = make_leg();
+  tinygltf::Model m = rig_model(leg);
+  tinygltf::Primitive& p = m.meshes[0].primitives[0];
+  const size_t nv = leg.mesh.vertex_count();
+  std::vector<float> tangent, color, id, delta;
+  for (size_t v = 0; v < nv; ++v) {
+    const float a = std::atan2(leg.mesh.z[v], leg.mesh.x[v]);
+    tangent.insert(tangent.end(), {-std::sin(a), 0.0f, std::cos(a), v % 2 ? 1.0f : -1.0f});
+    color.insert(color.end(), {leg.mesh.y[v], 0.5f, 1.0f - leg.mesh.y[v], 1.0f});
+    id.push_back(leg.mesh.y[v] > 0.5f ? 7.0f : 3.0f);
+    delta.insert(delta.end(), {0.0f, 0.0f, 0.05f * leg.mesh.y[v]});
+  }
+  p.attributes["TANGENT"] = test::add_accessor(&m, tangent, TINYGLTF_TYPE_VEC4, TINYGLTF_COMPONENT_TYPE_FLOAT, false);
+  p.attributes["COLOR_0"] = test::add_accessor(&m, color, TINYGLTF_TYPE_VEC4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, true);
+  p.attributes["_ID"] = test::add_accessor(&m, id, TINYGLTF_TYPE_SCALAR, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, false);
+  p.targets.push_back({{"POSITION", test::add_accessor(&m, delta, TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT, false)}});
+  m.meshes[0].weights = {0.0};
+  const tinygltf::Model out = bake(m, "attributes", {"--ratio", "0.25"});
+  const tinygltf::Primitive& q = out.meshes[0].primitives[0];
+  const size_t out_nv = out.accessors[size_t(q.attributes.at("POSITION"))].count;
+  const std::vector<float> t = test::accessor_values(out, q.attributes.at("TANGENT"));
+  for (size_t v = 0; v < out_nv; ++v) {
+    CHECK(std::sqrt(t[v * 4] * t[v * 4] + t[v * 4 + 1] * t[v * 4 + 1] + t[v * 4 + 2] * t[v * 4 + 2]) == Approx(1.0).margin(1e-5));
+    CHECK(std::fabs(t[v * 4 + 3]) == 1.0f);
+  }
+  CHECK(out.accessors[size_t(q.attributes.at("COLOR_0"))].count == out_nv);
+  const tinygltf::Accessor& ida = out.accessors[size_t(q.attributes.at("_ID"))];
+  CHECK(ida.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
+  for (float v : test::accessor_values(out, q.attributes.at("_ID"))) CHECK((v == 3.0f || v == 7.0f));
+  REQUIRE(q.targets.size() == 1);
+  const tinygltf::Accessor& ta = out.accessors[size_t(q.targets[0].at("POSITION"))];
+  CHECK(ta.count == out_nv);
+  CHECK(ta.minValues.size() == 3);
+  CHECK(out.meshes[0].weights.size() == 1);
+  // The morph delta still follows the surface: 0.05 * y at each output vertex (to within what
+  // interpolating along the edge gives when the optimal position lies off the edge).
+  const std::vector<float> pos = test::accessor_values(out, q.attributes.at("POSITION"));
+  const std::vector<float> d = test::accessor_values(out, q.targets[0].at("POSITION"));
+  for (size_t v = 0; v < out_nv; ++v) CHECK(d[v * 3 + 2] == Approx(0.05f * pos[v * 3 + 1]).margin(1e-3));
+}
+
+TEST_CASE("Several skins in one file: each mesh keeps its own skin", "[tools][gltf][import]") {
+  tinygltf::Model m = rig_model(make_figure(FigureOptions{24, 1}));
+  test::merge_models(&m, rig_model(make_leg()));
+  REQUIRE(m.skins.size() == 2);
+  nlohmann::json r;
+  const tinygltf::Model out = bake(m, "two_skins", {"--ratio", "0.2"}, &r);
+  CHECK(out.skins.size() == 2);
+  CHECK(out.skins[1].joints == m.skins[1].joints);
+  REQUIRE(r["meshes"].size() == 2);
+  for (const auto& mesh : r["meshes"]) {
+    CHECK(mesh["skinned"] == true);
+    CHECK(mesh["reached_target"] == true);
+  }
+  // The leg's joints index the leg's skin (2 joints), not the figure's.
+  const std::vector<float> j = test::accessor_values(out, attr(out, 1, "JOINTS_0"));
+  for (float x : j) CHECK(x < 2.0f);
+  for (size_t i = 0; i < m.nodes.size(); ++i) CHECK(out.nodes[i].skin == m.nodes[i].skin);
+}
