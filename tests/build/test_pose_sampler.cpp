@@ -85,6 +85,15 @@ TEST_CASE("Latin hypercube sampling puts one knee angle in each stratum", "[buil
   for (int c : strata) CHECK(c == 1);
 }
 
+TEST_CASE("A fixed non-zero angle poses the joint exactly", "[build][poses]") {
+  const ProceduralRig leg = make_leg();
+  PoseModel model = fixed_pose_model(leg.skeleton);
+  model.joints[1].flex = ParamDistribution::fixed(0.7);
+  model.joints[1].flex_toward = BodyDirection::kBack;
+  const PoseSet set = sample(leg, model, 3, SamplerKind::kLatinHypercube, 1);
+  for (size_t p = 0; p < 3; ++p) CHECK(knee_angle(set, p) == Approx(0.7));
+}
+
 TEST_CASE("Stratified sampling halves the first dimension", "[build][poses]") {
   const ProceduralRig leg = make_leg();
   PoseModel model = fixed_pose_model(leg.skeleton);

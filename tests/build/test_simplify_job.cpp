@@ -342,3 +342,63 @@ TEST_CASE("SimplifyJob is deterministic", "[build][simplify][determinism]") {
   CHECK(a.weights[0] == b.weights[0]);
   CHECK(a.attributes[0].values == b.attributes[0].values);
 }
+
+namespace {
+
+// Output faces whose normal, in the given pose, opposes the normal of the input face they stand
+// for: the input face closest to the output face's centroid in the bind pose (brute force). The
+// correspondence is taken in the bind pose because a posed input can interpenetrate itself.
+size_t posed_flips(const SkinnedMesh& in, const SkinnedMesh& out, const SkinningPoses& poses, size_t pose) {
+  const SkinningPoses bind = SkinningPoses::make_bind_pose(poses.joint_count);
+  const std::vector<double> bi = test::skin(in, bind), bo = test::skin(out, bind);
+  const std::vector<double> pi = test::skin(in, poses, pose), po = test::skin(out, poses, pose);
+  auto normal = [](const std::vector<double>& p, const uint32_t* f, double n[3]) {
+    const double* a = &p[f[0] * 3];
+    const double* b = &p[f[1] * 3];
+    const double* c = &p[f[2] * 3];
+    const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  };
+  size_t flips = 0;
+  for (size_t t = 0; t < out.triangle_count(); ++t) {
+    const uint32_t* f = &out.indices[t * 3];
+    double c[3], n[3];
+    for (int i = 0; i < 3; ++i) c[i] = (bo[f[0] * 3 + size_t(i)] + bo[f[1] * 3 + size_t(i)] + bo[f[2] * 3 + size_t(i)]) / 3;
+    double best = HUGE_VAL;
+    size_t best_t = 0;
+    for (size_t s = 0; s < in.triangle_count(); ++s) {
+      const uint32_t* g = &in.indices[s * 3];
+      const double d = test::point_triangle_distance_sq(c, &bi[g[0] * 3], &bi[g[1] * 3], &bi[g[2] * 3]);
+      if (d < best) best = d, best_t = s;
+    }
+    double m[3];
+    normal(po, f, n);
+    normal(pi, &in.indices[best_t * 3], m);
+    if (n[0] * m[0] + n[1] * m[1] + n[2] * m[2] < 0) ++flips;
+  }
+  return flips;
+}
+
+}  // namespace
+
+TEST_CASE("The sampled-pose flip check keeps faces from turning over in those poses", "[build][simplify]") {
+  // The check stops each collapse from turning a face over in a check pose; it does not bound the
+  // turn that many collapses add up to, so it lowers the count of posed inversions rather than
+  // removing them. Measured over two targets, in all 24 poses (8 of them checked).
+  const ProceduralRig figure = make_figure(FigureOptions{32, 2});
+  const SkinningPoses poses = table_poses(figure, 24);
+  size_t flips[2] = {0, 0};
+  for (int check = 0; check < 2; ++check) {
+    for (size_t div : {10, 20}) {
+      SimplifyOptions o;
+      o.target_triangle_count = figure.mesh.triangle_count() / div;
+      o.pose_flip_check = check == 1;
+      const SkinnedMesh out = simplify(figure.mesh, &poses, o);
+      for (size_t p = 0; p < poses.pose_count; ++p) flips[check] += posed_flips(figure.mesh, out, poses, p);
+    }
+  }
+  CAPTURE(flips[0], flips[1]);
+  CHECK(double(flips[1]) < 0.75 * double(flips[0]));
+}

@@ -121,6 +121,7 @@ CollapseEngine::CollapseEngine(EngineSetup setup) : s_(std::move(setup)) {
   // Posed positions for the flip check.
   if (s_.check_poses && s_.options.pose_flip_check && slot_count_ > 0) check_count_ = s_.check_poses->pose_count;
   check_pos_.resize(np * check_count_ * 3);
+  check_scratch_.resize(check_count_ * 3);
   for (size_t p = 0; p < np && check_count_ > 0; ++p) {
     const double pos[3] = {x_[p], y_[p], z_[p]};
     skin_check(infl_[p], pos, &check_pos_[p * check_count_ * 3]);
@@ -448,7 +449,7 @@ bool CollapseEngine::link_condition(uint32_t u, uint32_t v) {
 
 bool CollapseEngine::geometry_ok(const Candidate& c, const InfluenceSet& infl) {
   const double w[3] = {c.pos[0], c.pos[1], c.pos[2]};
-  float wp[8 * 3];
+  float* wp = check_scratch_.data();  // the new point in each check pose
   const bool checks = check_count_ > 0;
   if (checks) {
     if (c.moves || c.t < 1.0)

@@ -60,9 +60,11 @@ struct JointPoseSpec {
   ParamDistribution translate[3] = {ParamDistribution::fixed(0), ParamDistribution::fixed(0), ParamDistribution::fixed(0)};
   ParamDistribution scale[3] = {ParamDistribution::fixed(1), ParamDistribution::fixed(1), ParamDistribution::fixed(1)};
 
-  bool rotates() const { return cone_angle > 0 || flex.varies() || side.varies() || twist.varies(); }
-  bool translates() const { return translate[0].varies() || translate[1].varies() || translate[2].varies(); }
-  bool scales() const { return scale[0].varies() || scale[1].varies() || scale[2].varies(); }
+  // A parameter moves the joint when it varies or is fixed away from the bind value.
+  static bool moves(const ParamDistribution& p, double rest) { return p.varies() || p.mean != rest; }
+  bool rotates() const { return cone_angle > 0 || moves(flex, 0) || moves(side, 0) || moves(twist, 0); }
+  bool translates() const { return moves(translate[0], 0) || moves(translate[1], 0) || moves(translate[2], 0); }
+  bool scales() const { return moves(scale[0], 1) || moves(scale[1], 1) || moves(scale[2], 1); }
   bool fixed() const { return !rotates() && !translates() && !scales(); }
 };
 

@@ -92,6 +92,7 @@ class CollapseEngine {
   std::vector<float> q_;
   size_t check_count_ = 0;
   std::vector<float> check_pos_;  // [point][check][3]
+  std::vector<float> check_scratch_;  // [check][3]
 
   std::vector<VertexAttribute> attributes_;  // working copies, per render vertex
   std::vector<uint8_t> vertex_changed_;
