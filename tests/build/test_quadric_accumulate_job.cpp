@@ -14,29 +14,8 @@ using namespace poselod;
 
 namespace {
 
-struct Fixture {
-  SkinnedMesh mesh;
-  WeldedMesh welded;
-};
-
 QuadricAccumulateJob make_job(const WeldedMesh& w, const SkinningPoses* poses, std::vector<QuadricStreams>* out) {
-  QuadricAccumulateJob job;
-  job.point_count = w.point_count;
-  job.x = w.x;
-  job.y = w.y;
-  job.z = w.z;
-  job.influence_count = w.influence_count;
-  for (uint32_t s = 0; s < w.influence_count; ++s) {
-    job.joints[s] = w.joints[s];
-    job.weights[s] = w.weights[s];
-  }
-  job.triangles = w.triangle_points;
-  job.point_triangle_offsets = w.point_triangle_offsets;
-  job.point_triangles = w.point_triangles;
-  job.border_edges = w.border_edges;
-  job.border_edge_triangle = w.border_edge_triangle;
-  job.point_border_offsets = w.point_border_offsets;
-  job.point_borders = w.point_borders;
+  QuadricAccumulateJob job = QuadricAccumulateJob::from_welded(w);
   job.poses = poses;
   job.out = out;
   return job;

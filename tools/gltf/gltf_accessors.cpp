@@ -220,6 +220,16 @@ bool read_accessor_uints(const tinygltf::Model& model, int index, const std::vec
   return true;
 }
 
+int AccessorWriter::add_view(tinygltf::Model* model, size_t offset, size_t length, int target) {
+  tinygltf::BufferView view;
+  view.buffer = 0;
+  view.byteOffset = offset;
+  view.byteLength = length;
+  view.target = target;
+  model->bufferViews.push_back(view);
+  return int(model->bufferViews.size() - 1);
+}
+
 size_t AccessorWriter::align(size_t alignment) {
   while (bytes_.size() % alignment) bytes_.push_back(0);
   return bytes_.size();
@@ -228,12 +238,7 @@ size_t AccessorWriter::align(size_t alignment) {
 int AccessorWriter::add_bytes(tinygltf::Model* model, const unsigned char* bytes, size_t size) {
   const size_t offset = align(4);
   bytes_.insert(bytes_.end(), bytes, bytes + size);
-  tinygltf::BufferView view;
-  view.buffer = 0;
-  view.byteOffset = offset;
-  view.byteLength = size;
-  model->bufferViews.push_back(view);
-  return int(model->bufferViews.size() - 1);
+  return add_view(model, offset, size, 0);
 }
 
 int AccessorWriter::add_floats(tinygltf::Model* model, const std::vector<float>& data, int type, int component_type,
@@ -276,14 +281,8 @@ int AccessorWriter::add_floats(tinygltf::Model* model, const std::vector<float>&
       }
     }
   }
-  tinygltf::BufferView view;
-  view.buffer = 0;
-  view.byteOffset = offset;
-  view.byteLength = bytes_.size() - offset;
-  view.target = target;
-  model->bufferViews.push_back(view);
   tinygltf::Accessor a;
-  a.bufferView = int(model->bufferViews.size() - 1);
+  a.bufferView = add_view(model, offset, bytes_.size() - offset, target);
   a.byteOffset = 0;
   a.componentType = component_type;
   a.normalized = normalized;
@@ -321,14 +320,8 @@ int AccessorWriter::add_uints(tinygltf::Model* model, const std::vector<uint32_t
       std::memcpy(p + i * 4, &v, 4);
     }
   }
-  tinygltf::BufferView view;
-  view.buffer = 0;
-  view.byteOffset = offset;
-  view.byteLength = bytes_.size() - offset;
-  view.target = target;
-  model->bufferViews.push_back(view);
   tinygltf::Accessor a;
-  a.bufferView = int(model->bufferViews.size() - 1);
+  a.bufferView = add_view(model, offset, bytes_.size() - offset, target);
   a.componentType = component_type;
   a.count = count;
   a.type = type;

@@ -48,6 +48,7 @@ class AccessorWriter {
 
  private:
   size_t align(size_t alignment);
+  int add_view(tinygltf::Model* model, size_t offset, size_t length, int target);
   std::vector<unsigned char> bytes_;
 };
 

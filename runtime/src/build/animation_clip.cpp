@@ -1,16 +1,13 @@
 // SPDX-License-Identifier: MIT
 #include "poselod/build/animation_clip.h"
 
+#include "internal/invalid.h"
+
 #include <algorithm>
 #include <cmath>
 
 namespace poselod {
 namespace {
-
-Status fail(std::string* out, std::string message) {
-  if (out) *out = std::move(message);
-  return Status::kInvalidArgument;
-}
 
 uint32_t components(ChannelPath path) { return path == ChannelPath::kRotation ? 4 : 3; }
 
@@ -64,18 +61,18 @@ Status AnimationClip::validate(const Skeleton& skeleton, std::string* out_messag
   for (size_t i = 0; i < channels.size(); ++i) {
     const AnimationChannel& c = channels[i];
     const std::string where = "animation '" + name + "' channel " + std::to_string(i);
-    if (c.node >= skeleton.nodes.size()) return fail(out_message, where + " targets a missing node");
-    if (c.times.empty()) return fail(out_message, where + " has no keys");
+    if (c.node >= skeleton.nodes.size()) return internal::invalid(out_message, where + " targets a missing node");
+    if (c.times.empty()) return internal::invalid(out_message, where + " has no keys");
     for (size_t k = 0; k < c.times.size(); ++k) {
-      if (!std::isfinite(c.times[k])) return fail(out_message, where + " has a non-finite key time");
-      if (k > 0 && c.times[k] < c.times[k - 1]) return fail(out_message, where + " has decreasing key times");
+      if (!std::isfinite(c.times[k])) return internal::invalid(out_message, where + " has a non-finite key time");
+      if (k > 0 && c.times[k] < c.times[k - 1]) return internal::invalid(out_message, where + " has decreasing key times");
     }
     const size_t per_key = components(c.path) * (c.interpolation == Interpolation::kCubicSpline ? 3 : 1);
     if (c.values.size() != c.times.size() * per_key)
-      return fail(out_message, where + " has " + std::to_string(c.values.size()) + " values for " +
+      return internal::invalid(out_message, where + " has " + std::to_string(c.values.size()) + " values for " +
                                    std::to_string(c.times.size()) + " keys");
     for (float v : c.values)
-      if (!std::isfinite(v)) return fail(out_message, where + " has a non-finite value");
+      if (!std::isfinite(v)) return internal::invalid(out_message, where + " has a non-finite value");
   }
   return Status::kOk;
 }

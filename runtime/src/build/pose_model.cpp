@@ -1,17 +1,14 @@
 // SPDX-License-Identifier: MIT
 #include "poselod/build/pose_model.h"
 
+#include "internal/invalid.h"
+
 #include <cmath>
 
 namespace poselod {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-Status fail(std::string* out, std::string message) {
-  if (out) *out = std::move(message);
-  return Status::kInvalidArgument;
-}
 
 bool param_ok(const ParamDistribution& p, bool positive) {
   if (!std::isfinite(p.lo) || !std::isfinite(p.hi) || !std::isfinite(p.mean) || !std::isfinite(p.sigma)) return false;
@@ -62,26 +59,26 @@ void complete_frame(double bone[3], double flex[3], double side[3]) {
 
 Status PoseModel::validate(const Skeleton& skeleton, std::string* out_message) const {
   if (joints.size() != skeleton.nodes.size())
-    return fail(out_message, "the pose model has " + std::to_string(joints.size()) + " joints for " +
+    return internal::invalid(out_message, "the pose model has " + std::to_string(joints.size()) + " joints for " +
                                  std::to_string(skeleton.nodes.size()) + " nodes");
   for (size_t i = 0; i < joints.size(); ++i) {
     const JointPoseSpec& j = joints[i];
     const std::string where = "pose model joint '" + skeleton.nodes[i].name + "'";
     if (!param_ok(j.flex, false) || !param_ok(j.side, false) || !param_ok(j.twist, false))
-      return fail(out_message, where + " has an invalid rotation range");
+      return internal::invalid(out_message, where + " has an invalid rotation range");
     if (j.side.lo < -0.5 * kPi - 1e-9 || j.side.hi > 0.5 * kPi + 1e-9)
-      return fail(out_message, where + " has a side range outside [-90, 90] degrees");
+      return internal::invalid(out_message, where + " has a side range outside [-90, 90] degrees");
     if (!(j.cone_angle >= 0 && j.cone_angle <= kPi + 1e-9))
-      return fail(out_message, where + " has a cone angle outside [0, 180] degrees");
+      return internal::invalid(out_message, where + " has a cone angle outside [0, 180] degrees");
     for (int a = 0; a < 3; ++a) {
-      if (!param_ok(j.translate[a], false)) return fail(out_message, where + " has an invalid translation range");
-      if (!param_ok(j.scale[a], true)) return fail(out_message, where + " has an invalid scale range");
+      if (!param_ok(j.translate[a], false)) return internal::invalid(out_message, where + " has an invalid translation range");
+      if (!param_ok(j.scale[a], true)) return internal::invalid(out_message, where + " has an invalid scale range");
     }
     if (j.explicit_axes) {
       double c[3];
       cross3(j.bone_axis, j.flex_axis, c);
       if (norm3(j.bone_axis) < 1e-9 || norm3(c) < 1e-6 * norm3(j.bone_axis) * norm3(j.flex_axis))
-        return fail(out_message, where + " has zero or parallel axes");
+        return internal::invalid(out_message, where + " has zero or parallel axes");
     }
   }
   return Status::kOk;

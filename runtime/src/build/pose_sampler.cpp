@@ -4,6 +4,8 @@
 // McKay, Beckman & Conover 1979. Equal-area swing parametrization after Arvo 1995.
 #include "poselod/build/pose_sampler.h"
 
+#include "internal/invalid.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -15,11 +17,6 @@ namespace poselod {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-
-Status fail(std::string* out, std::string message) {
-  if (out) *out = std::move(message);
-  return Status::kInvalidArgument;
-}
 
 double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 void cross3(const double a[3], const double b[3], double out[3]) {
@@ -212,18 +209,18 @@ const char* to_string(SamplerKind kind) {
 }
 
 Status PoseSamplerJob::validate(std::string* out_message) const {
-  if (!skeleton || !out) return fail(out_message, "skeleton and out must be set");
+  if (!skeleton || !out) return internal::invalid(out_message, "skeleton and out must be set");
   if (model_pose_count > 0) {
-    if (!model) return fail(out_message, "model poses requested without a pose model");
+    if (!model) return internal::invalid(out_message, "model poses requested without a pose model");
     if (Status s = model->validate(*skeleton, out_message); s != Status::kOk) return s;
   }
-  if (clip_pose_count > 0 && clips.empty()) return fail(out_message, "clip poses requested without clips");
+  if (clip_pose_count > 0 && clips.empty()) return internal::invalid(out_message, "clip poses requested without clips");
   for (const AnimationClip* c : clips) {
-    if (!c) return fail(out_message, "null clip");
+    if (!c) return internal::invalid(out_message, "null clip");
     if (Status s = c->validate(*skeleton, out_message); s != Status::kOk) return s;
   }
-  if (!(bind_weight >= 0 && bind_weight < 1)) return fail(out_message, "bind_weight must be in [0, 1)");
-  if (model_pose_count + clip_pose_count == 0 && bind_weight == 0) return fail(out_message, "no poses requested");
+  if (!(bind_weight >= 0 && bind_weight < 1)) return internal::invalid(out_message, "bind_weight must be in [0, 1)");
+  if (model_pose_count + clip_pose_count == 0 && bind_weight == 0) return internal::invalid(out_message, "no poses requested");
   return Status::kOk;
 }
 

@@ -53,6 +53,27 @@ void blend_block(const QuadricAccumulateJob& job, const float* K, size_t begin, 
 
 }  // namespace
 
+QuadricAccumulateJob QuadricAccumulateJob::from_welded(const WeldedMesh& w) {
+  QuadricAccumulateJob job;
+  job.point_count = w.point_count;
+  job.x = w.x;
+  job.y = w.y;
+  job.z = w.z;
+  job.influence_count = w.influence_count;
+  for (uint32_t s = 0; s < w.influence_count; ++s) {
+    job.joints[s] = w.joints[s];
+    job.weights[s] = w.weights[s];
+  }
+  job.triangles = w.triangle_points;
+  job.point_triangle_offsets = w.point_triangle_offsets;
+  job.point_triangles = w.point_triangles;
+  job.border_edges = w.border_edges;
+  job.border_edge_triangle = w.border_edge_triangle;
+  job.point_border_offsets = w.point_border_offsets;
+  job.point_borders = w.point_borders;
+  return job;
+}
+
 Status QuadricAccumulateJob::validate() const {
   const size_t padded = padded_count(point_count);
   if (point_count == 0 || x.size() < padded || y.size() < padded || z.size() < padded)

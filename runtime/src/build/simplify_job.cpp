@@ -6,17 +6,13 @@
 #include <cmath>
 
 #include "internal/collapse_engine.h"
+#include "internal/invalid.h"
 #include "poselod/base/simd.h"
 #include "poselod/build/quadric_accumulate_job.h"
 #include "poselod/build/welded_mesh.h"
 
 namespace poselod {
 namespace {
-
-Status fail(std::string* out, const std::string& message) {
-  if (out) *out = message;
-  return Status::kInvalidArgument;
-}
 
 double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -58,17 +54,17 @@ const char* to_string(Placement placement) {
 }
 
 Status SimplifyJob::validate(std::string* out_message) const {
-  if (!mesh || !out_mesh) return fail(out_message, "mesh and out_mesh must be set");
+  if (!mesh || !out_mesh) return internal::invalid(out_message, "mesh and out_mesh must be set");
   if (Status s = mesh->validate(out_message); s != Status::kOk) return s;
   const bool skinned = mesh->influence_count > 0;
   if (skinned && options.method != Method::kStatic) {
-    if (!poses) return fail(out_message, "a skinned mesh needs poses for the pose and dsd methods");
-    if (poses->validate() != Status::kOk) return fail(out_message, "invalid poses");
-    if (poses->joint_count < mesh->joint_count) return fail(out_message, "poses have fewer joints than the mesh");
+    if (!poses) return internal::invalid(out_message, "a skinned mesh needs poses for the pose and dsd methods");
+    if (poses->validate() != Status::kOk) return internal::invalid(out_message, "invalid poses");
+    if (poses->joint_count < mesh->joint_count) return internal::invalid(out_message, "poses have fewer joints than the mesh");
   }
   if (skinned && (options.influence_cap == 0 || options.influence_cap > mesh->influence_count))
-    return fail(out_message, "influence_cap must be between 1 and the mesh's influence count");
-  if (poses && skinned && poses->validate() != Status::kOk) return fail(out_message, "invalid poses");
+    return internal::invalid(out_message, "influence_cap must be between 1 and the mesh's influence count");
+  if (poses && skinned && poses->validate() != Status::kOk) return internal::invalid(out_message, "invalid poses");
   return Status::kOk;
 }
 
@@ -119,28 +115,15 @@ Status SimplifyJob::run(std::string* out_message) const {
   std::vector<QuadricStreams> quadrics;
   if (progress) progress(progress_user, "quadrics", 0.0);
   if (np > 0) {
-    QuadricAccumulateJob job;
-    job.point_count = np;
-    job.x = xn;
+    QuadricAccumulateJob job = QuadricAccumulateJob::from_welded(welded);
+    job.x = xn;  // normalized coordinates for float precision
     job.y = yn;
     job.z = zn;
-    job.influence_count = welded.influence_count;
-    for (uint32_t s = 0; s < welded.influence_count; ++s) {
-      job.joints[s] = welded.joints[s];
-      job.weights[s] = welded.weights[s];
-    }
-    job.triangles = welded.triangle_points;
-    job.point_triangle_offsets = welded.point_triangle_offsets;
-    job.point_triangles = welded.point_triangles;
-    job.border_edges = welded.border_edges;
-    job.border_edge_triangle = welded.border_edge_triangle;
-    job.point_border_offsets = welded.point_border_offsets;
-    job.point_borders = welded.point_borders;
     job.border_weight = options.border_weight;
     job.poses = &quadric_poses;
     job.separate_poses = method == Method::kDsd;
     job.out = &quadrics;
-    if (Status s = job.run(); s != Status::kOk) return fail(out_message, "quadric accumulation failed");
+    if (Status s = job.run(); s != Status::kOk) return internal::invalid(out_message, "quadric accumulation failed");
   }
   if (progress) progress(progress_user, "quadrics", 1.0);
   const double seconds_quadrics = seconds_since(t0);

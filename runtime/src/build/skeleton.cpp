@@ -1,26 +1,19 @@
 // SPDX-License-Identifier: MIT
 #include "poselod/build/skeleton.h"
 
+#include "internal/invalid.h"
+
 #include <functional>
 
 namespace poselod {
-namespace {
-
-Status fail(std::string* out, std::string message) {
-  if (out) *out = std::move(message);
-  return Status::kInvalidArgument;
-}
-
-}  // namespace
-
 Status Skeleton::validate(std::string* out_message) const {
   const size_t n = nodes.size();
   for (size_t i = 0; i < n; ++i) {
     const int32_t p = nodes[i].parent;
     if (p < -1 || p >= int32_t(n) || p == int32_t(i))
-      return fail(out_message, "node " + std::to_string(i) + " has an invalid parent");
+      return internal::invalid(out_message, "node " + std::to_string(i) + " has an invalid parent");
     if (!nodes[i].rest_matrix.is_finite())
-      return fail(out_message, "node " + std::to_string(i) + " has a non-finite transform");
+      return internal::invalid(out_message, "node " + std::to_string(i) + " has a non-finite transform");
   }
   // Cycle check in O(n): walk up from each unvisited node, marking the path; meeting the
   // current path again is a cycle, meeting a finished node ends the walk.
@@ -35,24 +28,24 @@ Status Skeleton::validate(std::string* out_message) const {
       p = nodes[size_t(p)].parent;
     }
     if (p >= 0 && state[size_t(p)] == 1)
-      return fail(out_message, "the node hierarchy has a cycle through node " + std::to_string(p));
+      return internal::invalid(out_message, "the node hierarchy has a cycle through node " + std::to_string(p));
     for (size_t k : path) state[k] = 2;
   }
   for (size_t s = 0; s < skins.size(); ++s) {
     const Skin& skin = skins[s];
     if (skin.inverse_bind.size() != skin.joints.size())
-      return fail(out_message, "skin " + std::to_string(s) + " has " + std::to_string(skin.inverse_bind.size()) +
+      return internal::invalid(out_message, "skin " + std::to_string(s) + " has " + std::to_string(skin.inverse_bind.size()) +
                                    " inverse bind matrices for " + std::to_string(skin.joints.size()) + " joints");
     std::vector<uint8_t> seen(n, 0);
     for (size_t j = 0; j < skin.joints.size(); ++j) {
       const uint32_t node = skin.joints[j];
-      if (node >= n) return fail(out_message, "skin " + std::to_string(s) + " joint " + std::to_string(j) + " is not a node");
-      if (seen[node]) return fail(out_message, "skin " + std::to_string(s) + " lists node " + std::to_string(node) + " twice");
+      if (node >= n) return internal::invalid(out_message, "skin " + std::to_string(s) + " joint " + std::to_string(j) + " is not a node");
+      if (seen[node]) return internal::invalid(out_message, "skin " + std::to_string(s) + " lists node " + std::to_string(node) + " twice");
       seen[node] = 1;
       bool ok = false;
       inverse(skin.inverse_bind[j], &ok);
       if (!skin.inverse_bind[j].is_finite() || !ok)
-        return fail(out_message, "skin " + std::to_string(s) + " joint " + std::to_string(j) +
+        return internal::invalid(out_message, "skin " + std::to_string(s) + " joint " + std::to_string(j) +
                                      " has a non-finite or singular inverse bind matrix");
     }
   }

@@ -62,6 +62,17 @@ WeldKey make_key(const SkinnedMesh& mesh, size_t v) {
   return key;
 }
 
+// CSR from items of `arity` points each: for every point, the items that use it, ascending.
+void build_csr(const std::vector<uint32_t>& items, size_t arity, size_t point_count, std::vector<uint32_t>* offsets,
+               std::vector<uint32_t>* list) {
+  offsets->assign(point_count + 1, 0);
+  for (uint32_t p : items) ++(*offsets)[p + 1];
+  for (size_t p = 0; p < point_count; ++p) (*offsets)[p + 1] += (*offsets)[p];
+  list->resize(items.size());
+  std::vector<uint32_t> fill(offsets->begin(), offsets->end() - 1);
+  for (size_t i = 0; i < items.size(); ++i) (*list)[fill[items[i]]++] = uint32_t(i / arity);
+}
+
 }  // namespace
 
 WeldedMesh weld_mesh(const SkinnedMesh& mesh) {
@@ -141,15 +152,7 @@ WeldedMesh weld_mesh(const SkinnedMesh& mesh) {
 
   // CSR point -> triangles.
   const size_t kt = w.triangle_source.size();
-  w.point_triangle_offsets.assign(np + 1, 0);
-  for (uint32_t p : w.triangle_points) ++w.point_triangle_offsets[p + 1];
-  for (size_t p = 0; p < np; ++p) w.point_triangle_offsets[p + 1] += w.point_triangle_offsets[p];
-  w.point_triangles.resize(kt * 3);
-  {
-    std::vector<uint32_t> fill(w.point_triangle_offsets.begin(), w.point_triangle_offsets.end() - 1);
-    for (size_t t = 0; t < kt; ++t)
-      for (int k = 0; k < 3; ++k) w.point_triangles[fill[w.triangle_points[t * 3 + k]]++] = uint32_t(t);
-  }
+  build_csr(w.triangle_points, 3, np, &w.point_triangle_offsets, &w.point_triangles);
 
   // Border edges: a directed edge a->b whose reverse b->a and duplicate a->b occur nowhere else.
   // Count undirected edge uses per point pair through the CSR of the lower endpoint.
@@ -168,16 +171,7 @@ WeldedMesh weld_mesh(const SkinnedMesh& mesh) {
       }
     }
   }
-  const size_t ne = w.border_edge_triangle.size();
-  w.point_border_offsets.assign(np + 1, 0);
-  for (uint32_t p : w.border_edges) ++w.point_border_offsets[p + 1];
-  for (size_t p = 0; p < np; ++p) w.point_border_offsets[p + 1] += w.point_border_offsets[p];
-  w.point_borders.resize(ne * 2);
-  {
-    std::vector<uint32_t> fill(w.point_border_offsets.begin(), w.point_border_offsets.end() - 1);
-    for (size_t e = 0; e < ne; ++e)
-      for (int k = 0; k < 2; ++k) w.point_borders[fill[w.border_edges[e * 2 + k]]++] = uint32_t(e);
-  }
+  build_csr(w.border_edges, 2, np, &w.point_border_offsets, &w.point_borders);
   return w;
 }
 

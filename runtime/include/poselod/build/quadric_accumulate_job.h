@@ -26,6 +26,7 @@
 #include "poselod/build/quadric.h"
 #include "poselod/build/skinned_mesh.h"
 #include "poselod/build/skinning_poses.h"
+#include "poselod/build/welded_mesh.h"
 
 namespace poselod {
 
@@ -39,6 +40,10 @@ struct QuadricAccumulateJob {
   //  - `out` is null or (with separate_poses) does not hold pose_count entries.
   Status validate() const;
   Status run() const;  // validate() first; nothing is written on failure
+
+  // A job over a welded mesh: positions, influences and topology set from `mesh` (which must
+  // outlive the job); poses and out still to be set.
+  static QuadricAccumulateJob from_welded(const WeldedMesh& mesh);
 
   size_t point_count = 0;
   span<const float> x, y, z;  // padded, reference pose
