@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <map>
 #include <set>
 
 #include <nlohmann/json.hpp>
@@ -204,4 +205,53 @@ TEST_CASE("Several skins in one file: each mesh keeps its own skin", "[tools][gl
   const std::vector<float> j = test::accessor_values(out, attr(out, 1, "JOINTS_0"));
   for (float x : j) CHECK(x < 2.0f);
   for (size_t i = 0; i < m.nodes.size(); ++i) CHECK(out.nodes[i].skin == m.nodes[i].skin);
+}
+
+TEST_CASE("Primitives of one skinned mesh keep their materials and meet without cracks", "[tools][gltf][import]") {
+  tinygltf::Model m = rig_model(make_figure(FigureOptions{32, 1}));
+  // Split the primitive into left and right halves that share the vertex accessors.
+  tinygltf::Primitive whole = m.meshes[0].primitives[0];
+  const std::vector<float> idx = test::accessor_values(m, whole.indices);
+  const std::vector<float> pos = test::accessor_values(m, whole.attributes.at("POSITION"));
+  std::vector<float> left, right;
+  for (size_t t = 0; t < idx.size() / 3; ++t) {
+    float cx = 0;
+    for (int k = 0; k < 3; ++k) cx += pos[size_t(idx[t * 3 + size_t(k)]) * 3];
+    std::vector<float>& side = cx < 0 ? left : right;
+    for (int k = 0; k < 3; ++k) side.push_back(idx[t * 3 + size_t(k)]);
+  }
+  tinygltf::Material second = m.materials[0];
+  second.name = "second";
+  m.materials.push_back(second);
+  tinygltf::Primitive a = whole, b = whole;
+  a.indices = test::add_accessor(&m, left, TINYGLTF_TYPE_SCALAR, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, false);
+  b.indices = test::add_accessor(&m, right, TINYGLTF_TYPE_SCALAR, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, false);
+  b.material = 1;
+  m.meshes[0].primitives = {a, b};
+  nlohmann::json r;
+  const tinygltf::Model out = bake(m, "two_primitives", {"--ratio", "0.1"}, &r);
+  REQUIRE(out.meshes[0].primitives.size() == 2);
+  CHECK(out.meshes[0].primitives[0].material == 0);
+  CHECK(out.meshes[0].primitives[1].material == 1);
+  CHECK(r["meshes"][0]["reached_target"] == true);
+  // Every open edge of one primitive is an open edge of the other: the halves still meet.
+  std::set<std::pair<std::vector<float>, std::vector<float>>> open[2];
+  for (int p = 0; p < 2; ++p) {
+    const tinygltf::Primitive& q = out.meshes[0].primitives[size_t(p)];
+    const std::vector<float> oi = test::accessor_values(out, q.indices);
+    const std::vector<float> op = test::accessor_values(out, q.attributes.at("POSITION"));
+    std::map<std::pair<std::vector<float>, std::vector<float>>, int> uses;
+    for (size_t t = 0; t < oi.size() / 3; ++t)
+      for (int k = 0; k < 3; ++k) {
+        const size_t i0 = size_t(oi[t * 3 + size_t(k)]), i1 = size_t(oi[t * 3 + size_t((k + 1) % 3)]);
+        std::vector<float> e0(op.begin() + long(i0 * 3), op.begin() + long(i0 * 3 + 3));
+        std::vector<float> e1(op.begin() + long(i1 * 3), op.begin() + long(i1 * 3 + 3));
+        if (e1 < e0) std::swap(e0, e1);
+        ++uses[{e0, e1}];
+      }
+    for (const auto& kv : uses)
+      if (kv.second == 1) open[p].insert(kv.first);
+  }
+  CHECK(!open[0].empty());
+  CHECK(open[0] == open[1]);
 }
