@@ -1,5 +1,7 @@
 # SPDX-License-Identifier: MIT
 # glTF reading and writing (tinygltf), the procedural test characters, and the `poselod` command.
+find_package(embree 3 REQUIRED)
+
 add_library(poselod_gltf STATIC
   gltf/gltf_accessors.cpp
   gltf/gltf_export.cpp
@@ -16,7 +18,7 @@ target_link_libraries(poselod_procedural PUBLIC poselod_build poselod_gltf PRIVA
 
 add_library(poselod_bake STATIC
   bake/bake_command.cpp
-  bake/demo_command.cpp
+  bake/cli_args.cpp
   bake/pose_config.cpp
   bake/pose_setup.cpp
   bake/progress.cpp)
@@ -24,6 +26,31 @@ target_include_directories(poselod_bake PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(poselod_bake PUBLIC poselod_gltf poselod_procedural PRIVATE poselod_warnings TBB::tbb
   nlohmann_json::nlohmann_json)
 
+
+# Ray-cast preview pictures (Embree 3, stb_image_write) for visual checks and figures.
+add_library(poselod_preview STATIC preview/raycast_renderer.cpp)
+target_include_directories(poselod_preview PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(poselod_preview PRIVATE embree TBB::tbb poselod_warnings)
+
+# Pose-aware Metro: posed scenes, test poses, retargeting, Embree closest-point distances.
+add_library(poselod_measure STATIC
+  measure/pose_aware_metro.cpp
+  measure/posed_scene.cpp
+  measure/retarget.cpp
+  measure/surface_distance.cpp
+  measure/test_poses.cpp)
+target_include_directories(poselod_measure PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(poselod_measure PUBLIC poselod_gltf poselod_bake PRIVATE embree TBB::tbb poselod_warnings)
+
+# The commands behind `poselod`, and the executable.
+add_library(poselod_commands STATIC
+  bake/bake_cli.cpp
+  bake/demo_command.cpp
+  measure/measure_command.cpp
+  preview/preview_command.cpp)
+target_link_libraries(poselod_commands PUBLIC poselod_bake poselod_measure poselod_preview poselod_procedural
+  PRIVATE TBB::tbb nlohmann_json::nlohmann_json poselod_warnings)
+
 add_executable(poselod bake/main.cpp)
 target_compile_definitions(poselod PRIVATE POSELOD_VERSION="${PROJECT_VERSION}")
-target_link_libraries(poselod PRIVATE poselod_bake poselod_warnings)
+target_link_libraries(poselod PRIVATE poselod_commands poselod_warnings)

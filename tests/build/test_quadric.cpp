@@ -95,3 +95,13 @@ TEST_CASE("Quadric::minimize finds the corner of three planes and refuses a sing
   CHECK(std::fabs(q.error(out[0], out[1], out[2])) < 1e-12);
   CHECK(q.error(p[0] + 1, p[1], p[2]) == Approx(1.0));  // unit distance from the weight-1 plane
 }
+
+TEST_CASE("A point quadric measures the squared distance to its point", "[build][quadric]") {
+  const Quadric q = Quadric::from_point(1.0, -2.0, 0.5, 3.0);
+  CHECK(q.error(1.0, -2.0, 0.5) == Approx(0.0).margin(1e-12));
+  CHECK(q.error(2.0, -2.0, 0.5) == Approx(3.0));
+  CHECK(q.error(1.0, 0.0, 1.5) == Approx(3.0 * 5.0));
+  double out[3];
+  REQUIRE(q.minimize(out));
+  CHECK(out[1] == Approx(-2.0));
+}

@@ -402,3 +402,46 @@ TEST_CASE("The sampled-pose flip check keeps faces from turning over in those po
   CAPTURE(flips[0], flips[1]);
   CHECK(double(flips[1]) < 0.75 * double(flips[0]));
 }
+
+TEST_CASE("Regularization evens out the triangulation of a flat region", "[build][simplify]") {
+  // A flat grid with a bump: without regularization the flat part may keep long slivers;
+  // the point quadrics pull towards even triangles (smaller largest edge).
+  SkinnedMesh m = grid(16, false, false);
+  for (size_t v = 0; v < m.vertex_count(); ++v) {
+    const float dx = m.x[v] - 12.0f, dy = m.y[v] - 12.0f;
+    m.z[v] = 2.0f * std::exp(-(dx * dx + dy * dy) / 4.0f);
+  }
+  auto longest_edge = [](const SkinnedMesh& s) {
+    double longest = 0;
+    for (size_t t = 0; t < s.triangle_count(); ++t)
+      for (int k = 0; k < 3; ++k) {
+        const uint32_t a = s.indices[t * 3 + size_t(k)], b = s.indices[t * 3 + size_t((k + 1) % 3)];
+        const double d = std::hypot(std::hypot(s.x[a] - s.x[b], s.y[a] - s.y[b]), s.z[a] - s.z[b]);
+        longest = std::max(longest, d);
+      }
+    return longest;
+  };
+  SimplifyOptions o;
+  o.method = Method::kStatic;
+  o.target_triangle_count = 120;
+  const SkinnedMesh plain = simplify(m, nullptr, o);
+  o.regularize = 0.1f;
+  const SkinnedMesh regular = simplify(m, nullptr, o);
+  CHECK(longest_edge(regular) < longest_edge(plain));
+  // Negative weights, and regularization with the per-pose DSD quadrics, are refused.
+  const ProceduralRig leg = make_leg();
+  const SkinningPoses bind = SkinningPoses::make_bind_pose(2);
+  SkinnedMesh out;
+  SimplifyJob job;
+  job.mesh = &leg.mesh;
+  job.poses = &bind;
+  job.out_mesh = &out;
+  job.options.regularize = -1.0f;
+  CHECK(job.validate() == Status::kInvalidArgument);
+  job.options.regularize = 0.1f;
+  CHECK(job.validate() == Status::kOk);
+  job.options.method = Method::kDsd;
+  std::string message;
+  CHECK(job.validate(&message) == Status::kInvalidArgument);
+  CHECK(message.find("dsd") != std::string::npos);
+}

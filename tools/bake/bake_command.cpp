@@ -100,6 +100,7 @@ int run_bake(const BakeOptions& options) {
     job.options.pose_flip_check = options.pose_flip_check;
     job.options.flip_check_pose_count = options.flip_check_poses;
     job.options.border_weight = options.border_weight;
+    job.options.regularize = options.regularize;
     job.progress = &Progress::callback;
     job.progress_user = &progress;
     job.out_mesh = &simplified[i];
@@ -150,6 +151,7 @@ int run_bake(const BakeOptions& options) {
     j["output"] = options.output;
     j["method"] = to_string(options.method);
     j["placement"] = to_string(options.placement);
+    j["regularize"] = options.regularize;
     j["poses"] = {{"count", any_skinned ? poses.poses.pose_count : 0},
                   {"source", poses.source},
                   {"description", poses.description},

@@ -28,9 +28,15 @@ struct BakeOptions {
   bool pose_flip_check = true;
   uint32_t flip_check_poses = 8;
   float border_weight = 1.0f;
+  float regularize = 0.0f;      // point-quadric regularization weight (simplify_job.h)
   int threads = 0;              // 0: all hardware threads
   bool quiet = false;
 };
+
+class ArgReader;
+
+// `poselod bake ...`: parses the options (bake_cli.cpp) and runs the bake; the exit code.
+int bake_main(ArgReader& args);
 
 // Returns the process exit code: 0 on success (also when a target was not reached, which is
 // reported), 1 when the input is bad or the bake failed (one-line error on stderr).

@@ -21,6 +21,17 @@ Quadric Quadric::from_plane(double nx, double ny, double nz, double d, double we
   return q;
 }
 
+Quadric Quadric::from_point(double px, double py, double pz, double weight) {
+  Quadric q;
+  q.a00 = q.a11 = q.a22 = weight;
+  q.b0 = -weight * px;
+  q.b1 = -weight * py;
+  q.b2 = -weight * pz;
+  q.c = weight * (px * px + py * py + pz * pz);
+  q.w = weight;
+  return q;
+}
+
 Quadric& Quadric::operator+=(const Quadric& o) {
   a00 += o.a00; a11 += o.a11; a22 += o.a22; a01 += o.a01; a02 += o.a02; a12 += o.a12;
   b0 += o.b0; b1 += o.b1; b2 += o.b2; c += o.c; w += o.w;

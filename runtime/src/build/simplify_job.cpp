@@ -65,6 +65,10 @@ Status SimplifyJob::validate(std::string* out_message) const {
   if (skinned && (options.influence_cap == 0 || options.influence_cap > mesh->influence_count))
     return internal::invalid(out_message, "influence_cap must be between 1 and the mesh's influence count");
   if (poses && skinned && poses->validate() != Status::kOk) return internal::invalid(out_message, "invalid poses");
+  if (!(options.regularize >= 0) || !std::isfinite(options.regularize))
+    return internal::invalid(out_message, "regularize must be a non-negative number");
+  if (options.regularize > 0 && skinned && options.method == Method::kDsd)
+    return internal::invalid(out_message, "regularization is not available for the dsd method");
   return Status::kOk;
 }
 
@@ -139,6 +143,14 @@ Status SimplifyJob::run(std::string* out_message) const {
     }
   quadrics.clear();
   quadrics.shrink_to_fit();
+  if (options.regularize > 0 && setup.quadric_slices == 1) {
+    for (size_t p = 0; p < np; ++p) {
+      float* q = &setup.quadrics[p * kQuadricCoeffCount];
+      const Quadric r = Quadric::from_point(xn[p], yn[p], zn[p], double(options.regularize) * q[kW]);
+      const double add[kQuadricCoeffCount] = {r.a00, r.a11, r.a22, r.a01, r.a02, r.a12, r.b0, r.b1, r.b2, r.c, r.w};
+      for (unsigned c = 0; c < kQuadricCoeffCount; ++c) q[c] = float(q[c] + add[c]);
+    }
+  }
   if (method == Method::kDsd) setup.dsd_poses = &quadric_poses;
 
   // Flip-check poses: evenly spaced through the sampled set.

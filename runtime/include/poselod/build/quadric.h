@@ -22,6 +22,8 @@ struct Quadric {
 
   // weight * p p^T for the plane p = [n; d] (n unit, d = -n.a for a point a on the plane).
   static Quadric from_plane(double nx, double ny, double nz, double d, double weight);
+  // weight * |x - p|^2: the squared distance to a point.
+  static Quadric from_point(double px, double py, double pz, double weight);
 
   Quadric& operator+=(const Quadric& o);
   Quadric scaled(double s) const;

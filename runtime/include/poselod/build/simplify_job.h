@@ -53,6 +53,10 @@ struct SimplifyOptions {
   bool pose_flip_check = true;       // reject collapses that flip a face in sampled poses
   uint32_t flip_check_pose_count = 8;
   float border_weight = 1.0f;        // QSlim border constraint weight (times squared edge length)
+  // Regularization (as in meshoptimizer 1.x): a point quadric at each point's own reference
+  // position with `regularize` times the point's quadric weight, biasing collapses towards even
+  // tessellation. 0 disables it; meshoptimizer uses 0.1. Not available for kDsd.
+  float regularize = 0.0f;
 };
 
 // One performed collapse: point `removed` went into `kept` (point indices of the welded mesh),
@@ -82,7 +86,8 @@ struct SimplifyJob {
   //  - mesh or out_mesh is null, or mesh->validate() fails;
   //  - the mesh is skinned, the method is not kStatic and poses is null or fails validate(), or
   //    poses->joint_count is smaller than mesh->joint_count;
-  //  - options.influence_cap is 0 or larger than mesh->influence_count (skinned meshes).
+  //  - options.influence_cap is 0 or larger than mesh->influence_count (skinned meshes);
+  //  - options.regularize is negative or not finite, or non-zero with kDsd.
   Status validate(std::string* out_message = nullptr) const;
   Status run(std::string* out_message = nullptr) const;  // validate() first
 

@@ -1,0 +1,188 @@
+// SPDX-License-Identifier: MIT
+#include <catch2/catch.hpp>
+
+#include <tbb/task_arena.h>
+
+#include <cmath>
+#include <cstring>
+
+#include <nlohmann/json.hpp>
+
+#include "gltf/gltf_io.h"
+#include "measure/pose_aware_metro.h"
+#include "measure/surface_distance.h"
+#include "measure/test_poses.h"
+#include "procedural/procedural_gltf.h"
+#include "support/gltf_edit.h"
+#include "support/test_support.h"
+
+using namespace poselod;
+
+namespace {
+
+ImportedScene import(const tinygltf::Model& m) {
+  ImportedScene s;
+  std::string error;
+  REQUIRE(import_scene(m, &s, &error));
+  return s;
+}
+
+tinygltf::Model leg_model(size_t rings = 20, size_t segments = 12) {
+  LegOptions o;
+  o.rings = rings;
+  o.segments = segments;
+  tinygltf::Model m;
+  std::string error;
+  REQUIRE(rig_to_gltf(make_leg(o), &m, &error));
+  return m;
+}
+
+Measurement measure(const ImportedScene& ref, const ImportedScene& cand, const TestPoseOptions& po, size_t samples = 4000) {
+  std::vector<TestPose> poses;
+  std::string error;
+  REQUIRE(make_test_poses(ref, po, &poses, &error));
+  PoseAwareMetro metro;
+  MetroOptions mo;
+  mo.samples = samples;
+  REQUIRE(metro.init(ref, poses, mo, &error));
+  Measurement m;
+  REQUIRE(metro.measure(cand, &m, &error));
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("SurfaceIndex distances agree with brute force", "[tools][measure]") {
+  const tinygltf::Model model = leg_model(8, 6);
+  const ImportedScene scene = import(model);
+  TestPose bind;
+  bind.bind = true;
+  const PosedGeometry g = pose_scene(scene, bind);
+  SurfaceIndex index;
+  std::string error;
+  REQUIRE(index.build(g.positions, g.indices, &error));
+  uint64_t state = 99;
+  auto rnd = [&]() {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return double(state >> 11) / 9007199254740992.0;
+  };
+  for (int i = 0; i < 300; ++i) {
+    const float p[3] = {float(rnd() * 0.6 - 0.3), float(rnd() * 1.4 - 0.2), float(rnd() * 0.6 - 0.3)};
+    const double pd[3] = {p[0], p[1], p[2]};
+    double best = HUGE_VAL;
+    for (size_t t = 0; t < g.triangle_count(); ++t) {
+      double v[3][3];
+      for (int k = 0; k < 3; ++k)
+        for (int c = 0; c < 3; ++c) v[k][c] = g.positions[size_t(g.indices[t * 3 + size_t(k)]) * 3 + size_t(c)];
+      best = std::min(best, test::point_triangle_distance_sq(pd, v[0], v[1], v[2]));
+    }
+    CHECK(index.distance(p) == Approx(std::sqrt(best)).margin(1e-7));
+  }
+}
+
+TEST_CASE("Identical files measure zero in every pose", "[tools][measure]") {
+  const ImportedScene leg = import(leg_model());
+  TestPoseOptions po;
+  po.sampled = 6;
+  po.frames_per_clip = 5;
+  const Measurement m = measure(leg, leg, po);
+  REQUIRE(m.poses.size() == 1 + 5 + 6);
+  for (const PoseDistance& p : m.poses) CHECK(p.distance.hausdorff < 1e-6 * m.diagonal);
+  CHECK(m.hausdorff_max < 1e-6 * m.diagonal);
+}
+
+TEST_CASE("A candidate moved by d measures d in every pose", "[tools][measure]") {
+  tinygltf::Model model = leg_model();
+  const ImportedScene ref = import(model);
+  // Move the whole rig by d: vertices, the root joint, and the inverse bind matrices with them.
+  const float d[3] = {0.013f, -0.004f, 0.007f};
+  const double len = std::sqrt(double(d[0]) * d[0] + double(d[1]) * d[1] + double(d[2]) * d[2]);
+  tinygltf::Primitive& prim = model.meshes[0].primitives[0];
+  std::vector<float> pos = test::accessor_values(model, prim.attributes["POSITION"]);
+  for (size_t i = 0; i < pos.size(); ++i) pos[i] += d[i % 3];
+  prim.attributes["POSITION"] = test::add_accessor(&model, pos, TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT, false);
+  std::vector<float> ibm = test::accessor_values(model, model.skins[0].inverseBindMatrices);
+  for (size_t j = 0; j < ibm.size() / 16; ++j) {
+    float* m = &ibm[j * 16];  // column-major: IBM * T(-d) adds -(A d) to the translation column
+    for (int r = 0; r < 3; ++r) m[12 + r] -= m[0 + r] * d[0] + m[4 + r] * d[1] + m[8 + r] * d[2];
+  }
+  model.skins[0].inverseBindMatrices = test::add_accessor(&model, ibm, TINYGLTF_TYPE_MAT4, TINYGLTF_COMPONENT_TYPE_FLOAT, false);
+  for (int k = 0; k < 3; ++k) model.nodes[0].translation[size_t(k)] += d[k];
+  const ImportedScene cand = import(model);
+  TestPoseOptions po;
+  po.frames_per_clip = 6;  // bind and clip frames (sampled poses carry the reference's root)
+  const Measurement m = measure(ref, cand, po);
+  REQUIRE(m.poses.size() == 7);
+  for (const PoseDistance& p : m.poses) {
+    CAPTURE(p.label);
+    // The farthest points are where the surface faces along d (the tube slides along itself
+    // elsewhere, so the mean distance is smaller than d).
+    CHECK(p.distance.hausdorff == Approx(len).epsilon(0.02));
+    CHECK(p.distance.mean < len);
+    CHECK(p.distance.mean > 0.3 * len);
+  }
+}
+
+TEST_CASE("Metro distances agree with a brute-force distance on small meshes", "[tools][measure]") {
+  tinygltf::Model model = leg_model(10, 8);
+  const ImportedScene ref = import(model);
+  // A coarser candidate: fewer rings and fewer sides, so it lies off the reference everywhere.
+  const ImportedScene cand = import(leg_model(5, 6));
+  TestPoseOptions po;
+  po.frames_per_clip = 2;
+  std::vector<TestPose> poses;
+  std::string error;
+  REQUIRE(make_test_poses(ref, po, &poses, &error));
+  for (const TestPose& pose : poses) {
+    CAPTURE(pose.label);
+    const PosedGeometry a = pose_scene(ref, pose), b = pose_scene(cand, pose);
+    SurfaceIndex ia, ib;
+    REQUIRE(ia.build(a.positions, a.indices, &error));
+    REQUIRE(ib.build(b.positions, b.indices, &error));
+    const SurfaceDistance d = surface_distance(a.positions, a.indices, ia, b.positions, b.indices, ib, 500, 3);
+    // Brute force over the same samples.
+    double max_ab = 0;
+    const std::vector<float> sa = sample_surface(a.positions, a.indices, 500, 3);
+    for (size_t s = 0; s < sa.size() / 3; ++s) {
+      const double p[3] = {sa[s * 3], sa[s * 3 + 1], sa[s * 3 + 2]};
+      double best = HUGE_VAL;
+      for (size_t t = 0; t < b.triangle_count(); ++t) {
+        double v[3][3];
+        for (int k = 0; k < 3; ++k)
+          for (int c = 0; c < 3; ++c) v[k][c] = b.positions[size_t(b.indices[t * 3 + size_t(k)]) * 3 + size_t(c)];
+        best = std::min(best, test::point_triangle_distance_sq(p, v[0], v[1], v[2]));
+      }
+      max_ab = std::max(max_ab, std::sqrt(best));
+    }
+    CHECK(d.a_to_b.max >= max_ab - 1e-7);  // vertices are included too, so never smaller
+    // The independent brute-force estimate from test_support agrees within sampling noise.
+    std::vector<double> pa(a.positions.begin(), a.positions.end()), pb(b.positions.begin(), b.positions.end());
+    const test::Distance bf = test::surface_distance(pa, a.indices, pb, b.indices, 4);
+    CHECK(d.hausdorff == Approx(bf.hausdorff).epsilon(0.1));
+    CHECK(d.rms == Approx(bf.rms).epsilon(0.15));
+  }
+}
+
+TEST_CASE("measure is deterministic for any thread count and writes JSON", "[tools][measure][determinism]") {
+  const std::string dir = test::temp_dir("measure_cli");
+  std::string error, output;
+  REQUIRE(save_gltf(leg_model(), dir + "/ref.glb", &error));
+  REQUIRE(save_gltf(leg_model(10, 8), dir + "/cand.glb", &error));
+  for (const char* threads : {"1", "2"})
+    REQUIRE(test::run_poselod({"measure", dir + "/ref.glb", dir + "/cand.glb", "--sampled", "4", "--threads", threads,
+                               "--json", dir + "/m" + threads + ".json"},
+                              &output) == 0);
+  CHECK(output.find("over poses: hausdorff mean") != std::string::npos);
+  const std::string a = test::read_file(dir + "/m1.json"), b = test::read_file(dir + "/m2.json");
+  CHECK(a == b);
+  const nlohmann::json j = nlohmann::json::parse(a);
+  CHECK(j["poses"].size() == 1 + 8 + 4);
+  CHECK(j["aggregate"]["hausdorff_max"] >= j["aggregate"]["hausdorff_p95"]);
+  CHECK(j["aggregate"]["hausdorff_p95"] >= j["aggregate"]["hausdorff_mean"]);
+  CHECK(j["aggregate"]["hausdorff_mean_rel"].get<double>() ==
+        Approx(j["aggregate"]["hausdorff_mean"].get<double>() / j["diagonal"].get<double>()));
+  // Bad input gets a clear error.
+  CHECK(test::run_poselod({"measure", dir + "/ref.glb", dir + "/missing.glb"}, &output) == 1);
+  CHECK(output.find("missing.glb") != std::string::npos);
+  CHECK(test::run_poselod({"measure", dir + "/ref.glb"}, &output) == 2);
+}

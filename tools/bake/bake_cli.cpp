@@ -1,0 +1,169 @@
+// SPDX-License-Identifier: MIT
+// `poselod bake` options: help text and parsing into BakeOptions.
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "bake_command.h"
+#include "cli_args.h"
+
+namespace poselod {
+namespace {
+
+const char* kBakeHelp =
+    "usage: poselod bake IN.glb -o OUT.glb [options]\n"
+    "\n"
+    "target (per mesh; the first limit reached stops):\n"
+    "  --ratio R              keep R of the triangles, 0 < R <= 1                 [0.5]\n"
+    "  --triangles N          keep about N triangles in the whole file (overrides --ratio)\n"
+    "  --max-error E          stop before a collapse whose error exceeds E (model units)  [none]\n"
+    "method:\n"
+    "  --method pose|static|dsd   pose: pose-independent quadrics (DeCoro & Rusinkiewicz 2005);\n"
+    "                         static: bind pose only (QSlim); dsd: per-pose quadrics summed\n"
+    "                         (Mohr & Gleicher 2003)                              [pose]\n"
+    "  --placement optimal|subset optimal: solve for the new vertex; subset: keep an endpoint\n"
+    "                         untouched (half-edge collapse)                      [optimal]\n"
+    "poses:\n"
+    "  --poses N              poses to integrate over                             [32]\n"
+    "  --seed S               random seed                                         [1]\n"
+    "  --sampler lhs|stratified|random   lhs: Latin hypercube; stratified: the paper's recursive\n"
+    "                         stratified sampling                                 [lhs]\n"
+    "  --pose-source auto|clips|fitted|table|mixed   where poses come from (see README)  [auto]\n"
+    "  --clips all|none|NAME,NAME   clips that feed the distribution              [all]\n"
+    "  --clip-fraction F      share of clip frames in a mixed pose set            [0.5]\n"
+    "  --pose-config FILE     JSON joint patterns -> distributions (format in README)\n"
+    "  --bind-weight W        weight of the bind pose in the integral, 0 <= W < 1 [0]\n"
+    "validity:\n"
+    "  --influences N         influence cap per vertex                  [4, or 8 with JOINTS_1]\n"
+    "  --pose-flip-check on|off   reject collapses that flip a face in sampled poses  [on]\n"
+    "  --flip-check-poses N   sampled poses used by the flip check                [8]\n"
+    "  --border-weight W      weight of open-border constraint planes             [1]\n"
+    "  --regularize W         point quadric at each vertex, W x its area weight (meshoptimizer\n"
+    "                         1.x uses 0.1); evens out triangles; pose and static only  [0]\n"
+    "run:\n"
+    "  --threads N            worker threads, 0 = all                             [0]\n"
+    "  --report FILE.json     write counts, timings and settings as JSON\n"
+    "  --quiet                no progress or warnings on stderr\n";
+
+int usage_error(const std::string& message) { return poselod::usage_error("bake", message); }
+
+int parse_bake(ArgReader& args, BakeOptions* o) {
+  std::vector<std::string> positional;
+  std::string arg;
+  while (args.next(&arg)) {
+    auto need = [&](std::string* v) { return args.value(v); };
+    std::string v;
+    if (arg == "--help" || arg == "-h") {
+      std::fputs(kBakeHelp, stdout);
+      return -1;
+    } else if (arg == "-o" || arg == "--output") {
+      if (!need(&o->output)) return usage_error(arg + " needs a file name");
+    } else if (arg == "--ratio") {
+      if (!need(&v) || !parse_double(v, &o->ratio) || !(o->ratio > 0 && o->ratio <= 1))
+        return usage_error("--ratio needs a number in (0, 1]");
+    } else if (arg == "--triangles") {
+      if (!need(&v) || !parse_size(v, &o->triangles) || o->triangles == 0)
+        return usage_error("--triangles needs a positive integer");
+    } else if (arg == "--max-error") {
+      if (!need(&v) || !parse_double(v, &o->max_error) || !(o->max_error >= 0))
+        return usage_error("--max-error needs a non-negative number");
+    } else if (arg == "--method") {
+      if (!need(&v)) return usage_error("--method needs pose, static or dsd");
+      if (v == "pose")
+        o->method = Method::kPose;
+      else if (v == "static")
+        o->method = Method::kStatic;
+      else if (v == "dsd")
+        o->method = Method::kDsd;
+      else
+        return usage_error("--method must be pose, static or dsd, not '" + v + "'");
+    } else if (arg == "--placement") {
+      if (!need(&v)) return usage_error("--placement needs optimal or subset");
+      if (v == "optimal")
+        o->placement = Placement::kOptimal;
+      else if (v == "subset")
+        o->placement = Placement::kSubset;
+      else
+        return usage_error("--placement must be optimal or subset, not '" + v + "'");
+    } else if (arg == "--poses") {
+      if (!need(&v) || !parse_size(v, &o->poses.pose_count) || o->poses.pose_count == 0 || o->poses.pose_count > 4096)
+        return usage_error("--poses needs an integer in [1, 4096]");
+    } else if (arg == "--seed") {
+      size_t seed = 0;
+      if (!need(&v) || !parse_size(v, &seed)) return usage_error("--seed needs a non-negative integer");
+      o->poses.seed = uint64_t(seed);
+    } else if (arg == "--sampler") {
+      if (!need(&v)) return usage_error("--sampler needs lhs, stratified or random");
+      if (v == "lhs")
+        o->poses.sampler = SamplerKind::kLatinHypercube;
+      else if (v == "stratified")
+        o->poses.sampler = SamplerKind::kStratified;
+      else if (v == "random")
+        o->poses.sampler = SamplerKind::kRandom;
+      else
+        return usage_error("--sampler must be lhs, stratified or random, not '" + v + "'");
+    } else if (arg == "--pose-source") {
+      if (!need(&v) || (v != "auto" && v != "clips" && v != "fitted" && v != "table" && v != "mixed"))
+        return usage_error("--pose-source must be auto, clips, fitted, table or mixed");
+      o->poses.source = v;
+    } else if (arg == "--clips") {
+      if (!need(&o->poses.clips) || o->poses.clips.empty()) return usage_error("--clips needs all, none or NAME,NAME");
+    } else if (arg == "--clip-fraction") {
+      if (!need(&v) || !parse_double(v, &o->poses.clip_fraction) || o->poses.clip_fraction < 0 || o->poses.clip_fraction > 1)
+        return usage_error("--clip-fraction needs a number in [0, 1]");
+    } else if (arg == "--pose-config") {
+      if (!need(&o->pose_config)) return usage_error("--pose-config needs a file name");
+    } else if (arg == "--bind-weight") {
+      if (!need(&v) || !parse_double(v, &o->poses.bind_weight) || o->poses.bind_weight < 0 || o->poses.bind_weight >= 1)
+        return usage_error("--bind-weight needs a number in [0, 1)");
+    } else if (arg == "--influences") {
+      size_t n = 0;
+      if (!need(&v) || !parse_size(v, &n) || n < 1 || n > 8) return usage_error("--influences needs an integer in [1, 8]");
+      o->influence_cap = uint32_t(n);
+    } else if (arg == "--pose-flip-check") {
+      if (!need(&v) || (v != "on" && v != "off")) return usage_error("--pose-flip-check must be on or off");
+      o->pose_flip_check = v == "on";
+    } else if (arg == "--flip-check-poses") {
+      size_t n = 0;
+      if (!need(&v) || !parse_size(v, &n) || n > 64) return usage_error("--flip-check-poses needs an integer in [0, 64]");
+      o->flip_check_poses = uint32_t(n);
+    } else if (arg == "--regularize") {
+      double w = 0;
+      if (!need(&v) || !parse_double(v, &w) || w < 0) return usage_error("--regularize needs a non-negative weight");
+      o->regularize = float(w);
+    } else if (arg == "--border-weight") {
+      double w = 0;
+      if (!need(&v) || !parse_double(v, &w) || w < 0) return usage_error("--border-weight needs a non-negative number");
+      o->border_weight = float(w);
+    } else if (arg == "--threads") {
+      size_t n = 0;
+      if (!need(&v) || !parse_size(v, &n) || n > 1024) return usage_error("--threads needs an integer in [0, 1024]");
+      o->threads = int(n);
+    } else if (arg == "--report") {
+      if (!need(&o->report)) return usage_error("--report needs a file name");
+    } else if (arg == "--quiet" || arg == "-q") {
+      o->quiet = true;
+    } else if (arg.rfind("-", 0) == 0 && arg.size() > 1) {
+      return usage_error("unknown option '" + arg + "' for bake");
+    } else {
+      positional.push_back(arg);
+    }
+  }
+  if (positional.size() != 1) return usage_error("bake needs exactly one input file");
+  o->input = positional[0];
+  if (o->output.empty()) return usage_error("bake needs an output file (-o OUT.glb)");
+  if (o->regularize > 0 && o->method == Method::kDsd) return usage_error("--regularize does not work with --method dsd");
+  return 0;
+}
+
+}  // namespace
+
+int bake_main(ArgReader& args) {
+  BakeOptions options;
+  const int r = parse_bake(args, &options);
+  if (r < 0) return 0;  // --help
+  if (r != 0) return r;
+  return run_bake(options);
+}
+
+}  // namespace poselod

@@ -1,0 +1,178 @@
+// SPDX-License-Identifier: MIT
+#include "measure_command.h"
+
+#include <tbb/global_control.h>
+
+#include <cstdio>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "bake/cli_args.h"
+#include "gltf/gltf_io.h"
+#include "pose_aware_metro.h"
+#include "test_poses.h"
+
+namespace poselod {
+namespace {
+
+const char* kHelp =
+    "usage: poselod measure REF.glb CAND.glb [options]\n"
+    "\n"
+    "Pose-aware Metro: in every test pose both files are skinned (each with its own weights and\n"
+    "inverse bind matrices), points are sampled by area on each surface (plus all vertices), and\n"
+    "each is measured to the exact closest point of the other surface (Embree point queries).\n"
+    "\n"
+    "test poses:\n"
+    "  --no-bind              leave out the bind pose                          [included]\n"
+    "  --clips all|none|NAME,NAME   REF's clips to take frames from            [all]\n"
+    "  --frames-per-clip N    frames per clip, at the centres of equal slices   [8]\n"
+    "  --anim-from FILE       also retarget FILE's clips by joint name (repeatable)\n"
+    "  --anim-clips all|NAME,NAME   which of those clips                         [all]\n"
+    "  --sampled N            poses sampled from the pose model                 [0]\n"
+    "  --pose-config FILE     refine that model (see README)\n"
+    "  --seed S               seed of the sampled poses and of the surface samples  [7]\n"
+    "measurement:\n"
+    "  --samples N            area samples per surface and pose                 [20000]\n"
+    "  --json FILE            per-pose and aggregate numbers as JSON\n"
+    "  --threads N            worker threads, 0 = all                           [0]\n"
+    "  --quiet                only errors\n";
+
+nlohmann::json distances_json(const SurfaceDistance& d, double diag) {
+  auto side = [&](const OneSidedDistance& s) {
+    return nlohmann::json{{"max", s.max}, {"rms", s.rms}, {"mean", s.mean}};
+  };
+  return {{"hausdorff", d.hausdorff},      {"rms", d.rms},
+          {"mean", d.mean},                {"hausdorff_rel", d.hausdorff / diag},
+          {"rms_rel", d.rms / diag},       {"mean_rel", d.mean / diag},
+          {"ref_to_candidate", side(d.a_to_b)}, {"candidate_to_ref", side(d.b_to_a)}};
+}
+
+bool load_scene(const std::string& path, tinygltf::Model* model, ImportedScene* scene, std::string* error) {
+  std::vector<std::string> warnings;
+  if (!load_gltf(path, model, error, &warnings)) return false;
+  if (!import_scene(*model, scene, error)) {
+    *error = path + ": " + *error;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+int measure_main(ArgReader& args) {
+  TestPoseOptions poses;
+  MetroOptions metro;
+  metro.seed = 7;
+  std::string json_path, config_path;
+  int threads = 0;
+  bool quiet = false;
+  std::vector<std::string> files;
+  std::string arg, v;
+  while (args.next(&arg)) {
+    size_t n = 0;
+    if (arg == "--help" || arg == "-h") {
+      std::fputs(kHelp, stdout);
+      return 0;
+    } else if (arg == "--no-bind") {
+      poses.bind = false;
+    } else if (arg == "--clips") {
+      if (!args.value(&poses.clips)) return usage_error("measure", "--clips needs all, none or NAME,NAME");
+    } else if (arg == "--frames-per-clip") {
+      if (!args.value(&v) || !parse_size(v, &n) || n == 0 || n > 10000)
+        return usage_error("measure", "--frames-per-clip needs an integer in [1, 10000]");
+      poses.frames_per_clip = n;
+    } else if (arg == "--anim-from") {
+      if (!args.value(&v)) return usage_error("measure", "--anim-from needs a file");
+      poses.anim_from.push_back(v);
+    } else if (arg == "--anim-clips") {
+      if (!args.value(&poses.anim_clips)) return usage_error("measure", "--anim-clips needs all or NAME,NAME");
+    } else if (arg == "--sampled") {
+      if (!args.value(&v) || !parse_size(v, &poses.sampled) || poses.sampled > 100000)
+        return usage_error("measure", "--sampled needs an integer in [0, 100000]");
+    } else if (arg == "--pose-config") {
+      if (!args.value(&config_path)) return usage_error("measure", "--pose-config needs a file");
+    } else if (arg == "--seed") {
+      if (!args.value(&v) || !parse_size(v, &n)) return usage_error("measure", "--seed needs a non-negative integer");
+      poses.seed = metro.seed = n;
+    } else if (arg == "--samples") {
+      if (!args.value(&v) || !parse_size(v, &metro.samples) || metro.samples == 0 || metro.samples > 100000000)
+        return usage_error("measure", "--samples needs a positive integer");
+    } else if (arg == "--json") {
+      if (!args.value(&json_path)) return usage_error("measure", "--json needs a file");
+    } else if (arg == "--threads") {
+      if (!args.value(&v) || !parse_size(v, &n) || n > 1024) return usage_error("measure", "--threads needs an integer");
+      threads = int(n);
+    } else if (arg == "--quiet" || arg == "-q") {
+      quiet = true;
+    } else if (arg.rfind("-", 0) == 0 && arg.size() > 1) {
+      return usage_error("measure", "unknown option '" + arg + "'");
+    } else {
+      files.push_back(arg);
+    }
+  }
+  if (files.size() != 2) return usage_error("measure", "measure needs REF.glb and CAND.glb");
+  std::unique_ptr<tbb::global_control> limit;
+  if (threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
+
+  std::string error;
+  PoseConfig config;
+  if (!config_path.empty()) {
+    if (!load_pose_config(config_path, &config, &error)) {
+      std::fprintf(stderr, "poselod: error: %s\n", error.c_str());
+      return 1;
+    }
+    poses.config = &config;
+  }
+  tinygltf::Model ref_model, cand_model;
+  ImportedScene ref, cand;
+  std::vector<TestPose> test_poses;
+  PoseAwareMetro metro_engine;
+  Measurement m;
+  if (!load_scene(files[0], &ref_model, &ref, &error) || !load_scene(files[1], &cand_model, &cand, &error) ||
+      !make_test_poses(ref, poses, &test_poses, &error) || !metro_engine.init(ref, test_poses, metro, &error) ||
+      !metro_engine.measure(cand, &m, &error)) {
+    std::fprintf(stderr, "poselod: error: %s\n", error.c_str());
+    return 1;
+  }
+  const double diag = m.diagonal;
+  if (!quiet) {
+    std::printf("%s vs %s: %zu poses, %zu samples per surface, bind-pose diagonal %.6g\n", files[0].c_str(),
+                files[1].c_str(), m.poses.size(), metro.samples, diag);
+    std::printf("%-28s %12s %12s %12s %12s\n", "pose", "hausdorff %", "rms %", "mean %", "hausdorff");
+    for (const PoseDistance& p : m.poses)
+      std::printf("%-28s %12.4f %12.4f %12.4f %12.6g\n", p.label.c_str(), 100 * p.distance.hausdorff / diag,
+                  100 * p.distance.rms / diag, 100 * p.distance.mean / diag, p.distance.hausdorff);
+    std::printf("over poses: hausdorff mean %.4f%%  max %.4f%% (%s)  p95 %.4f%%  std %.4f%%;  rms mean %.4f%%\n",
+                100 * m.hausdorff_mean / diag, 100 * m.hausdorff_max / diag, m.poses[m.worst_pose].label.c_str(),
+                100 * m.hausdorff_p95 / diag, 100 * m.hausdorff_std / diag, 100 * m.rms_mean / diag);
+  }
+  if (!json_path.empty()) {
+    nlohmann::json j;
+    j["reference"] = files[0];
+    j["candidate"] = files[1];
+    j["diagonal"] = diag;
+    j["samples_per_surface"] = metro.samples;
+    nlohmann::json list = nlohmann::json::array();
+    for (const PoseDistance& p : m.poses) {
+      nlohmann::json e = distances_json(p.distance, diag);
+      e["pose"] = p.label;
+      list.push_back(e);
+    }
+    j["poses"] = list;
+    j["aggregate"] = {{"hausdorff_mean", m.hausdorff_mean}, {"hausdorff_max", m.hausdorff_max},
+                      {"hausdorff_p95", m.hausdorff_p95},   {"hausdorff_std", m.hausdorff_std},
+                      {"rms_mean", m.rms_mean},             {"mean_mean", m.mean_mean},
+                      {"worst_pose", m.poses[m.worst_pose].label},
+                      {"hausdorff_mean_rel", m.hausdorff_mean / diag}, {"hausdorff_max_rel", m.hausdorff_max / diag},
+                      {"hausdorff_p95_rel", m.hausdorff_p95 / diag},   {"hausdorff_std_rel", m.hausdorff_std / diag},
+                      {"rms_mean_rel", m.rms_mean / diag}};
+    if (!write_file_atomic(json_path, j.dump(2) + "\n", &error)) {
+      std::fprintf(stderr, "poselod: error: %s\n", error.c_str());
+      return 1;
+    }
+  }
+  return 0;
+}
+
+}  // namespace poselod

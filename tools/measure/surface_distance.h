@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// Exact point-to-surface distances with Embree 3 point queries (rtcPointQuery), and the
+// two-sided surface distance of Metro (Cignoni, Rocchini & Scopigno 1998): points sampled
+// uniformly by area on each surface (fixed seed) plus all vertices, each measured to the exact
+// closest point of the other surface.
+//
+// Hausdorff is the largest distance over all samples and vertices of both sides; RMS and mean
+// are over the area samples only (vertices are not spread by area). Deterministic for any thread
+// count: each sample's distance is independent and the sums run in sample order.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace poselod {
+
+class SurfaceIndex {
+ public:
+  SurfaceIndex();
+  ~SurfaceIndex();
+  SurfaceIndex(const SurfaceIndex&) = delete;
+  SurfaceIndex& operator=(const SurfaceIndex&) = delete;
+
+  // Builds the BVH over the triangles (copies the data). Fails on an empty or invalid mesh.
+  bool build(const std::vector<float>& positions, const std::vector<uint32_t>& indices, std::string* error);
+
+  // Distance from each of `count` points (xyz) to the closest point of the surface.
+  void distances(const float* points, size_t count, float* out) const;
+  double distance(const float point[3]) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// `count` points uniformly distributed by area (stratified along the area CDF), fixed seed.
+std::vector<float> sample_surface(const std::vector<float>& positions, const std::vector<uint32_t>& indices, size_t count,
+                                  uint64_t seed);
+
+struct OneSidedDistance {
+  double max = 0;   // over samples and vertices
+  double rms = 0, mean = 0;  // over area samples
+};
+
+struct SurfaceDistance {
+  OneSidedDistance a_to_b, b_to_a;
+  double hausdorff = 0, rms = 0, mean = 0;  // symmetric: max, and over both sample sets
+};
+
+SurfaceDistance surface_distance(const std::vector<float>& pa, const std::vector<uint32_t>& ia, const SurfaceIndex& index_a,
+                                 const std::vector<float>& pb, const std::vector<uint32_t>& ib, const SurfaceIndex& index_b,
+                                 size_t samples_per_surface, uint64_t seed);
+
+}  // namespace poselod

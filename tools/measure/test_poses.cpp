@@ -1,0 +1,137 @@
+// SPDX-License-Identifier: MIT
+#include "test_poses.h"
+
+#include <cstdio>
+#include <sstream>
+
+#include "gltf/gltf_io.h"
+#include "poselod/build/rig_tables.h"
+#include "retarget.h"
+
+namespace poselod {
+
+bool select_clips(const std::vector<AnimationClip>& clips, const std::string& selection,
+                  std::vector<const AnimationClip*>* out, std::string* error) {
+  out->clear();
+  if (selection == "none") return true;
+  if (selection == "all") {
+    for (const AnimationClip& c : clips) out->push_back(&c);
+    return true;
+  }
+  std::stringstream ss(selection);
+  for (std::string name; std::getline(ss, name, ',');) {
+    if (name.empty()) continue;
+    const AnimationClip* found = nullptr;
+    for (const AnimationClip& c : clips)
+      if (c.name == name) found = &c;
+    if (!found) {
+      std::string names;
+      for (const AnimationClip& c : clips) names += (names.empty() ? "" : ", ") + c.name;
+      *error = "no animation named '" + name + "' (there are: " + (names.empty() ? "none" : names) + ")";
+      return false;
+    }
+    out->push_back(found);
+  }
+  return true;
+}
+
+TestPose clip_pose(const ImportedScene& ref, const AnimationClip& clip, double time) {
+  std::vector<NodeTrs> trs;
+  clip.sample(ref.skeleton, time, &trs);
+  TestPose p;
+  char label[96];
+  std::snprintf(label, sizeof(label), "%s@%.2f", clip.name.c_str(), time);
+  p.label = label;
+  p.given.assign(ref.skeleton.nodes.size(), 0);
+  for (const AnimationChannel& c : clip.channels) p.given[c.node] = 1;
+  for (size_t n = 0; n < ref.skeleton.nodes.size(); ++n) {
+    p.names.push_back(ref.skeleton.nodes[n].name);
+    p.locals.push_back(ref.skeleton.nodes[n].has_matrix ? ref.skeleton.nodes[n].rest_matrix : trs[n].matrix());
+  }
+  return p;
+}
+
+namespace {
+
+double frame_time(const AnimationClip& clip, size_t k, size_t n) {
+  return clip.start_time() + clip.duration() * (double(k) + 0.5) / double(n);
+}
+
+}  // namespace
+
+bool make_test_poses(const ImportedScene& ref, const TestPoseOptions& options, std::vector<TestPose>* out,
+                     std::string* error) {
+  std::vector<TestPose> poses;
+  if (options.bind) {
+    TestPose bind;
+    bind.label = "bind";
+    bind.bind = true;
+    poses.push_back(bind);
+  }
+  std::vector<const AnimationClip*> clips;
+  if (!select_clips(ref.clips, options.clips, &clips, error)) return false;
+  for (const AnimationClip* clip : clips) {
+    const size_t frames = clip->duration() > 0 ? options.frames_per_clip : 1;  // a still clip counts once
+    for (size_t k = 0; k < frames; ++k) poses.push_back(clip_pose(ref, *clip, frame_time(*clip, k, frames)));
+  }
+  for (const std::string& file : options.anim_from) {
+    tinygltf::Model model;
+    std::vector<std::string> warnings;
+    ImportedScene source;
+    if (!load_gltf(file, &model, error, &warnings)) return false;
+    if (!import_scene(model, &source, error)) {
+      *error = file + ": " + *error;
+      return false;
+    }
+    Retargeter retargeter;
+    if (!retargeter.init(source, ref, error)) {
+      *error = "--anim-from " + file + ": " + *error;
+      return false;
+    }
+    std::vector<const AnimationClip*> source_clips;
+    if (!select_clips(source.clips, options.anim_clips, &source_clips, error)) {
+      *error = file + ": " + *error;
+      return false;
+    }
+    for (const AnimationClip* clip : source_clips) {
+      const size_t frames = clip->duration() > 0 ? options.frames_per_clip : 1;
+      for (size_t k = 0; k < frames; ++k) poses.push_back(retargeter.pose(*clip, frame_time(*clip, k, frames)));
+    }
+  }
+  if (options.sampled > 0) {
+    bool humanoid = false;
+    PoseModel model = humanoid_pose_model(ref.skeleton, &humanoid);
+    if (!humanoid) model = generic_pose_model(ref.skeleton);
+    if (options.config) apply_pose_config(*options.config, ref.skeleton, &model);
+    PoseSet set;
+    PoseSamplerJob job;
+    job.skeleton = &ref.skeleton;
+    job.model = &model;
+    job.model_pose_count = options.sampled;
+    job.seed = options.seed;
+    job.sampler = options.sampler;
+    job.out = &set;
+    if (job.run(error) != Status::kOk) return false;
+    const Skeleton& sk = ref.skeleton;
+    for (size_t p = 0; p < set.pose_count; ++p) {
+      TestPose pose;
+      pose.label = "sampled " + std::to_string(p);
+      for (size_t n = 0; n < sk.nodes.size(); ++n) {
+        const int32_t parent = sk.nodes[n].parent;
+        bool ok = false;
+        const Affine3 local = parent >= 0 ? inverse(set.global(p, size_t(parent)), &ok) * set.global(p, n) : set.global(p, n);
+        pose.names.push_back(sk.nodes[n].name);
+        pose.locals.push_back(local);
+      }
+      poses.push_back(std::move(pose));
+    }
+  }
+  if (poses.empty()) {
+    *error = "no test poses (the bind pose is off and no clips or sampled poses were asked for)";
+    return false;
+  }
+  *out = std::move(poses);
+  return true;
+}
+
+}  // namespace poselod

@@ -1,0 +1,266 @@
+// SPDX-License-Identifier: MIT
+#include "preview_command.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "bake/cli_args.h"
+#include "gltf/gltf_io.h"
+#include "measure/pose_aware_metro.h"
+#include "measure/retarget.h"
+#include "measure/test_poses.h"
+#include "raycast_renderer.h"
+
+namespace poselod {
+namespace {
+
+const char* kHelp =
+    "usage: poselod preview IN.glb OUT.png [options]\n"
+    "\n"
+    "  --compare A.glb [B.glb ...]   more files side by side (IN is the reference)\n"
+    "  --label NAME           column label, once per file in order   [file names]\n"
+    "  --pose SPEC            a row per pose: bind | CLIP@TIME | sampled:N | anim:FILE:CLIP@TIME  [bind]\n"
+    "  --color flat|area|random|error   face colouring: flat shaded; log face area (red = most\n"
+    "                         simplified); random per face; distance to IN in that pose  [flat]\n"
+    "  --error-max E          distance shown as full red (model units)  [2% of the diagonal]\n"
+    "  --edges                draw triangle edges\n"
+    "  --size WxH             panel size in pixels                     [320x480]\n"
+    "  --azimuth DEG --elevation DEG   camera direction (0 = front)    [25, 10]\n"
+    "  --title TEXT           a line above the picture\n"
+    "  --seed S               seed for sampled:N poses                  [7]\n";
+
+struct Loaded {
+  tinygltf::Model model;
+  ImportedScene scene;
+};
+
+bool load(const std::string& path, Loaded* out, std::string* error) {
+  std::vector<std::string> warnings;
+  if (!load_gltf(path, &out->model, error, &warnings)) return false;
+  if (!import_scene(out->model, &out->scene, error)) {
+    *error = path + ": " + *error;
+    return false;
+  }
+  return true;
+}
+
+bool parse_time(const std::string& spec, std::string* name, double* time) {
+  const size_t at = spec.rfind('@');
+  if (at == std::string::npos) return false;
+  *name = spec.substr(0, at);
+  return parse_double(spec.substr(at + 1), time);
+}
+
+bool pose_from_spec(const std::string& spec, const ImportedScene& ref, uint64_t seed, std::vector<Loaded>* anim_files,
+                    TestPose* out, std::string* error) {
+  if (spec == "bind") {
+    out->label = "bind";
+    out->bind = true;
+    return true;
+  }
+  if (spec.rfind("sampled:", 0) == 0) {
+    size_t n = 0;
+    if (!parse_size(spec.substr(8), &n)) {
+      *error = "--pose " + spec + ": expected sampled:N";
+      return false;
+    }
+    TestPoseOptions o;
+    o.bind = false;
+    o.clips = "none";
+    o.sampled = n + 1;
+    o.seed = seed;
+    std::vector<TestPose> poses;
+    if (!make_test_poses(ref, o, &poses, error)) return false;
+    *out = poses.back();
+    return true;
+  }
+  if (spec.rfind("anim:", 0) == 0) {
+    const std::string rest = spec.substr(5);
+    const size_t colon = rest.rfind(':');
+    std::string clip_name;
+    double time = 0;
+    if (colon == std::string::npos || !parse_time(rest.substr(colon + 1), &clip_name, &time)) {
+      *error = "--pose " + spec + ": expected anim:FILE:CLIP@TIME";
+      return false;
+    }
+    anim_files->emplace_back();
+    Loaded& source = anim_files->back();
+    if (!load(rest.substr(0, colon), &source, error)) return false;
+    std::vector<const AnimationClip*> clips;
+    if (!select_clips(source.scene.clips, clip_name, &clips, error)) return false;
+    Retargeter r;
+    if (!r.init(source.scene, ref, error)) return false;
+    *out = r.pose(*clips[0], time);
+    return true;
+  }
+  std::string clip_name;
+  double time = 0;
+  if (!parse_time(spec, &clip_name, &time)) {
+    *error = "--pose " + spec + ": expected bind, CLIP@TIME, sampled:N or anim:FILE:CLIP@TIME";
+    return false;
+  }
+  std::vector<const AnimationClip*> clips;
+  if (!select_clips(ref.clips, clip_name, &clips, error)) return false;
+  *out = clip_pose(ref, *clips[0], time);
+  return true;
+}
+
+double median_area(const PosedGeometry& g) {
+  std::vector<double> a(g.triangle_count());
+  for (size_t t = 0; t < a.size(); ++t) {
+    const float* p[3];
+    for (int k = 0; k < 3; ++k) p[k] = &g.positions[size_t(g.indices[t * 3 + size_t(k)]) * 3];
+    const double e1[3] = {double(p[1][0]) - p[0][0], double(p[1][1]) - p[0][1], double(p[1][2]) - p[0][2]};
+    const double e2[3] = {double(p[2][0]) - p[0][0], double(p[2][1]) - p[0][1], double(p[2][2]) - p[0][2]};
+    const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    a[t] = 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  }
+  if (a.empty()) return 1;
+  std::nth_element(a.begin(), a.begin() + long(a.size() / 2), a.end());
+  return std::max(a[a.size() / 2], 1e-30);
+}
+
+std::string base_name(const std::string& path) {
+  const size_t slash = path.rfind('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+}  // namespace
+
+bool run_preview(const PreviewRequest& request, std::string* error) {
+  if (request.files.empty()) {
+    *error = "no input file";
+    return false;
+  }
+  std::vector<Loaded> files(request.files.size());
+  for (size_t i = 0; i < files.size(); ++i)
+    if (!load(request.files[i], &files[i], error)) return false;
+  const ImportedScene& ref = files[0].scene;
+  std::vector<Loaded> anim_files;
+  anim_files.reserve(request.poses.size());
+  std::vector<TestPose> poses;
+  for (const std::string& spec : request.poses) {
+    TestPose p;
+    if (!pose_from_spec(spec, ref, request.seed, &anim_files, &p, error)) return false;
+    poses.push_back(std::move(p));
+  }
+  float lo[3], hi[3];
+  const double diag = bind_bounds(ref, lo, hi);
+  PoseAwareMetro metro;
+  if (request.color == "error") {
+    MetroOptions mo;
+    mo.samples = 1;
+    if (!metro.init(ref, poses, mo, error)) return false;
+  }
+  TestPose bind;
+  bind.bind = true;
+  const double reference_area = median_area(pose_scene(ref, bind));
+  const double error_max = request.error_max > 0 ? request.error_max : 0.02 * diag;
+
+  std::vector<PreviewPanel> panels;
+  for (size_t p = 0; p < poses.size(); ++p) {
+    for (size_t f = 0; f < files.size(); ++f) {
+      PreviewPanel panel;
+      const PosedGeometry g = pose_scene(files[f].scene, poses[p]);
+      panel.positions = g.positions;
+      panel.indices = g.indices;
+      const size_t nt = g.triangle_count();
+      if (request.color == "area") {
+        const PosedGeometry b = pose_scene(files[f].scene, bind);
+        panel.face_colors = area_colors(b.positions, b.indices, reference_area);
+      } else if (request.color == "random") {
+        panel.face_colors = random_colors(nt, 1);
+      } else if (request.color == "error") {
+        panel.face_colors = heat_colors(metro.face_errors(g, p), error_max);
+      } else {
+        panel.face_colors = flat_colors(nt);
+      }
+      const std::string label = f < request.labels.size() ? request.labels[f] : base_name(request.files[f]);
+      panel.caption = label + "\n" + std::to_string(nt) + " triangles\n" + poses[p].label;
+      for (int k = 0; k < 3; ++k) {
+        panel.frame_min[k] = lo[k];
+        panel.frame_max[k] = hi[k];
+      }
+      panel.edges = request.edges;
+      panels.push_back(std::move(panel));
+    }
+  }
+  RenderOptions ro;
+  ro.panel_width = request.width;
+  ro.panel_height = request.height;
+  ro.columns = int(files.size());
+  ro.azimuth_degrees = request.azimuth;
+  ro.elevation_degrees = request.elevation;
+  ro.title = request.title;
+  Image image;
+  if (!render_panels(panels, ro, &image, error)) return false;
+  return write_png(image, request.output, error);
+}
+
+int preview_main(ArgReader& args) {
+  PreviewRequest r;
+  r.poses.clear();
+  std::vector<std::string> positional;
+  std::string arg, v;
+  bool in_compare = false;
+  while (args.next(&arg)) {
+    size_t n = 0;
+    if (arg == "--help" || arg == "-h") {
+      std::fputs(kHelp, stdout);
+      return 0;
+    }
+    if (arg.rfind("-", 0) != 0 || arg.size() == 1) {
+      if (in_compare)
+        r.files.push_back(arg);
+      else
+        positional.push_back(arg);
+      continue;
+    }
+    in_compare = false;
+    if (arg == "--compare") {
+      in_compare = true;
+    } else if (arg == "--label") {
+      if (!args.value(&v)) return usage_error("preview", "--label needs a name");
+      r.labels.push_back(v);
+    } else if (arg == "--pose") {
+      if (!args.value(&v)) return usage_error("preview", "--pose needs a pose");
+      r.poses.push_back(v);
+    } else if (arg == "--color") {
+      if (!args.value(&r.color) || (r.color != "flat" && r.color != "area" && r.color != "random" && r.color != "error"))
+        return usage_error("preview", "--color must be flat, area, random or error");
+    } else if (arg == "--error-max") {
+      if (!args.value(&v) || !parse_double(v, &r.error_max) || r.error_max <= 0)
+        return usage_error("preview", "--error-max needs a positive number");
+    } else if (arg == "--edges") {
+      r.edges = true;
+    } else if (arg == "--size") {
+      if (!args.value(&v) || std::sscanf(v.c_str(), "%dx%d", &r.width, &r.height) != 2 || r.width < 16 || r.height < 16 ||
+          r.width > 8192 || r.height > 8192)
+        return usage_error("preview", "--size needs WxH between 16 and 8192");
+    } else if (arg == "--azimuth" || arg == "--elevation") {
+      double d = 0;
+      if (!args.value(&v) || !parse_double(v, &d)) return usage_error("preview", arg + " needs degrees");
+      (arg == "--azimuth" ? r.azimuth : r.elevation) = float(d);
+    } else if (arg == "--title") {
+      if (!args.value(&r.title)) return usage_error("preview", "--title needs text");
+    } else if (arg == "--seed") {
+      if (!args.value(&v) || !parse_size(v, &n)) return usage_error("preview", "--seed needs a non-negative integer");
+      r.seed = n;
+    } else {
+      return usage_error("preview", "unknown option '" + arg + "'");
+    }
+  }
+  if (positional.size() != 2) return usage_error("preview", "preview needs IN.glb and OUT.png");
+  r.files.insert(r.files.begin(), positional[0]);
+  r.output = positional[1];
+  if (r.poses.empty()) r.poses.push_back("bind");
+  std::string error;
+  if (!run_preview(r, &error)) {
+    std::fprintf(stderr, "poselod: error: %s\n", error.c_str());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace poselod
