@@ -428,7 +428,7 @@ TEST_CASE("Regularization evens out the triangulation of a flat region", "[build
   o.regularize = 0.1f;
   const SkinnedMesh regular = simplify(m, nullptr, o);
   CHECK(longest_edge(regular) < longest_edge(plain));
-  // Negative weights, and regularization with the per-pose DSD quadrics, are refused.
+  // Negative weights are refused; DSD takes the point quadrics in each pose.
   const ProceduralRig leg = make_leg();
   const SkinningPoses bind = SkinningPoses::make_bind_pose(2);
   SkinnedMesh out;
@@ -441,7 +441,83 @@ TEST_CASE("Regularization evens out the triangulation of a flat region", "[build
   job.options.regularize = 0.1f;
   CHECK(job.validate() == Status::kOk);
   job.options.method = Method::kDsd;
-  std::string message;
-  CHECK(job.validate(&message) == Status::kInvalidArgument);
-  CHECK(message.find("dsd") != std::string::npos);
+  CHECK(job.validate() == Status::kOk);
+}
+
+namespace {
+
+// A blade: two sheets of an 8 x 8 grid meeting at their shared outline (a complete fold at the
+// rim, no rim faces), the lower one a shallow lens 0.05 deep, so near the rim both sides are
+// almost parallel, like a thin fin on a character.
+SkinnedMesh blade(int n) {
+  SkinnedMesh top = grid(n, false, false);
+  const size_t nv = top.vertex_count();
+  auto on_rim = [&](size_t v) { return top.x[v] == 0 || top.y[v] == 0 || top.x[v] == float(n) || top.y[v] == float(n); };
+  // Corner triangles with three rim corners would be shared by both sheets: cut them off.
+  std::vector<uint32_t> kept;
+  for (size_t t = 0; t < top.triangle_count(); ++t) {
+    const uint32_t* f = &top.indices[t * 3];
+    if (!(on_rim(f[0]) && on_rim(f[1]) && on_rim(f[2]))) kept.insert(kept.end(), f, f + 3);
+  }
+  top.indices = kept;
+  top.materials.assign(kept.size() / 3, 0);
+  SkinnedMesh m = top;
+  std::vector<uint32_t> lower(nv);
+  for (size_t v = 0; v < nv; ++v) {
+    if (on_rim(v)) {
+      lower[v] = uint32_t(v);
+      continue;
+    }
+    lower[v] = uint32_t(m.x.size());
+    m.x.push_back(top.x[v]);
+    m.y.push_back(top.y[v]);
+    const double pi = 3.14159265358979323846;
+    m.z.push_back(float(-0.05 * std::sin(pi * top.x[v] / n) * std::sin(pi * top.y[v] / n)));
+    m.attributes[0].values.push_back(top.attributes[0].values[v * 2]);
+    m.attributes[0].values.push_back(top.attributes[0].values[v * 2 + 1]);
+  }
+  for (size_t t = 0; t < top.triangle_count(); ++t) {
+    m.indices.insert(m.indices.end(), {lower[top.indices[t * 3]], lower[top.indices[t * 3 + 2]], lower[top.indices[t * 3 + 1]]});
+    m.materials.push_back(0);
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("Fold planes keep the rim of a thin blade", "[build][simplify][fold]") {
+  const SkinnedMesh b = blade(8);
+  REQUIRE(b.validate() == Status::kOk);
+  const test::Topology topo = test::topology(b);
+  REQUIRE(topo.border_edges == 0);  // closed
+  REQUIRE(topo.non_manifold_edges == 0);
+  // Positions and indices of the vertices some triangle uses (the cut corners are unused).
+  auto soup = [](const SkinnedMesh& m, std::vector<uint32_t>* idx) {
+    std::vector<uint32_t> remap(m.vertex_count(), ~0u);
+    std::vector<double> p;
+    idx->clear();
+    for (uint32_t i : m.indices) {
+      if (remap[i] == ~0u) {
+        remap[i] = uint32_t(p.size() / 3);
+        p.insert(p.end(), {m.x[i], m.y[i], m.z[i]});
+      }
+      idx->push_back(remap[i]);
+    }
+    return p;
+  };
+  SimplifyOptions o;
+  o.method = Method::kStatic;
+  o.target_triangle_count = 24;
+  o.fold_weight = 0.0f;
+  const SkinnedMesh plain = simplify(b, nullptr, o);
+  o.fold_weight = 1.0f;
+  const SkinnedMesh folded = simplify(b, nullptr, o);
+  // Without fold planes the rim slides inwards at little cost (the two sides' planes are nearly
+  // parallel there); with them the blade keeps its outline.
+  std::vector<uint32_t> ib, ip, iff;
+  const std::vector<double> pb = soup(b, &ib), pp = soup(plain, &ip), pf = soup(folded, &iff);
+  const test::Distance dp = test::surface_distance(pb, ib, pp, ip);
+  const test::Distance df = test::surface_distance(pb, ib, pf, iff);
+  CAPTURE(dp.hausdorff, df.hausdorff, plain.triangle_count(), folded.triangle_count());
+  CHECK(df.hausdorff < 0.5 * dp.hausdorff);
 }

@@ -255,3 +255,38 @@ TEST_CASE("Primitives of one skinned mesh keep their materials and meet without 
   CHECK(!open[0].empty());
   CHECK(open[0] == open[1]);
 }
+
+TEST_CASE("Flat-shaded primitives simplify and get per-face normals back", "[tools][gltf][import]") {
+  // The leg, unwelded into three vertices per triangle with face normals: every point has as
+  // many wedges as faces, which would lock it.
+  tinygltf::Model m = rig_model(make_leg());
+  test::expand_indices(&m);
+  tinygltf::Primitive& p = m.meshes[0].primitives[0];
+  const std::vector<float> pos = test::accessor_values(m, p.attributes["POSITION"]);
+  std::vector<float> normals;
+  for (size_t t = 0; t < pos.size() / 9; ++t) {
+    const float* a = &pos[t * 9];
+    const float e1[3] = {a[3] - a[0], a[4] - a[1], a[5] - a[2]}, e2[3] = {a[6] - a[0], a[7] - a[1], a[8] - a[2]};
+    float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    const float len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (int k = 0; k < 3; ++k) normals.insert(normals.end(), {n[0] / len, n[1] / len, n[2] / len});
+  }
+  p.attributes["NORMAL"] = test::add_accessor(&m, normals, TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT, false);
+  nlohmann::json r;
+  const tinygltf::Model out = bake(m, "flat", {"--ratio", "0.25"}, &r);
+  CHECK(r["meshes"][0]["reached_target"] == true);
+  const tinygltf::Primitive& q = out.meshes[0].primitives[0];
+  const std::vector<float> op = test::accessor_values(out, q.attributes.at("POSITION"));
+  const std::vector<float> on = test::accessor_values(out, q.attributes.at("NORMAL"));
+  const std::vector<float> oi = test::accessor_values(out, q.indices);
+  REQUIRE(oi.size() == size_t(r["triangles"]["after"].get<int>()) * 3);
+  for (size_t t = 0; t < oi.size() / 3; ++t) {
+    const size_t v0 = size_t(oi[t * 3]), v1 = size_t(oi[t * 3 + 1]), v2 = size_t(oi[t * 3 + 2]);
+    const float e1[3] = {op[v1 * 3] - op[v0 * 3], op[v1 * 3 + 1] - op[v0 * 3 + 1], op[v1 * 3 + 2] - op[v0 * 3 + 2]};
+    const float e2[3] = {op[v2 * 3] - op[v0 * 3], op[v2 * 3 + 1] - op[v0 * 3 + 1], op[v2 * 3 + 2] - op[v0 * 3 + 2]};
+    float n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    const float len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (size_t v : {v0, v1, v2})  // each corner carries its own face's normal
+      CHECK((on[v * 3] * n[0] + on[v * 3 + 1] * n[1] + on[v * 3 + 2] * n[2]) / len == Approx(1.0).margin(1e-4));
+  }
+}

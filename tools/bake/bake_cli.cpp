@@ -38,8 +38,10 @@ const char* kBakeHelp =
     "  --pose-flip-check on|off   reject collapses that flip a face in sampled poses  [on]\n"
     "  --flip-check-poses N   sampled poses used by the flip check                [8]\n"
     "  --border-weight W      weight of open-border constraint planes             [1]\n"
+    "  --fold-weight W        constraint planes along folded edges, so thin sheets and shells keep\n"
+    "                         their rims; 0 = plain QSlim                         [1]\n"
     "  --regularize W         point quadric at each vertex, W x its area weight (meshoptimizer\n"
-    "                         1.x uses 0.1); evens out triangles; pose and static only  [0]\n"
+    "                         1.x uses 0.1); keeps thin parts, evens out triangles     [0]\n"
     "run:\n"
     "  --threads N            worker threads, 0 = all                             [0]\n"
     "  --report FILE.json     write counts, timings and settings as JSON\n"
@@ -127,6 +129,10 @@ int parse_bake(ArgReader& args, BakeOptions* o) {
       size_t n = 0;
       if (!need(&v) || !parse_size(v, &n) || n > 64) return usage_error("--flip-check-poses needs an integer in [0, 64]");
       o->flip_check_poses = uint32_t(n);
+    } else if (arg == "--fold-weight") {
+      double w = 0;
+      if (!need(&v) || !parse_double(v, &w) || w < 0) return usage_error("--fold-weight needs a non-negative weight");
+      o->fold_weight = float(w);
     } else if (arg == "--regularize") {
       double w = 0;
       if (!need(&v) || !parse_double(v, &w) || w < 0) return usage_error("--regularize needs a non-negative weight");
@@ -152,7 +158,6 @@ int parse_bake(ArgReader& args, BakeOptions* o) {
   if (positional.size() != 1) return usage_error("bake needs exactly one input file");
   o->input = positional[0];
   if (o->output.empty()) return usage_error("bake needs an output file (-o OUT.glb)");
-  if (o->regularize > 0 && o->method == Method::kDsd) return usage_error("--regularize does not work with --method dsd");
   return 0;
 }
 

@@ -101,6 +101,7 @@ int run_bake(const BakeOptions& options) {
     job.options.flip_check_pose_count = options.flip_check_poses;
     job.options.border_weight = options.border_weight;
     job.options.regularize = options.regularize;
+    job.options.fold_weight = options.fold_weight;
     job.progress = &Progress::callback;
     job.progress_user = &progress;
     job.out_mesh = &simplified[i];
@@ -152,6 +153,7 @@ int run_bake(const BakeOptions& options) {
     j["method"] = to_string(options.method);
     j["placement"] = to_string(options.placement);
     j["regularize"] = options.regularize;
+    j["fold_weight"] = options.fold_weight;
     j["poses"] = {{"count", any_skinned ? poses.poses.pose_count : 0},
                   {"source", poses.source},
                   {"description", poses.description},

@@ -29,6 +29,7 @@ struct BakeOptions {
   uint32_t flip_check_poses = 8;
   float border_weight = 1.0f;
   float regularize = 0.0f;      // point-quadric regularization weight (simplify_job.h)
+  float fold_weight = 1.0f;     // fold constraint weight (simplify_job.h)
   int threads = 0;              // 0: all hardware threads
   bool quiet = false;
 };

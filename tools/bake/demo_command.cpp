@@ -10,6 +10,10 @@
 #include "../procedural/procedural_gltf.h"
 #include "../procedural/procedural_rig.h"
 #include "bake_command.h"
+#include "gltf/gltf_io.h"
+#include "measure/pose_aware_metro.h"
+#include "measure/test_poses.h"
+#include "preview/preview_command.h"
 
 namespace poselod {
 
@@ -18,7 +22,9 @@ const char* kDemoHelp =
     "\n"
     "Writes the procedural demo character to DIR/figure.glb (default DIR: out) and bakes it to 10%\n"
     "of its triangles with --method pose (DIR/figure_pose.glb) and --method static\n"
-    "(DIR/figure_static.glb), with a JSON report for each (DIR/*.report.json).\n";
+    "(DIR/figure_static.glb), with a JSON report for each (DIR/*.report.json); then pictures of the\n"
+    "three in the bind pose and bent (DIR/figure_{flat,random,area,error}.png) and their pose-aware error\n"
+    "(DIR/figure_measure.txt).\n";
 
 int run_demo(const DemoOptions& options) {
   if (mkdir(options.directory.c_str(), 0755) != 0 && errno != EEXIST) {
@@ -47,6 +53,63 @@ int run_demo(const DemoOptions& options) {
     bake.quiet = options.quiet;
     if (const int r = run_bake(bake); r != 0) return r;
   }
+
+  // Pictures of the three side by side, in the bind pose and bent (the crouch, which the bake's
+  // table poses cover but which is not one of them), and the pose-aware error of both bakes.
+  PreviewRequest preview;
+  preview.files = {dir + "figure.glb", dir + "figure_pose.glb", dir + "figure_static.glb"};
+  preview.labels = {"original", "pose method", "static (bind pose)"};
+  preview.poses = {"bind", "Crouch@1.0", "Walk@0.25"};
+  preview.width = 300;
+  preview.height = 420;
+  preview.error_max_relative = 0.005;
+  for (const char* color : {"flat", "random", "area", "error"}) {
+    preview.color = color;
+    preview.output = dir + "figure_" + color + ".png";
+    preview.title = std::string("poselod demo at 10% of the triangles, ") + color + " colouring";
+    if (!run_preview(preview, &error)) {
+      std::fprintf(stderr, "poselod: error: %s\n", error.c_str());
+      return 1;
+    }
+  }
+  tinygltf::Model models[3];
+  ImportedScene scenes[3];
+  std::vector<std::string> warnings;
+  for (int i = 0; i < 3; ++i)
+    if (!load_gltf(preview.files[size_t(i)], &models[i], &error, &warnings) || !import_scene(models[i], &scenes[i], &error)) {
+      std::fprintf(stderr, "poselod: error: %s\n", error.c_str());
+      return 1;
+    }
+  TestPoseOptions tpo;
+  tpo.frames_per_clip = 8;
+  tpo.sampled = 16;
+  std::vector<TestPose> poses;
+  PoseAwareMetro metro;
+  if (!make_test_poses(scenes[0], tpo, &poses, &error) || !metro.init(scenes[0], poses, MetroOptions(), &error)) {
+    std::fprintf(stderr, "poselod: error: %s\n", error.c_str());
+    return 1;
+  }
+  std::string summary = "pose-aware error over " + std::to_string(poses.size()) +
+                        " poses (bind, 8 frames of each clip, 16 sampled), % of the bind-pose diagonal:\n";
+  for (int i = 1; i < 3; ++i) {
+    Measurement m;
+    if (!metro.measure(scenes[i], &m, &error)) {
+      std::fprintf(stderr, "poselod: error: %s\n", error.c_str());
+      return 1;
+    }
+    char line[256];
+    std::snprintf(line, sizeof(line), "  %-20s hausdorff mean %.3f  max %.3f  p95 %.3f  rms mean %.4f\n",
+                  preview.labels[size_t(i)].c_str(), 100 * m.hausdorff_mean / m.diagonal, 100 * m.hausdorff_max / m.diagonal,
+                  100 * m.hausdorff_p95 / m.diagonal, 100 * m.rms_mean / m.diagonal);
+    summary += line;
+  }
+  if (!write_file_atomic(dir + "figure_measure.txt", summary, &error)) {
+    std::fprintf(stderr, "poselod: error: %s\n", error.c_str());
+    return 1;
+  }
+  if (!options.quiet) std::fprintf(stderr, "poselod: %s", summary.c_str());
+  if (!options.quiet)
+    std::fprintf(stderr, "poselod: wrote %sfigure_{flat,random,area,error}.png and %sfigure_measure.txt\n", dir.c_str(), dir.c_str());
   return 0;
 }
 

@@ -2,6 +2,7 @@
 #include "gltf_export.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <set>
 
@@ -43,6 +44,51 @@ int weight_type_max(int component_type) {
                                                                      : 0;
 }
 
+// Per-face normals (or tangents, from TEXCOORD_0 when there is one) of a flat-shaded slot:
+// `corner_face[i]` is the triangle of output vertex i (three per triangle, in order).
+void flat_frames(const SkinnedMesh& mesh, const std::vector<uint32_t>& corner_face, const std::vector<uint32_t>& order,
+                 bool normals, uint32_t nc, std::vector<float>* values) {
+  const VertexAttribute* uv = nullptr;
+  for (const VertexAttribute& a : mesh.attributes)
+    if (a.name == "TEXCOORD_0" && a.component_count >= 2) uv = &a;
+  for (size_t i = 0; i + 2 < order.size() + 0 && i < corner_face.size(); i += 3) {
+    const uint32_t v[3] = {order[i], order[i + 1], order[i + 2]};
+    const double e1[3] = {double(mesh.x[v[1]]) - mesh.x[v[0]], double(mesh.y[v[1]]) - mesh.y[v[0]],
+                          double(mesh.z[v[1]]) - mesh.z[v[0]]};
+    const double e2[3] = {double(mesh.x[v[2]]) - mesh.x[v[0]], double(mesh.y[v[2]]) - mesh.y[v[0]],
+                          double(mesh.z[v[2]]) - mesh.z[v[0]]};
+    double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (double& c : n) c = len > 0 ? c / len : 0.0;
+    double out[4] = {n[0], n[1], n[2], 1.0};
+    if (!normals) {
+      // Tangent along increasing u: t = (dv2 e1 - dv1 e2) / det, made orthogonal to n.
+      double t[3] = {e1[0], e1[1], e1[2]}, w = 1.0;
+      if (uv) {
+        const float* a = &uv->values[size_t(v[0]) * uv->component_count];
+        const float* b = &uv->values[size_t(v[1]) * uv->component_count];
+        const float* c = &uv->values[size_t(v[2]) * uv->component_count];
+        const double du1 = b[0] - a[0], dv1 = b[1] - a[1], du2 = c[0] - a[0], dv2 = c[1] - a[1];
+        const double det = du1 * dv2 - du2 * dv1;
+        if (std::fabs(det) > 1e-20) {
+          for (int k = 0; k < 3; ++k) t[k] = (dv2 * e1[k] - dv1 * e2[k]) / det;
+          double bt[3];
+          for (int k = 0; k < 3; ++k) bt[k] = (du1 * e2[k] - du2 * e1[k]) / det;
+          const double cx[3] = {n[1] * t[2] - n[2] * t[1], n[2] * t[0] - n[0] * t[2], n[0] * t[1] - n[1] * t[0]};
+          w = (cx[0] * bt[0] + cx[1] * bt[1] + cx[2] * bt[2]) < 0 ? -1.0 : 1.0;
+        }
+      }
+      const double d = t[0] * n[0] + t[1] * n[1] + t[2] * n[2];
+      for (int k = 0; k < 3; ++k) t[k] -= d * n[k];
+      const double tl = std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+      for (int k = 0; k < 3; ++k) out[k] = tl > 0 ? t[k] / tl : (k == 0 ? 1.0 : 0.0);
+      out[3] = w;
+    }
+    for (size_t k = 0; k < 3; ++k)
+      for (uint32_t c = 0; c < nc; ++c) (*values)[(i + k) * nc + c] = float(out[c]);
+  }
+}
+
 // New primitives for one simplified mesh.
 bool write_mesh(const tinygltf::Model& input, const MeshSource& source, const SkinnedMesh& mesh, tinygltf::Model* out,
                 AccessorWriter* writer, std::string* error, std::vector<std::string>* warnings) {
@@ -53,20 +99,31 @@ bool write_mesh(const tinygltf::Model& input, const MeshSource& source, const Sk
   for (size_t si = 0; si < source.slots.size(); ++si) {
     const PrimitiveSlot& slot = source.slots[si];
     // Triangles and vertices of this slot.
-    // The slot's vertices in their order in the mesh (the input's order, maybe cache-optimized).
-    std::vector<uint32_t> remap(mesh.vertex_count(), ~0u), order;
-    for (size_t t = 0; t < nt; ++t)
-      if (mesh.materials[t] == si)
-        for (int k = 0; k < 3; ++k) remap[mesh.indices[t * 3 + size_t(k)]] = 0;
-    for (uint32_t v = 0; v < remap.size(); ++v)
-      if (remap[v] == 0) {
-        remap[v] = uint32_t(order.size());
-        order.push_back(v);
-      }
-    std::vector<uint32_t> indices;
-    for (size_t t = 0; t < nt; ++t)
-      if (mesh.materials[t] == si)
-        for (int k = 0; k < 3; ++k) indices.push_back(remap[mesh.indices[t * 3 + size_t(k)]]);
+    // The slot's vertices in their order in the mesh (the input's order, maybe cache-optimized);
+    // a flat-shaded slot gets three vertices per triangle again, in triangle order.
+    std::vector<uint32_t> remap(mesh.vertex_count(), ~0u), order, indices;
+    std::vector<uint32_t> corner_face;  // flat shading: the triangle each output vertex belongs to
+    if (slot.flat_shaded) {
+      for (size_t t = 0; t < nt; ++t)
+        if (mesh.materials[t] == si)
+          for (int k = 0; k < 3; ++k) {
+            indices.push_back(uint32_t(order.size()));
+            order.push_back(mesh.indices[t * 3 + size_t(k)]);
+            corner_face.push_back(uint32_t(t));
+          }
+    } else {
+      for (size_t t = 0; t < nt; ++t)
+        if (mesh.materials[t] == si)
+          for (int k = 0; k < 3; ++k) remap[mesh.indices[t * 3 + size_t(k)]] = 0;
+      for (uint32_t v = 0; v < remap.size(); ++v)
+        if (remap[v] == 0) {
+          remap[v] = uint32_t(order.size());
+          order.push_back(v);
+        }
+      for (size_t t = 0; t < nt; ++t)
+        if (mesh.materials[t] == si)
+          for (int k = 0; k < 3; ++k) indices.push_back(remap[mesh.indices[t * 3 + size_t(k)]]);
+    }
     if (indices.empty()) {
       warnings->push_back("mesh " + std::to_string(source.mesh) + " primitive " + std::to_string(slot.primitive) +
                           " lost all its triangles and was dropped");
@@ -109,6 +166,8 @@ bool write_mesh(const tinygltf::Model& input, const MeshSource& source, const Sk
       std::vector<float> values(nv * nc);
       for (size_t i = 0; i < nv; ++i)
         for (uint32_t c = 0; c < nc; ++c) values[i * nc + c] = a.values[size_t(order[i]) * a.component_count + c];
+      if (slot.flat_shaded && !is_target && (a.kind == AttributeKind::kNormal || a.kind == AttributeKind::kTangent))
+        flat_frames(mesh, corner_face, order, a.kind == AttributeKind::kNormal, nc, &values);
       const int type = format->type;
       int component = TINYGLTF_COMPONENT_TYPE_FLOAT;
       bool normalized = false;

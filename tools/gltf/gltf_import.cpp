@@ -194,6 +194,29 @@ bool triangle_corners(const tinygltf::Model& model, const tinygltf::Primitive& p
   return true;
 }
 
+// At least 95% of the corners carry their own face's normal (and no vertex is shared by faces
+// with different normals): the primitive is flat shaded.
+bool is_flat_shaded(const SkinnedMesh& g, const std::vector<uint32_t>& corners, uint32_t base) {
+  const VertexAttribute* normal = nullptr;
+  for (const VertexAttribute& a : g.attributes)
+    if (a.kind == AttributeKind::kNormal && a.component_count == 3) normal = &a;
+  if (!normal || corners.empty()) return false;
+  size_t flat = 0;
+  for (size_t t = 0; t < corners.size() / 3; ++t) {
+    const uint32_t v[3] = {base + corners[t * 3], base + corners[t * 3 + 1], base + corners[t * 3 + 2]};
+    const double e1[3] = {double(g.x[v[1]]) - g.x[v[0]], double(g.y[v[1]]) - g.y[v[0]], double(g.z[v[1]]) - g.z[v[0]]};
+    const double e2[3] = {double(g.x[v[2]]) - g.x[v[0]], double(g.y[v[2]]) - g.y[v[0]], double(g.z[v[2]]) - g.z[v[0]]};
+    double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(len > 0)) continue;
+    for (int k = 0; k < 3; ++k) {
+      const float* vn = &normal->values[size_t(v[k]) * 3];
+      if ((vn[0] * n[0] + vn[1] * n[1] + vn[2] * n[2]) / len > 0.999) ++flat;
+    }
+  }
+  return double(flat) >= 0.95 * double(corners.size());
+}
+
 bool read_mesh(const tinygltf::Model& model, int mesh_index, int skin_index, ImportedScene* scene, MeshSource* out,
                std::string* error) {
   const tinygltf::Mesh& mesh = model.meshes[size_t(mesh_index)];
@@ -390,6 +413,13 @@ bool read_mesh(const tinygltf::Model& model, int mesh_index, int skin_index, Imp
     if (!triangle_corners(model, prim, nv, where, &corners, error)) return false;
     for (uint32_t c : corners) g.indices.push_back(uint32_t(base) + c);
     g.materials.insert(g.materials.end(), corners.size() / 3, uint32_t(si));
+    slot.flat_shaded = is_flat_shaded(g, corners, uint32_t(base));
+    if (slot.flat_shaded) {
+      for (VertexAttribute& a : g.attributes)
+        if (a.kind == AttributeKind::kNormal || a.kind == AttributeKind::kTangent)
+          std::fill(a.values.begin() + long(base * a.component_count), a.values.begin() + long((base + nv) * a.component_count),
+                    0.0f);
+    }
   }
   if (renormalized > 0)
     scene->warnings.push_back(label + ": " + std::to_string(renormalized) +

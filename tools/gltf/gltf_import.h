@@ -18,7 +18,7 @@
 // NaN or infinite positions, negative, non-finite or all-zero weights, a joint index past the
 // skin, a skinned mesh primitive without joints or weights, animation samplers whose input and
 // output counts disagree, and files without any triangle. Weights that do not sum to one are
-// renormalized (with a warning).
+// renormalized (with a warning). Flat-shaded primitives are detected (see PrimitiveSlot).
 
 #include <map>
 #include <string>
@@ -44,6 +44,11 @@ struct PrimitiveSlot {
   std::map<std::string, AttributeFormat> attributes;  // every attribute the primitive had
   std::vector<std::map<std::string, AttributeFormat>> targets;
   uint32_t first_vertex = 0, vertex_count = 0;  // range in MeshSource::geometry
+  // Flat shaded: every corner's normal is its face's normal (at least 95% of corners). Its
+  // NORMAL and TANGENT values are zeroed in the geometry so that corners sharing a position and
+  // UV become one wedge and can collapse; export writes per-face normals (and tangents from the
+  // UVs) again.
+  bool flat_shaded = false;
 };
 
 struct MeshSource {

@@ -2,6 +2,7 @@
 #include "test_poses.h"
 
 #include <cstdio>
+#include <set>
 #include <sstream>
 
 #include "gltf/gltf_io.h"
@@ -74,6 +75,7 @@ bool make_test_poses(const ImportedScene& ref, const TestPoseOptions& options, s
     const size_t frames = clip->duration() > 0 ? options.frames_per_clip : 1;  // a still clip counts once
     for (size_t k = 0; k < frames; ++k) poses.push_back(clip_pose(ref, *clip, frame_time(*clip, k, frames)));
   }
+  std::set<std::string> matched_anim;
   for (const std::string& file : options.anim_from) {
     tinygltf::Model model;
     std::vector<std::string> warnings;
@@ -88,15 +90,31 @@ bool make_test_poses(const ImportedScene& ref, const TestPoseOptions& options, s
       *error = "--anim-from " + file + ": " + *error;
       return false;
     }
+    // With several files, a named clip comes from whichever file has it.
     std::vector<const AnimationClip*> source_clips;
-    if (!select_clips(source.clips, options.anim_clips, &source_clips, error)) {
-      *error = file + ": " + *error;
-      return false;
+    if (options.anim_clips == "all") {
+      for (const AnimationClip& c : source.clips) source_clips.push_back(&c);
+    } else {
+      std::stringstream names(options.anim_clips);
+      for (std::string name; std::getline(names, name, ',');)
+        for (const AnimationClip& c : source.clips)
+          if (c.name == name) {
+            source_clips.push_back(&c);
+            matched_anim.insert(name);
+          }
     }
     for (const AnimationClip* clip : source_clips) {
       const size_t frames = clip->duration() > 0 ? options.frames_per_clip : 1;
       for (size_t k = 0; k < frames; ++k) poses.push_back(retargeter.pose(*clip, frame_time(*clip, k, frames)));
     }
+  }
+  if (!options.anim_from.empty() && options.anim_clips != "all") {
+    std::stringstream names(options.anim_clips);
+    for (std::string name; std::getline(names, name, ',');)
+      if (!name.empty() && !matched_anim.count(name)) {
+        *error = "--anim-clips: no file given with --anim-from has a clip named '" + name + "'";
+        return false;
+      }
   }
   if (options.sampled > 0) {
     bool humanoid = false;

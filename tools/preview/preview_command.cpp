@@ -145,6 +145,11 @@ bool run_preview(const PreviewRequest& request, std::string* error) {
     if (!pose_from_spec(spec, ref, request.seed, &anim_files, &p, error)) return false;
     poses.push_back(std::move(p));
   }
+  poses.insert(poses.end(), request.extra_poses.begin(), request.extra_poses.end());
+  if (poses.empty()) {
+    *error = "no poses to show";
+    return false;
+  }
   float lo[3], hi[3];
   const double diag = bind_bounds(ref, lo, hi);
   PoseAwareMetro metro;
@@ -156,7 +161,7 @@ bool run_preview(const PreviewRequest& request, std::string* error) {
   TestPose bind;
   bind.bind = true;
   const double reference_area = median_area(pose_scene(ref, bind));
-  const double error_max = request.error_max > 0 ? request.error_max : 0.02 * diag;
+  const double error_max = request.error_max > 0 ? request.error_max : request.error_max_relative * diag;
 
   std::vector<PreviewPanel> panels;
   for (size_t p = 0; p < poses.size(); ++p) {

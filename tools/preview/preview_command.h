@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "measure/posed_scene.h"
+
 namespace poselod {
 
 class ArgReader;
@@ -22,12 +24,14 @@ struct PreviewRequest {
   std::vector<std::string> files;  // the first is the reference
   std::vector<std::string> labels; // column labels (default: file names)
   std::vector<std::string> poses = {"bind"};
+  std::vector<TestPose> extra_poses;  // rows after the `poses` specs (e.g. a measured worst pose)
   std::string color = "flat";
   std::string output;
   bool edges = false;
   int width = 320, height = 480;
   float azimuth = 25, elevation = 10;
-  double error_max = 0;  // 0: 2% of the bind-pose diagonal
+  double error_max = 0;  // model units; 0: error_max_relative times the bind-pose diagonal
+  double error_max_relative = 0.02;
   std::string title;
   uint64_t seed = 7;
 };

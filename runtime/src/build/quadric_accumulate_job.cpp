@@ -71,6 +71,10 @@ QuadricAccumulateJob QuadricAccumulateJob::from_welded(const WeldedMesh& w) {
   job.border_edge_triangle = w.border_edge_triangle;
   job.point_border_offsets = w.point_border_offsets;
   job.point_borders = w.point_borders;
+  job.fold_edges = w.fold_edges;
+  job.fold_edge_triangles = w.fold_edge_triangles;
+  job.point_fold_offsets = w.point_fold_offsets;
+  job.point_folds = w.point_folds;
   return job;
 }
 
@@ -96,6 +100,14 @@ Status QuadricAccumulateJob::validate() const {
   for (uint32_t t : border_edge_triangle)
     if (t >= triangle_count) return Status::kInvalidArgument;
   if (!csr_ok(point_border_offsets, point_borders, point_count, edge_count)) return Status::kInvalidArgument;
+  const size_t fold_count = fold_edges.size() / 2;
+  if (fold_edges.size() % 2 != 0 || fold_edge_triangles.size() != fold_count * 2) return Status::kInvalidArgument;
+  for (uint32_t p : fold_edges)
+    if (p >= point_count) return Status::kInvalidArgument;
+  for (uint32_t t : fold_edge_triangles)
+    if (t >= triangle_count) return Status::kInvalidArgument;
+  if (fold_count > 0 && !csr_ok(point_fold_offsets, point_folds, point_count, fold_count)) return Status::kInvalidArgument;
+  if (!(fold_weight >= 0) || !(border_weight >= 0)) return Status::kInvalidArgument;
   return Status::kOk;
 }
 
@@ -109,9 +121,11 @@ Status QuadricAccumulateJob::run() const {
   for (QuadricStreams& q : *out) q.resize(padded);
 
   std::vector<float> px(padded), py(padded), pz(padded);
-  QuadricStreams faces, borders;
+  const size_t fold_count = fold_weight > 0 ? fold_edges.size() / 2 : 0;
+  QuadricStreams faces, borders, folds;
   faces.resize(triangle_count);
   borders.resize(edge_count);
+  folds.resize(fold_count);
 
   for (size_t pose = 0; pose < pose_count; ++pose) {
     const float* K = poses->matrix(pose, 0);
@@ -136,6 +150,10 @@ Status QuadricAccumulateJob::run() const {
       internal::border_quadrics(begin, end, border_edges.data(), border_edge_triangle.data(), triangles.data(),
                                 px.data(), py.data(), pz.data(), border_weight, ptrs(borders));
     });
+    internal::parallel_for_blocks(fold_count, internal::kFaceBlock, [&](size_t begin, size_t end) {
+      internal::fold_quadrics(begin, end, fold_edges.data(), fold_edge_triangles.data(), triangles.data(), px.data(),
+                              py.data(), pz.data(), fold_weight, ptrs(folds));
+    });
 
     // 3. Gather per point, pull back through M_v, accumulate with the pose weight.
     internal::parallel_for_blocks(point_count, internal::kPointBlock, [&](size_t begin, size_t end) {
@@ -149,6 +167,8 @@ Status QuadricAccumulateJob::run() const {
       for (size_t i = 0; i < n; ++i) {
         internal::gather_row(i, point_triangle_offsets.data(), point_triangles.data(), begin + i, cptrs(faces), q);
         internal::gather_row(i, point_border_offsets.data(), point_borders.data(), begin + i, cptrs(borders), q);
+        if (fold_count > 0)
+          internal::gather_row(i, point_fold_offsets.data(), point_folds.data(), begin + i, cptrs(folds), q);
       }
       QuadricPtrs dst = ptrs(target);
       if (separate_poses) {

@@ -65,10 +65,11 @@ Status SimplifyJob::validate(std::string* out_message) const {
   if (skinned && (options.influence_cap == 0 || options.influence_cap > mesh->influence_count))
     return internal::invalid(out_message, "influence_cap must be between 1 and the mesh's influence count");
   if (poses && skinned && poses->validate() != Status::kOk) return internal::invalid(out_message, "invalid poses");
+  if (!(options.fold_weight >= 0) || !std::isfinite(options.fold_weight) || !(options.border_weight >= 0))
+    return internal::invalid(out_message, "border and fold weights must be non-negative numbers");
   if (!(options.regularize >= 0) || !std::isfinite(options.regularize))
     return internal::invalid(out_message, "regularize must be a non-negative number");
-  if (options.regularize > 0 && skinned && options.method == Method::kDsd)
-    return internal::invalid(out_message, "regularization is not available for the dsd method");
+
   return Status::kOk;
 }
 
@@ -123,6 +124,7 @@ Status SimplifyJob::run(std::string* out_message) const {
     job.x = xn;  // normalized coordinates for float precision
     job.y = yn;
     job.z = zn;
+    job.fold_weight = options.fold_weight;
     job.border_weight = options.border_weight;
     job.poses = &quadric_poses;
     job.separate_poses = method == Method::kDsd;
@@ -143,12 +145,28 @@ Status SimplifyJob::run(std::string* out_message) const {
     }
   quadrics.clear();
   quadrics.shrink_to_fit();
-  if (options.regularize > 0 && setup.quadric_slices == 1) {
+  if (options.regularize > 0) {
+    // A point quadric at each point's own position: in the reference pose for one pose-independent
+    // quadric, in each pose for the per-pose (DSD) quadrics.
+    const size_t slices_n = setup.quadric_slices;
     for (size_t p = 0; p < np; ++p) {
-      float* q = &setup.quadrics[p * kQuadricCoeffCount];
-      const Quadric r = Quadric::from_point(xn[p], yn[p], zn[p], double(options.regularize) * q[kW]);
-      const double add[kQuadricCoeffCount] = {r.a00, r.a11, r.a22, r.a01, r.a02, r.a12, r.b0, r.b1, r.b2, r.c, r.w};
-      for (unsigned c = 0; c < kQuadricCoeffCount; ++c) q[c] = float(q[c] + add[c]);
+      for (size_t slice = 0; slice < slices_n; ++slice) {
+        double pos[3] = {xn[p], yn[p], zn[p]};
+        if (slices_n > 1) {
+          double m[12] = {};
+          for (uint32_t k = 0; k < welded.influence_count; ++k) {
+            const float w = welded.weights[k][p];
+            if (w == 0) continue;
+            const float* K = quadric_poses.matrix(slice, welded.joints[k][p]);
+            for (int e = 0; e < 12; ++e) m[e] += double(w) * K[e];
+          }
+          for (int r = 0; r < 3; ++r) pos[r] = m[r * 4] * xn[p] + m[r * 4 + 1] * yn[p] + m[r * 4 + 2] * zn[p] + m[r * 4 + 3];
+        }
+        float* q = &setup.quadrics[(p * slices_n + slice) * kQuadricCoeffCount];
+        const Quadric r = Quadric::from_point(pos[0], pos[1], pos[2], double(options.regularize) * q[kW]);
+        const double add[kQuadricCoeffCount] = {r.a00, r.a11, r.a22, r.a01, r.a02, r.a12, r.b0, r.b1, r.b2, r.c, r.w};
+        for (unsigned c = 0; c < kQuadricCoeffCount; ++c) q[c] = float(q[c] + add[c]);
+      }
     }
   }
   if (method == Method::kDsd) setup.dsd_poses = &quadric_poses;

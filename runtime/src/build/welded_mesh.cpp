@@ -2,6 +2,7 @@
 #include "poselod/build/welded_mesh.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <unordered_map>
 
@@ -172,6 +173,42 @@ WeldedMesh weld_mesh(const SkinnedMesh& mesh) {
     }
   }
   build_csr(w.border_edges, 2, np, &w.point_border_offsets, &w.point_borders);
+
+  // Folds: interior edges whose two triangles' bind normals differ, found once from the lower
+  // triangle of each pair.
+  auto normal = [&](size_t t, double nrm[3]) {
+    const uint32_t* c = &w.triangle_points[t * 3];
+    const double e1[3] = {double(w.x[c[1]]) - w.x[c[0]], double(w.y[c[1]]) - w.y[c[0]], double(w.z[c[1]]) - w.z[c[0]]};
+    const double e2[3] = {double(w.x[c[2]]) - w.x[c[0]], double(w.y[c[2]]) - w.y[c[0]], double(w.z[c[2]]) - w.z[c[0]]};
+    nrm[0] = e1[1] * e2[2] - e1[2] * e2[1];
+    nrm[1] = e1[2] * e2[0] - e1[0] * e2[2];
+    nrm[2] = e1[0] * e2[1] - e1[1] * e2[0];
+    const double len = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
+    for (int i = 0; i < 3; ++i) nrm[i] = len > 0 ? nrm[i] / len : 0.0;
+    return len > 0;
+  };
+  for (size_t t = 0; t < kt; ++t) {
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = w.triangle_points[t * 3 + k], b = w.triangle_points[t * 3 + (k + 1) % 3];
+      uint32_t other = ~0u, uses = 0;
+      for (uint32_t i = w.point_triangle_offsets[a]; i < w.point_triangle_offsets[a + 1]; ++i) {
+        const uint32_t u = w.point_triangles[i];
+        const uint32_t* tp = &w.triangle_points[size_t(u) * 3];
+        if (tp[0] == b || tp[1] == b || tp[2] == b) {
+          ++uses;
+          if (u != t) other = u;
+        }
+      }
+      if (uses != 2 || other < t) continue;
+      double n1[3], n2[3];
+      if (!normal(t, n1) || !normal(other, n2)) continue;
+      const double d[3] = {n1[0] - n2[0], n1[1] - n2[1], n1[2] - n2[2]};
+      if (0.25 * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) <= 0.01) continue;
+      w.fold_edges.insert(w.fold_edges.end(), {a, b});
+      w.fold_edge_triangles.insert(w.fold_edge_triangles.end(), {uint32_t(t), other});
+    }
+  }
+  build_csr(w.fold_edges, 2, np, &w.point_fold_offsets, &w.point_folds);
   return w;
 }
 

@@ -8,6 +8,7 @@
 // For every pose P_i the points are skinned (M_v = sum_j w_vj K_j), each triangle's plane is
 // taken in the deformed pose and weighted by its deformed area, open border edges add QSlim's
 // perpendicular constraint planes (weighted by `border_weight` * squared deformed edge length),
+// folded interior edges add fold planes (see `fold_weight`),
 // and the resulting per-point quadric is pulled back to the reference pose through M_v.
 // With `separate_poses` (the DSD baseline) the pull-back is skipped and one set of pose-space
 // quadrics is written per pose instead of the weighted sum.
@@ -59,6 +60,15 @@ struct QuadricAccumulateJob {
   span<const uint32_t> point_border_offsets;   // CSR, point_count + 1
   span<const uint32_t> point_borders;
   float border_weight = 1.0f;
+  // Fold edges carry a plane through the edge with normal e x (n1 - n2) (n1, n2 the two face
+  // normals), weighted by fold_weight * sin^2(theta / 2) * |e|^2 (theta the angle between the
+  // normals): nothing on flat surface, like a border plane at a complete fold, so thin sheets and
+  // shells keep their rims. 0 disables them.
+  span<const uint32_t> fold_edges;           // 2 per edge
+  span<const uint32_t> fold_edge_triangles;  // 2 per edge
+  span<const uint32_t> point_fold_offsets;   // CSR, point_count + 1
+  span<const uint32_t> point_folds;
+  float fold_weight = 0.0f;
 
   const SkinningPoses* poses = nullptr;
   bool separate_poses = false;

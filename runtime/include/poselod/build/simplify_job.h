@@ -53,9 +53,11 @@ struct SimplifyOptions {
   bool pose_flip_check = true;       // reject collapses that flip a face in sampled poses
   uint32_t flip_check_pose_count = 8;
   float border_weight = 1.0f;        // QSlim border constraint weight (times squared edge length)
+  float fold_weight = 1.0f;          // fold constraint weight (quadric_accumulate_job.h); 0: off
   // Regularization (as in meshoptimizer 1.x): a point quadric at each point's own reference
   // position with `regularize` times the point's quadric weight, biasing collapses towards even
-  // tessellation. 0 disables it; meshoptimizer uses 0.1. Not available for kDsd.
+  // tessellation (for kDsd: in each pose, at the point's posed position). 0 disables it;
+  // meshoptimizer uses 0.1.
   float regularize = 0.0f;
 };
 
@@ -87,7 +89,7 @@ struct SimplifyJob {
   //  - the mesh is skinned, the method is not kStatic and poses is null or fails validate(), or
   //    poses->joint_count is smaller than mesh->joint_count;
   //  - options.influence_cap is 0 or larger than mesh->influence_count (skinned meshes);
-  //  - options.regularize is negative or not finite, or non-zero with kDsd.
+  //  - options.regularize is negative or not finite.
   Status validate(std::string* out_message = nullptr) const;
   Status run(std::string* out_message = nullptr) const;  // validate() first
 

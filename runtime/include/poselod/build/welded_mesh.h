@@ -50,6 +50,14 @@ struct WeldedMesh {
   std::vector<uint32_t> point_border_offsets;  // point_count + 1
   std::vector<uint32_t> point_borders;
 
+  // Folded interior edges: edges between two triangles whose bind-pose normals differ by more
+  // than about 11 degrees (sin^2 of half the angle above 0.01), with their two triangles, and
+  // CSR point -> incident fold edges. They carry fold constraint planes (quadric_accumulate_job.h).
+  std::vector<uint32_t> fold_edges;           // 2 per edge
+  std::vector<uint32_t> fold_edge_triangles;  // 2 per edge
+  std::vector<uint32_t> point_fold_offsets;   // point_count + 1
+  std::vector<uint32_t> point_folds;
+
   size_t triangle_count() const { return triangle_source.size(); }
 };
 

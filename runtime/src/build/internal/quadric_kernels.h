@@ -104,6 +104,42 @@ inline void border_quadrics(size_t begin, size_t end, const uint32_t* POSELOD_RE
   }
 }
 
+// Fold plane of the interior edge a-b between triangles t1 and t2: through the edge, normal
+// e x (n1 - n2), weighted by `weight` * |n1 - n2|^2 / 4 * |e|^2 (sin^2 of half the dihedral turn).
+inline void fold_quadrics(size_t begin, size_t end, const uint32_t* POSELOD_RESTRICT edges,
+                          const uint32_t* POSELOD_RESTRICT edge_tris, const uint32_t* POSELOD_RESTRICT tri,
+                          const float* POSELOD_RESTRICT px, const float* POSELOD_RESTRICT py,
+                          const float* POSELOD_RESTRICT pz, float weight, QuadricPtrs out) {
+  for (size_t e = begin; e < end; ++e) {
+    const uint32_t a = edges[e * 2], b = edges[e * 2 + 1];
+    float n[2][3];
+    for (int s = 0; s < 2; ++s) {
+      const uint32_t t = edge_tris[e * 2 + s];
+      const uint32_t i0 = tri[t * 3], i1 = tri[t * 3 + 1], i2 = tri[t * 3 + 2];
+      const float e1x = px[i1] - px[i0], e1y = py[i1] - py[i0], e1z = pz[i1] - pz[i0];
+      const float e2x = px[i2] - px[i0], e2y = py[i2] - py[i0], e2z = pz[i2] - pz[i0];
+      const float nx = e1y * e2z - e1z * e2y, ny = e1z * e2x - e1x * e2z, nz = e1x * e2y - e1y * e2x;
+      const float len = std::sqrt(nx * nx + ny * ny + nz * nz);
+      const float inv = len > 0.0f ? 1.0f / len : 0.0f;
+      n[s][0] = nx * inv;
+      n[s][1] = ny * inv;
+      n[s][2] = nz * inv;
+    }
+    const float dx = n[0][0] - n[1][0], dy = n[0][1] - n[1][1], dz = n[0][2] - n[1][2];
+    const float ex = px[b] - px[a], ey = py[b] - py[a], ez = pz[b] - pz[a];
+    const float mx = ey * dz - ez * dy, my = ez * dx - ex * dz, mz = ex * dy - ey * dx;
+    const float len = std::sqrt(mx * mx + my * my + mz * mz);
+    const float inv = len > 0.0f ? 1.0f / len : 0.0f;
+    const float na = mx * inv, nb = my * inv, nc = mz * inv;
+    const float d = -(na * px[a] + nb * py[a] + nc * pz[a]);
+    const float s = len > 0.0f ? weight * 0.25f * (dx * dx + dy * dy + dz * dz) * (ex * ex + ey * ey + ez * ez) : 0.0f;
+    out.c[kA00][e] = s * na * na; out.c[kA11][e] = s * nb * nb; out.c[kA22][e] = s * nc * nc;
+    out.c[kA01][e] = s * na * nb; out.c[kA02][e] = s * na * nc; out.c[kA12][e] = s * nb * nc;
+    out.c[kB0][e] = s * na * d;   out.c[kB1][e] = s * nb * d;   out.c[kB2][e] = s * nc * d;
+    out.c[kC][e] = s * d * d;     out.c[kW][e] = s;
+  }
+}
+
 // Sum of the quadrics listed by a CSR row into block-local SoA `q` at slot i.
 inline void gather_row(size_t i, const uint32_t* POSELOD_RESTRICT offsets, const uint32_t* POSELOD_RESTRICT list,
                        size_t row, ConstQuadricPtrs src, float* const* q) {

@@ -1,0 +1,406 @@
+// SPDX-License-Identifier: MIT
+// The quality table: every method at 10%, 3% and 1% of the triangles, on the procedural leg
+// and figure and on every model in ../shared/models, measured with the pose-aware Metro on
+// motion the bake did not see, against meshoptimizer at the same triangle count. Writes a
+// Markdown report with tables and preview pictures of the worst pose.
+//
+//   bench_quality [--models DIR] [--out FILE.md] [--pictures DIR] [--work DIR] [--samples N]
+//                 [--only NAME,NAME] [--ratios 0.1,0.03,0.01]
+#include <tbb/global_control.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <sys/stat.h>
+
+#include "bake/bake_command.h"
+#include "gltf/gltf_export.h"
+#include "gltf/gltf_io.h"
+#include "measure/pose_aware_metro.h"
+#include "measure/test_poses.h"
+#include "meshopt_baseline.h"
+#include "preview/preview_command.h"
+#include "procedural/procedural_gltf.h"
+
+using namespace poselod;
+
+namespace {
+
+struct ModelCase {
+  std::string name, path;
+  std::string clips = "all", pose_source = "auto", pose_config;  // what the bake sees
+  TestPoseOptions test;                                           // what the measure sees
+  std::string held_out;                                           // prose for the report
+};
+
+struct MethodCase {
+  std::string label;
+  bool meshopt = false;
+  Method method = Method::kPose;
+  Placement placement = Placement::kOptimal;
+  float regularize = 0;
+  float fold = 1;  // the bake's default
+};
+
+struct Row {
+  std::string method;
+  double ratio = 0;
+  size_t triangles = 0, target = 0;
+  Measurement m;
+  std::string file;
+  double seconds = 0;
+};
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string x; std::getline(ss, x, sep);)
+    if (!x.empty()) out.push_back(x);
+  return out;
+}
+
+// "pose optimal", "static+reg0.1 subset", "dsd optimal"; "+reg" alone means weight 0.1.
+bool parse_method(const std::string& spec, MethodCase* out) {
+  std::stringstream ss(spec);
+  std::string name, placement;
+  ss >> name >> placement;
+  MethodCase m;
+  m.label = spec;
+  // Modifiers: +regW (regularization weight, default 0.1), +foldW (fold weight; the bake's
+  // default of 1 when not given, +fold0 for plain QSlim planes).
+  std::vector<std::string> parts = split(name, '+');
+  const std::string base = parts.empty() ? name : parts[0];
+  for (size_t i = 1; i < parts.size(); ++i) {
+    if (parts[i].rfind("reg", 0) == 0) m.regularize = parts[i].size() > 3 ? std::stof(parts[i].substr(3)) : 0.1f;
+    else if (parts[i].rfind("fold", 0) == 0) m.fold = parts[i].size() > 4 ? std::stof(parts[i].substr(4)) : 1.0f;
+    else return false;
+  }
+  if (base == "pose") m.method = Method::kPose;
+  else if (base == "static") m.method = Method::kStatic;
+  else if (base == "dsd") m.method = Method::kDsd;
+  else return false;
+  if (placement == "optimal" || placement.empty()) m.placement = Placement::kOptimal;
+  else if (placement == "subset") m.placement = Placement::kSubset;
+  else return false;
+  *out = m;
+  return true;
+}
+
+bool file_exists(const std::string& p) {
+  struct stat st;
+  return stat(p.c_str(), &st) == 0;
+}
+
+
+bool load(const std::string& path, tinygltf::Model* model, ImportedScene* scene, std::string* error) {
+  std::vector<std::string> warnings;
+  return load_gltf(path, model, error, &warnings) && import_scene(*model, scene, error);
+}
+
+size_t triangles_of(const ImportedScene& s) { return s.triangle_count(); }
+
+std::string pct(double x) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.3f", 100 * x);
+  return b;
+}
+
+std::string fmt(double x, const char* f = "%.2f") {
+  char b[32];
+  std::snprintf(b, sizeof(b), f, x);
+  return b;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string models_dir = "../shared/models", out_md = "bench/RESULTS.md", pictures = "bench/results",
+              work = "build/bench_quality", only;
+  std::vector<double> ratios = {0.1, 0.03, 0.01};
+  size_t samples = 10000;
+  std::string method_specs =
+      "pose optimal,pose subset,pose+reg optimal,static optimal,static subset,static+reg optimal,dsd optimal,dsd subset";
+  std::string picture_methods = "pose optimal,static optimal,static+reg optimal";
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i], v = argv[i + 1];
+    if (a == "--models") models_dir = v;
+    else if (a == "--out") out_md = v;
+    else if (a == "--pictures") pictures = v;
+    else if (a == "--work") work = v;
+    else if (a == "--samples") samples = size_t(std::atol(v.c_str()));
+    else if (a == "--only") only = v;
+    else if (a == "--methods") method_specs = v;
+    else if (a == "--picture-methods") picture_methods = v;
+    else if (a == "--ratios") {
+      ratios.clear();
+      for (const std::string& r : split(v, ',')) ratios.push_back(std::atof(r.c_str()));
+    }
+  }
+  std::system(("mkdir -p '" + work + "' '" + pictures + "'").c_str());
+  const auto t_start = std::chrono::steady_clock::now();
+  std::string error;
+
+  // Procedural inputs.
+  const std::string leg_path = work + "/leg.glb", figure_path = work + "/figure.glb", leg_config = work + "/leg_knee.json";
+  {
+    LegOptions lo;
+    lo.rings = 60;
+    lo.segments = 32;
+    FigureOptions fo;
+    fo.resolution = 96;
+    if (!write_rig_gltf(make_leg(lo), leg_path, &error) || !write_rig_gltf(make_figure(fo), figure_path, &error)) {
+      std::fprintf(stderr, "%s\n", error.c_str());
+      return 1;
+    }
+    std::ofstream(leg_config) << R"({"joints": [{"match": "Shin", "flex": [0, 90], "toward": "back"}]})";
+  }
+
+  std::vector<ModelCase> cases;
+  {
+    ModelCase leg;
+    leg.name = "leg";
+    leg.path = leg_path;
+    leg.pose_source = "table";
+    leg.pose_config = leg_config;
+    leg.test.clips = "all";
+    leg.test.sampled = 16;
+    leg.held_out = "the Bend clip (knee 0..90..0, 8 frames) and 16 poses sampled with another seed from the same "
+                   "0..90 degree knee range; the bake saw its own 32 samples of that range";
+    cases.push_back(leg);
+    ModelCase fig;
+    fig.name = "figure";
+    fig.path = figure_path;
+    fig.clips = "Walk";
+    fig.test.clips = "Crouch";
+    fig.test.sampled = 16;
+    fig.held_out = "the Crouch clip (not given to the bake, which saw Walk), 16 table poses with another seed";
+    cases.push_back(fig);
+  }
+  const std::string soldier = models_dir + "/Soldier.glb";
+  if (file_exists(models_dir + "/Soldier.glb")) {
+    ModelCase c;
+    c.name = "Soldier";
+    c.path = soldier;
+    c.clips = "Idle,Walk";
+    c.test.clips = "Run";
+    c.test.sampled = 16;
+    c.test.anim_from = {figure_path};
+    c.test.anim_clips = "Crouch";
+    c.held_out = "its Run clip (the bake saw Idle and Walk), the figure's Crouch retargeted, 16 table poses with "
+                 "another seed";
+    cases.push_back(c);
+  }
+  for (const char* name : {"Xbot", "Ely"}) {
+    const std::string p = models_dir + "/" + name + ".glb";
+    if (!file_exists(p)) continue;
+    ModelCase c;
+    c.name = name;
+    c.path = p;
+    c.test.clips = "none";
+    c.test.sampled = 16;
+    c.test.anim_from = {soldier, figure_path};
+    c.test.anim_clips = "Run,Walk,Crouch";
+    c.held_out = "Soldier's Run and Walk and the figure's Crouch retargeted by joint name (its own clip is a still "
+                 "pose), 16 table poses with another seed";
+    if (!file_exists(soldier)) c.test.anim_from = {figure_path};
+    cases.push_back(c);
+  }
+  if (file_exists(models_dir + "/FoxClassic.glb")) {
+    ModelCase c;
+    c.name = "FoxClassic";
+    c.path = models_dir + "/FoxClassic.glb";
+    c.clips = "none";
+    c.test.clips = "all";
+    c.test.sampled = 16;
+    c.held_out = "its walk clip (the bake saw none: generic default), 16 generic poses with another seed";
+    cases.push_back(c);
+  }
+
+  std::vector<MethodCase> methods;
+  for (const std::string& spec : split(method_specs, ',')) {
+    MethodCase m;
+    if (!parse_method(spec, &m)) {
+      std::fprintf(stderr, "bad method '%s' (expected e.g. 'pose optimal', 'static+reg0.1 subset', 'meshoptimizer')\n",
+                   spec.c_str());
+      return 2;
+    }
+    methods.push_back(m);
+  }
+  methods.push_back({"meshoptimizer " + meshopt_version(), true});
+
+  std::ostringstream md;
+  md << "# Quality: pose-aware error on held-out motion\n\n"
+     << "Produced by `build/bin/bench_quality` (see the end of this file for the command). Every bake uses 32 poses "
+        "and seed 1; the measure uses other motion (listed per model), seed 7 and "
+     << samples
+     << " area samples per surface and pose. Distances are the two-sided Hausdorff distance (max over area samples "
+        "and vertices, both ways) and the RMS distance, per pose, as a percentage of the reference's bind-pose "
+        "bounding-box diagonal; `mean`, `max` and `p95` are over the test poses. `x mo` is the ratio to "
+        "meshoptimizer at the same target (below 1: better than meshoptimizer).\n\n"
+     << "Methods: `pose` = pose-independent quadrics (DeCoro & Rusinkiewicz 2005); `static` = bind-pose QEM; `dsd` = "
+        "per-pose quadrics summed (Mohr & Gleicher 2003); `+reg` = meshoptimizer-style regularization (point quadric "
+        "at each vertex, weight 0.1); `optimal` / `subset` placement; meshoptimizer = `meshopt_simplify` on the "
+        "bind-pose positions, weights carried by the vertex subset.\n\n";
+
+  std::map<std::string, std::map<double, std::map<std::string, Row>>> all;
+  for (const ModelCase& mc : cases) {
+    if (!only.empty()) {
+      const auto names = split(only, ',');
+      if (std::find(names.begin(), names.end(), mc.name) == names.end()) continue;
+    }
+    std::fprintf(stderr, "== %s\n", mc.name.c_str());
+    tinygltf::Model ref_model;
+    ImportedScene ref;
+    if (!load(mc.path, &ref_model, &ref, &error)) {
+      std::fprintf(stderr, "%s: %s\n", mc.path.c_str(), error.c_str());
+      return 1;
+    }
+    TestPoseOptions tpo = mc.test;
+    tpo.seed = 7;
+    PoseConfig config;
+    if (!mc.pose_config.empty()) {
+      if (!load_pose_config(mc.pose_config, &config, &error)) return 1;
+      tpo.config = &config;
+    }
+    std::vector<TestPose> poses;
+    if (!make_test_poses(ref, tpo, &poses, &error)) {
+      std::fprintf(stderr, "%s: %s\n", mc.name.c_str(), error.c_str());
+      return 1;
+    }
+    PoseAwareMetro metro;
+    MetroOptions mo;
+    mo.samples = samples;
+    mo.seed = 7;
+    if (!metro.init(ref, poses, mo, &error)) {
+      std::fprintf(stderr, "%s: %s\n", mc.name.c_str(), error.c_str());
+      return 1;
+    }
+    const size_t ref_tris = triangles_of(ref);
+    md << "## " << mc.name << "\n\n"
+       << ref_tris << " triangles, " << ref.meshes.size() << " meshes, " << poses.size()
+       << " test poses: " << mc.held_out << ".\n\n";
+    for (double ratio : ratios) {
+      md << "**" << fmt(100 * ratio, "%.0f") << "%** (target " << size_t(std::llround(ratio * double(ref_tris)))
+         << " triangles)\n\n"
+         << "| method | triangles | Hausdorff mean | max | p95 | RMS mean | mean x mo | max x mo | bake s |\n"
+         << "|---|---|---|---|---|---|---|---|---|\n";
+      std::map<std::string, Row>& rows = all[mc.name][ratio];
+      for (const MethodCase& method : methods) {
+        Row row;
+        row.method = method.label;
+        row.ratio = ratio;
+        row.target = size_t(std::llround(ratio * double(ref_tris)));
+        std::string tag = method.label;
+        std::replace(tag.begin(), tag.end(), ' ', '_');
+        std::replace(tag.begin(), tag.end(), '+', 'p');
+        row.file = work + "/" + mc.name + "_" + fmt(ratio, "%.2f") + "_" + tag + ".glb";
+        const auto t0 = std::chrono::steady_clock::now();
+        if (method.meshopt) {
+          std::vector<SkinnedMesh> simplified;
+          tinygltf::Model out;
+          std::vector<std::string> warnings;
+          if (!meshopt_simplify_scene(ref, ratio, &simplified, &error) ||
+              !export_scene(ref_model, ref, simplified, &out, &error, &warnings) || !save_gltf(out, row.file, &error)) {
+            std::fprintf(stderr, "%s meshopt: %s\n", mc.name.c_str(), error.c_str());
+            return 1;
+          }
+        } else {
+          BakeOptions bo;
+          bo.input = mc.path;
+          bo.output = row.file;
+          bo.ratio = ratio;
+          bo.method = method.method;
+          bo.placement = method.placement;
+          bo.regularize = method.regularize;
+          bo.fold_weight = method.fold;
+          bo.poses.clips = mc.clips;
+          bo.poses.source = mc.pose_source;
+          bo.pose_config = mc.pose_config;
+          bo.quiet = true;
+          if (run_bake(bo) != 0) return 1;
+        }
+        row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        tinygltf::Model cand_model;
+        ImportedScene cand;
+        if (!load(row.file, &cand_model, &cand, &error) || !metro.measure(cand, &row.m, &error)) {
+          std::fprintf(stderr, "%s %s: %s\n", mc.name.c_str(), method.label.c_str(), error.c_str());
+          return 1;
+        }
+        row.triangles = triangles_of(cand);
+        rows[method.label] = row;
+        std::fprintf(stderr, "  %5.2f %-22s %6zu tris  hausdorff mean %.3f%% max %.3f%%  rms %.4f%%\n", ratio,
+                     method.label.c_str(), row.triangles, 100 * row.m.hausdorff_mean / row.m.diagonal,
+                     100 * row.m.hausdorff_max / row.m.diagonal, 100 * row.m.rms_mean / row.m.diagonal);
+      }
+      const Row& mo_row = rows[methods.back().label];
+      for (const MethodCase& method : methods) {
+        const Row& r = rows[method.label];
+        const double d = r.m.diagonal;
+        md << "| " << r.method << " | " << r.triangles << (r.triangles > r.target * 102 / 100 + 1 ? " (short)" : "")
+           << " | " << pct(r.m.hausdorff_mean / d) << " | " << pct(r.m.hausdorff_max / d) << " | "
+           << pct(r.m.hausdorff_p95 / d) << " | " << pct(r.m.rms_mean / d) << " | "
+           << fmt(r.m.hausdorff_mean / mo_row.m.hausdorff_mean) << " | " << fmt(r.m.hausdorff_max / mo_row.m.hausdorff_max)
+           << " | " << fmt(r.seconds) << " |\n";
+      }
+      md << "\n";
+    }
+    // Pictures at the middle ratio: the pose method's worst test pose, coloured by error and flat.
+    const double pic_ratio = ratios.size() > 1 ? ratios[1] : ratios[0];
+    const auto& rows = all[mc.name][pic_ratio];
+    const Row& pose_row = rows.at(methods.front().label);
+    const std::string worst = pose_row.m.poses[pose_row.m.worst_pose].label;
+    PreviewRequest pr;
+    pr.files = {mc.path};
+    pr.labels = {"original"};
+    for (const std::string& pm : split(picture_methods, ',')) {
+      if (!rows.count(pm)) continue;
+      pr.files.push_back(rows.at(pm).file);
+      pr.labels.push_back(pm);
+    }
+    pr.files.push_back(rows.at(methods.back().label).file);
+    pr.labels.push_back("meshoptimizer");
+    pr.poses = {"bind"};
+    pr.extra_poses = {metro.poses()[pose_row.m.worst_pose]};
+    pr.width = 240;
+    pr.height = mc.name == "FoxClassic" ? 200 : 340;
+    pr.azimuth = mc.name == "FoxClassic" ? 70.0f : 25.0f;
+    for (const char* color : {"error", "area"}) {
+      pr.color = color;
+      pr.output = pictures + "/" + mc.name + "_" + color + ".png";
+      pr.title = mc.name + " at " + fmt(100 * pic_ratio, "%.0f") + "%, " + color + " colouring";
+      if (!run_preview(pr, &error)) std::fprintf(stderr, "preview %s: %s\n", mc.name.c_str(), error.c_str());
+    }
+    md << "Worst test pose of `" << methods.front().label << "` at " << fmt(100 * pic_ratio, "%.0f") << "%: `" << worst << "`.\n\n"
+       << "![" << mc.name << " error](results/" << mc.name << "_error.png)\n\n"
+       << "![" << mc.name << " area](results/" << mc.name << "_area.png)\n\n";
+  }
+
+  // Summary: the pose method's ratios to meshoptimizer.
+  md << "## Summary: " << methods.front().label << " vs meshoptimizer (Hausdorff mean / max ratio)\n\n| model |";
+  for (double r : ratios) md << " " << fmt(100 * r, "%.0f") << "% |";
+  md << "\n|---|";
+  for (size_t i = 0; i < ratios.size(); ++i) md << "---|";
+  md << "\n";
+  for (const auto& model : all) {
+    md << "| " << model.first << " |";
+    for (double r : ratios) {
+      const auto& rows = model.second.at(r);
+      const Row& p = rows.at(methods.front().label);
+      const Row& m = rows.at(methods.back().label);
+      md << " " << fmt(p.m.hausdorff_mean / m.m.hausdorff_mean) << " / " << fmt(p.m.hausdorff_max / m.m.hausdorff_max)
+         << " |";
+    }
+    md << "\n";
+  }
+  const double minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count() / 60.0;
+  md << "\nRun: `" << argv[0];
+  for (int i = 1; i < argc; ++i) md << " " << argv[i];
+  md << "` from the repository root (Release build), " << fmt(minutes, "%.1f") << " minutes on this machine.\n";
+  std::ofstream(out_md) << md.str();
+  std::fprintf(stderr, "wrote %s (%.1f min)\n", out_md.c_str(), minutes);
+  return 0;
+}
