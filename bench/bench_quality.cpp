@@ -123,8 +123,9 @@ int main(int argc, char** argv) {
   std::vector<double> ratios = {0.1, 0.03, 0.01};
   size_t samples = 10000;
   std::string method_specs =
-      "pose optimal,pose subset,pose+reg optimal,static optimal,static subset,static+reg optimal,dsd optimal,dsd subset";
-  std::string picture_methods = "pose optimal,static optimal,static+reg optimal";
+      "pose optimal,pose subset,pose+fold0 optimal,dsd optimal,dsd subset,static optimal,static+fold0 optimal,"
+      "static+fold0+reg0.1 optimal";
+  std::string picture_methods = "pose optimal,dsd optimal,static+fold0 optimal,static+fold0+reg0.1 optimal";
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
     if (a == "--models") models_dir = v;
@@ -241,10 +242,14 @@ int main(int argc, char** argv) {
         "and vertices, both ways) and the RMS distance, per pose, as a percentage of the reference's bind-pose "
         "bounding-box diagonal; `mean`, `max` and `p95` are over the test poses. `x mo` is the ratio to "
         "meshoptimizer at the same target (below 1: better than meshoptimizer).\n\n"
-     << "Methods: `pose` = pose-independent quadrics (DeCoro & Rusinkiewicz 2005); `static` = bind-pose QEM; `dsd` = "
-        "per-pose quadrics summed (Mohr & Gleicher 2003); `+reg` = meshoptimizer-style regularization (point quadric "
-        "at each vertex, weight 0.1); `optimal` / `subset` placement; meshoptimizer = `meshopt_simplify` on the "
-        "bind-pose positions, weights carried by the vertex subset.\n\n";
+     << "Methods, all in the same engine unless named otherwise: `pose` = pose-independent quadrics (DeCoro & "
+        "Rusinkiewicz 2005); `dsd` = per-pose quadrics, each collapse costed at the new vertex skinned into every pose "
+        "(Mohr & Gleicher 2003); `static` = bind-pose quadrics; `optimal` / `subset` placement. By default every "
+        "method has fold planes (`--fold-weight 1`: constraint planes along folded edges, so thin sheets keep their "
+        "rims); `+fold0` is without them, i.e. plain QSlim planes; `+reg0.1` adds meshoptimizer 1.x-style "
+        "regularization (a point quadric at each vertex, weight 0.1), so `static+fold0+reg0.1` is the regularized "
+        "bind-pose simplifier that meshoptimizer 1.x ships. `meshoptimizer` = Debian's libmeshoptimizer "
+        "`meshopt_simplify` on the bind-pose positions, weights carried by the vertex subset.\n\n";
 
   std::map<std::string, std::map<double, std::map<std::string, Row>>> all;
   for (const ModelCase& mc : cases) {
@@ -368,31 +373,68 @@ int main(int argc, char** argv) {
     pr.width = 240;
     pr.height = mc.name == "FoxClassic" ? 200 : 340;
     pr.azimuth = mc.name == "FoxClassic" ? 70.0f : 25.0f;
-    for (const char* color : {"error", "area"}) {
+    for (const char* color : {"error"}) {
       pr.color = color;
       pr.output = pictures + "/" + mc.name + "_" + color + ".png";
       pr.title = mc.name + " at " + fmt(100 * pic_ratio, "%.0f") + "%, " + color + " colouring";
       if (!run_preview(pr, &error)) std::fprintf(stderr, "preview %s: %s\n", mc.name.c_str(), error.c_str());
     }
     md << "Worst test pose of `" << methods.front().label << "` at " << fmt(100 * pic_ratio, "%.0f") << "%: `" << worst << "`.\n\n"
-       << "![" << mc.name << " error](results/" << mc.name << "_error.png)\n\n"
-       << "![" << mc.name << " area](results/" << mc.name << "_area.png)\n\n";
+       << "![" << mc.name << " error](results/" << mc.name << "_error.png)\n\n";
   }
 
-  // Summary: the pose method's ratios to meshoptimizer.
-  md << "## Summary: " << methods.front().label << " vs meshoptimizer (Hausdorff mean / max ratio)\n\n| model |";
+  // Per model: the pose method's and the bake default's ratios to meshoptimizer.
+  for (const char* summarized : {"pose optimal", "dsd optimal"}) {
+    bool present = false;
+    for (const MethodCase& m : methods) present |= m.label == summarized;
+    if (!present) continue;
+    md << "## Summary: " << summarized << " vs meshoptimizer (Hausdorff mean / max ratio)\n\n| model |";
+    for (double r : ratios) md << " " << fmt(100 * r, "%.0f") << "% |";
+    md << "\n|---|";
+    for (size_t i = 0; i < ratios.size(); ++i) md << "---|";
+    md << "\n";
+    for (const auto& model : all) {
+      md << "| " << model.first << " |";
+      for (double r : ratios) {
+        const auto& rows = model.second.at(r);
+        const Row& p = rows.at(summarized);
+        const Row& m = rows.at(methods.back().label);
+        if (!(m.m.hausdorff_mean > 1e-6 * m.m.diagonal)) {
+          md << " meshoptimizer cannot simplify it (" << m.triangles << " triangles) |";
+          continue;
+        }
+        md << " " << fmt(p.m.hausdorff_mean / m.m.hausdorff_mean) << " / " << fmt(p.m.hausdorff_max / m.m.hausdorff_max)
+           << (m.triangles > m.target * 102 / 100 + 1 ? " (meshoptimizer short: " + std::to_string(m.triangles) + ")" : "")
+           << " |";
+      }
+      md << "\n";
+    }
+    md << "\n";
+  }
+  // Every method's geometric-mean ratio to meshoptimizer over the models (where meshoptimizer
+  // changed the model at all), per target: the basis for the bake's default.
+  md << "\n## Summary: every method against meshoptimizer (geometric mean over models of the Hausdorff mean "
+        "ratio; in brackets the max ratio)\n\n| method |";
   for (double r : ratios) md << " " << fmt(100 * r, "%.0f") << "% |";
   md << "\n|---|";
   for (size_t i = 0; i < ratios.size(); ++i) md << "---|";
   md << "\n";
-  for (const auto& model : all) {
-    md << "| " << model.first << " |";
+  for (const MethodCase& method : methods) {
+    if (method.meshopt) continue;
+    md << "| " << method.label << " |";
     for (double r : ratios) {
-      const auto& rows = model.second.at(r);
-      const Row& p = rows.at(methods.front().label);
-      const Row& m = rows.at(methods.back().label);
-      md << " " << fmt(p.m.hausdorff_mean / m.m.hausdorff_mean) << " / " << fmt(p.m.hausdorff_max / m.m.hausdorff_max)
-         << " |";
+      double log_mean = 0, log_max = 0;
+      int n = 0;
+      for (const auto& model : all) {
+        const auto& rows = model.second.at(r);
+        const Row& p = rows.at(method.label);
+        const Row& m = rows.at(methods.back().label);
+        if (!(m.m.hausdorff_mean > 1e-6 * m.m.diagonal) || !(p.m.hausdorff_mean > 0)) continue;
+        log_mean += std::log(p.m.hausdorff_mean / m.m.hausdorff_mean);
+        log_max += std::log(p.m.hausdorff_max / m.m.hausdorff_max);
+        ++n;
+      }
+      md << " " << (n ? fmt(std::exp(log_mean / n)) + " (" + fmt(std::exp(log_max / n)) + ")" : std::string("-")) << " |";
     }
     md << "\n";
   }

@@ -60,7 +60,7 @@ TEST_CASE("bake writes a skinned, animated glTF with the skeleton kept", "[tools
   CHECK(std::fabs(double(triangles(b)) - target) <= 0.02 * target);
   // The report says what was done.
   const nlohmann::json r = nlohmann::json::parse(test::read_file(dir + "/r.json"));
-  CHECK(r["method"] == "pose");
+  CHECK(r["method"] == "dsd");  // the default
   CHECK(r["placement"] == "optimal");
   CHECK(r["poses"]["count"] == 32);
   CHECK(r["triangles"]["before"] == triangles(a));
@@ -158,7 +158,7 @@ TEST_CASE("bake simplifies static meshes with the bind pose and keeps byte weigh
                             &output) == 0);
   const nlohmann::json r = nlohmann::json::parse(test::read_file(dir + "/r.json"));
   REQUIRE(r["meshes"].size() == 2);
-  CHECK(r["meshes"][0]["method"] == "pose");
+  CHECK(r["meshes"][0]["method"] == "dsd");
   CHECK(r["meshes"][1]["method"] == "static");
   CHECK(r["meshes"][1]["skinned"] == false);
   const tinygltf::Model out = load(dir + "/out.glb");

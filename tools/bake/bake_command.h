@@ -20,7 +20,9 @@ struct BakeOptions {
   double ratio = 0.5;           // target triangles / input triangles, per mesh
   size_t triangles = 0;         // absolute target for the whole file (0: use ratio)
   double max_error = std::numeric_limits<double>::infinity();  // model units
-  Method method = Method::kPose;
+  // The default is the method that measured best on held-out motion (bench/RESULTS.md): per-pose
+  // quadrics costed at the new vertex skinned into every pose. kPose is 3-5x faster to collapse.
+  Method method = Method::kDsd;
   Placement placement = Placement::kOptimal;
   PoseSetupOptions poses;
   std::string pose_config;

@@ -21,9 +21,9 @@ const char* kDemoHelp =
     "usage: poselod demo [DIR] [--quiet]\n"
     "\n"
     "Writes the procedural demo character to DIR/figure.glb (default DIR: out) and bakes it to 10%\n"
-    "of its triangles with --method pose (DIR/figure_pose.glb) and --method static\n"
-    "(DIR/figure_static.glb), with a JSON report for each (DIR/*.report.json); then pictures of the\n"
-    "three in the bind pose and bent (DIR/figure_{flat,random,area,error}.png) and their pose-aware error\n"
+    "of its triangles with --method dsd (the default, DIR/figure_dsd.glb), --method pose\n"
+    "(DIR/figure_pose.glb) and --method static (DIR/figure_static.glb), with a JSON report for each\n"
+    "(DIR/*.report.json); then pictures of the four in the bind pose and bent (DIR/figure_{flat,random,area,error}.png) and their pose-aware error\n"
     "(DIR/figure_measure.txt).\n";
 
 int run_demo(const DemoOptions& options) {
@@ -43,7 +43,7 @@ int run_demo(const DemoOptions& options) {
   if (!options.quiet)
     std::fprintf(stderr, "poselod: wrote %sfigure.glb (%zu triangles, %zu joints, %zu clips)\n", dir.c_str(),
                  rig.mesh.triangle_count(), rig.skeleton.nodes.size(), rig.clips.size());
-  for (Method method : {Method::kPose, Method::kStatic}) {
+  for (Method method : {Method::kDsd, Method::kPose, Method::kStatic}) {
     BakeOptions bake;
     bake.input = dir + "figure.glb";
     bake.output = dir + "figure_" + to_string(method) + ".glb";
@@ -54,14 +54,14 @@ int run_demo(const DemoOptions& options) {
     if (const int r = run_bake(bake); r != 0) return r;
   }
 
-  // Pictures of the three side by side, in the bind pose and bent (the crouch, which the bake's
+  // Pictures of the four side by side, in the bind pose and bent (the crouch, which the bake's
   // table poses cover but which is not one of them), and the pose-aware error of both bakes.
   PreviewRequest preview;
-  preview.files = {dir + "figure.glb", dir + "figure_pose.glb", dir + "figure_static.glb"};
-  preview.labels = {"original", "pose method", "static (bind pose)"};
+  preview.files = {dir + "figure.glb", dir + "figure_dsd.glb", dir + "figure_pose.glb", dir + "figure_static.glb"};
+  preview.labels = {"original", "dsd (default)", "pose", "static (bind pose)"};
   preview.poses = {"bind", "Crouch@1.0", "Walk@0.25"};
-  preview.width = 300;
-  preview.height = 420;
+  preview.width = 260;
+  preview.height = 380;
   preview.error_max_relative = 0.005;
   for (const char* color : {"flat", "random", "area", "error"}) {
     preview.color = color;
@@ -72,11 +72,13 @@ int run_demo(const DemoOptions& options) {
       return 1;
     }
   }
-  tinygltf::Model models[3];
-  ImportedScene scenes[3];
+  const int file_count = int(preview.files.size());
+  std::vector<tinygltf::Model> models(preview.files.size());
+  std::vector<ImportedScene> scenes(preview.files.size());
   std::vector<std::string> warnings;
-  for (int i = 0; i < 3; ++i)
-    if (!load_gltf(preview.files[size_t(i)], &models[i], &error, &warnings) || !import_scene(models[i], &scenes[i], &error)) {
+  for (int i = 0; i < file_count; ++i)
+    if (!load_gltf(preview.files[size_t(i)], &models[size_t(i)], &error, &warnings) ||
+        !import_scene(models[size_t(i)], &scenes[size_t(i)], &error)) {
       std::fprintf(stderr, "poselod: error: %s\n", error.c_str());
       return 1;
     }
@@ -91,9 +93,9 @@ int run_demo(const DemoOptions& options) {
   }
   std::string summary = "pose-aware error over " + std::to_string(poses.size()) +
                         " poses (bind, 8 frames of each clip, 16 sampled), % of the bind-pose diagonal:\n";
-  for (int i = 1; i < 3; ++i) {
+  for (int i = 1; i < file_count; ++i) {
     Measurement m;
-    if (!metro.measure(scenes[i], &m, &error)) {
+    if (!metro.measure(scenes[size_t(i)], &m, &error)) {
       std::fprintf(stderr, "poselod: error: %s\n", error.c_str());
       return 1;
     }

@@ -45,7 +45,7 @@ const char* to_string(Method method);
 const char* to_string(Placement placement);
 
 struct SimplifyOptions {
-  Method method = Method::kPose;
+  Method method = Method::kPose;  // the paper's method; the bake tool defaults to kDsd (measured best)
   Placement placement = Placement::kOptimal;
   size_t target_triangle_count = 0;  // stop at or below this many triangles
   double max_error = std::numeric_limits<double>::infinity();  // model units; stop before exceeding it
