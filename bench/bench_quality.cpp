@@ -16,6 +16,7 @@
 #include <map>
 #include <sstream>
 #include <sys/stat.h>
+#include <thread>
 
 #include "bake/bake_command.h"
 #include "gltf/gltf_export.h"
@@ -44,6 +45,7 @@ struct MethodCase {
   Placement placement = Placement::kOptimal;
   float regularize = 0;
   float fold = 1;  // the bake's default
+  double bind_weight = 0;
 };
 
 struct Row {
@@ -71,12 +73,14 @@ bool parse_method(const std::string& spec, MethodCase* out) {
   MethodCase m;
   m.label = spec;
   // Modifiers: +regW (regularization weight, default 0.1), +foldW (fold weight; the bake's
-  // default of 1 when not given, +fold0 for plain QSlim planes).
+  // default of 1 when not given, +fold0 for plain QSlim planes), +bindW (weight of the bind pose
+  // in the pose integral, default 0.25).
   std::vector<std::string> parts = split(name, '+');
   const std::string base = parts.empty() ? name : parts[0];
   for (size_t i = 1; i < parts.size(); ++i) {
     if (parts[i].rfind("reg", 0) == 0) m.regularize = parts[i].size() > 3 ? std::stof(parts[i].substr(3)) : 0.1f;
     else if (parts[i].rfind("fold", 0) == 0) m.fold = parts[i].size() > 4 ? std::stof(parts[i].substr(4)) : 1.0f;
+    else if (parts[i].rfind("bind", 0) == 0) m.bind_weight = parts[i].size() > 4 ? std::stod(parts[i].substr(4)) : 0.25;
     else return false;
   }
   if (base == "pose") m.method = Method::kPose;
@@ -123,8 +127,8 @@ int main(int argc, char** argv) {
   std::vector<double> ratios = {0.1, 0.03, 0.01};
   size_t samples = 10000;
   std::string method_specs =
-      "pose optimal,pose subset,pose+fold0 optimal,dsd optimal,dsd subset,static optimal,static+fold0 optimal,"
-      "static+fold0+reg0.1 optimal";
+      "pose optimal,pose subset,pose+fold0 optimal,dsd optimal,dsd subset,static optimal,static subset,"
+      "static+fold0 optimal,static+fold0+reg0.1 optimal";
   std::string picture_methods = "pose optimal,dsd optimal,static+fold0 optimal,static+fold0+reg0.1 optimal";
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i], v = argv[i + 1];
@@ -233,8 +237,20 @@ int main(int argc, char** argv) {
   }
   methods.push_back({"meshoptimizer " + meshopt_version(), true});
 
+  std::string cpu = "unknown CPU";
+  {
+    std::ifstream info("/proc/cpuinfo");
+    for (std::string line; std::getline(info, line);)
+      if (line.rfind("model name", 0) == 0) {
+        cpu = line.substr(line.find(':') + 2);
+        break;
+      }
+  }
   std::ostringstream md;
   md << "# Quality: pose-aware error on held-out motion\n\n"
+     << "Machine: " << cpu << ", " << std::thread::hardware_concurrency()
+     << " hardware threads, Release build. What these numbers led to is written up in the README's Quality "
+        "section.\n\n"
      << "Produced by `build/bin/bench_quality` (see the end of this file for the command). Every bake uses 32 poses "
         "and seed 1; the measure uses other motion (listed per model), seed 7 and "
      << samples
@@ -322,6 +338,7 @@ int main(int argc, char** argv) {
           bo.placement = method.placement;
           bo.regularize = method.regularize;
           bo.fold_weight = method.fold;
+          bo.poses.bind_weight = method.bind_weight;
           bo.poses.clips = mc.clips;
           bo.poses.source = mc.pose_source;
           bo.pose_config = mc.pose_config;
@@ -342,14 +359,16 @@ int main(int argc, char** argv) {
                      100 * row.m.hausdorff_max / row.m.diagonal, 100 * row.m.rms_mean / row.m.diagonal);
       }
       const Row& mo_row = rows[methods.back().label];
+      const bool mo_ok = mo_row.m.hausdorff_mean > 1e-6 * mo_row.m.diagonal;  // meshoptimizer changed the model
       for (const MethodCase& method : methods) {
         const Row& r = rows[method.label];
         const double d = r.m.diagonal;
         md << "| " << r.method << " | " << r.triangles << (r.triangles > r.target * 102 / 100 + 1 ? " (short)" : "")
            << " | " << pct(r.m.hausdorff_mean / d) << " | " << pct(r.m.hausdorff_max / d) << " | "
            << pct(r.m.hausdorff_p95 / d) << " | " << pct(r.m.rms_mean / d) << " | "
-           << fmt(r.m.hausdorff_mean / mo_row.m.hausdorff_mean) << " | " << fmt(r.m.hausdorff_max / mo_row.m.hausdorff_max)
-           << " | " << fmt(r.seconds) << " |\n";
+           << (mo_ok ? fmt(r.m.hausdorff_mean / mo_row.m.hausdorff_mean) : std::string("-")) << " | "
+           << (mo_ok ? fmt(r.m.hausdorff_max / mo_row.m.hausdorff_max) : std::string("-")) << " | " << fmt(r.seconds)
+           << " |\n";
       }
       md << "\n";
     }

@@ -31,6 +31,7 @@ add_executable(poselod_tests_tools
   tools/test_gltf_roundtrip.cpp
   tools/test_measure.cpp
   tools/test_pose_config.cpp
+  tools/test_preview_command.cpp
   tools/test_procedural_rig.cpp
   tools/test_raycast_renderer.cpp
   tools/test_shared_models.cpp)
