@@ -22,26 +22,37 @@ std::vector<std::string> split(const std::string& s, char sep) {
 
 }  // namespace
 
+bool select_clips(const std::vector<AnimationClip>& clips, const std::string& selection,
+                  std::vector<const AnimationClip*>* out, std::string* error) {
+  out->clear();
+  if (selection == "none") return true;
+  if (selection == "all") {
+    for (const AnimationClip& c : clips) out->push_back(&c);
+    return true;
+  }
+  for (const std::string& name : split(selection, ',')) {
+    const AnimationClip* found = nullptr;
+    for (const AnimationClip& c : clips)
+      if (c.name == name) found = &c;
+    if (!found) {
+      std::string names;
+      for (const AnimationClip& c : clips) names += (names.empty() ? "" : ", ") + c.name;
+      *error = "no animation named '" + name + "' (there are: " + (names.empty() ? "none" : names) + ")";
+      return false;
+    }
+    out->push_back(found);
+  }
+  return true;
+}
+
 bool setup_poses(const Skeleton& skeleton, const std::vector<AnimationClip>& clips, const PoseSetupOptions& options,
                  PoseSetup* out, std::string* error) {
   PoseSetup setup;
   // Clip selection.
   std::vector<const AnimationClip*> selected;
-  if (options.clips == "all") {
-    for (const AnimationClip& c : clips) selected.push_back(&c);
-  } else if (options.clips != "none") {
-    for (const std::string& name : split(options.clips, ',')) {
-      const AnimationClip* found = nullptr;
-      for (const AnimationClip& c : clips)
-        if (c.name == name) found = &c;
-      if (!found) {
-        std::string names;
-        for (const AnimationClip& c : clips) names += (names.empty() ? "" : ", ") + c.name;
-        *error = "--clips: no animation named '" + name + "' (the file has: " + (names.empty() ? "none" : names) + ")";
-        return false;
-      }
-      selected.push_back(found);
-    }
+  if (!select_clips(clips, options.clips, &selected, error)) {
+    *error = "--clips: " + *error;
+    return false;
   }
   for (const AnimationClip* c : selected) setup.clip_names.push_back(c->name);
   setup.clip_motion_degrees = selected.empty() ? 0.0 : clip_motion_range(skeleton, selected) * 180.0 / 3.14159265358979323846;

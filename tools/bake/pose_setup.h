@@ -45,6 +45,11 @@ struct PoseSetup {
   bool humanoid = false;
 };
 
+// Clip selection shared by the commands: "all", "none" or a comma-separated list of names; an
+// unknown name is an error that lists the clips there are.
+bool select_clips(const std::vector<AnimationClip>& clips, const std::string& selection,
+                  std::vector<const AnimationClip*>* out, std::string* error);
+
 bool setup_poses(const Skeleton& skeleton, const std::vector<AnimationClip>& clips, const PoseSetupOptions& options,
                  PoseSetup* out, std::string* error);
 

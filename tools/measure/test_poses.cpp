@@ -11,31 +11,6 @@
 
 namespace poselod {
 
-bool select_clips(const std::vector<AnimationClip>& clips, const std::string& selection,
-                  std::vector<const AnimationClip*>* out, std::string* error) {
-  out->clear();
-  if (selection == "none") return true;
-  if (selection == "all") {
-    for (const AnimationClip& c : clips) out->push_back(&c);
-    return true;
-  }
-  std::stringstream ss(selection);
-  for (std::string name; std::getline(ss, name, ',');) {
-    if (name.empty()) continue;
-    const AnimationClip* found = nullptr;
-    for (const AnimationClip& c : clips)
-      if (c.name == name) found = &c;
-    if (!found) {
-      std::string names;
-      for (const AnimationClip& c : clips) names += (names.empty() ? "" : ", ") + c.name;
-      *error = "no animation named '" + name + "' (there are: " + (names.empty() ? "none" : names) + ")";
-      return false;
-    }
-    out->push_back(found);
-  }
-  return true;
-}
-
 TestPose clip_pose(const ImportedScene& ref, const AnimationClip& clip, double time) {
   std::vector<NodeTrs> trs;
   clip.sample(ref.skeleton, time, &trs);

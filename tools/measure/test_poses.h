@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "bake/pose_config.h"
+#include "bake/pose_setup.h"
 #include "gltf/gltf_import.h"
 #include "posed_scene.h"
 #include "poselod/build/pose_sampler.h"
@@ -38,8 +39,5 @@ bool make_test_poses(const ImportedScene& ref, const TestPoseOptions& options, s
 // One frame of one of the reference's clips.
 TestPose clip_pose(const ImportedScene& ref, const AnimationClip& clip, double time);
 
-// Clip selection shared by the commands: "all", "none" or a comma-separated list of names.
-bool select_clips(const std::vector<AnimationClip>& clips, const std::string& selection,
-                  std::vector<const AnimationClip*>* out, std::string* error);
 
 }  // namespace poselod

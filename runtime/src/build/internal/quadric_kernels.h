@@ -21,6 +21,14 @@ struct ConstQuadricPtrs {
   const float* c[kQuadricCoeffCount];
 };
 
+// Writes s * p p^T for the plane p = [a, b, c, d] into slot i of the 11 streams.
+inline void store_plane(QuadricPtrs out, size_t i, float a, float b, float c, float d, float s) {
+  out.c[kA00][i] = s * a * a; out.c[kA11][i] = s * b * b; out.c[kA22][i] = s * c * c;
+  out.c[kA01][i] = s * a * b; out.c[kA02][i] = s * a * c; out.c[kA12][i] = s * b * c;
+  out.c[kB0][i] = s * a * d;  out.c[kB1][i] = s * b * d;  out.c[kB2][i] = s * c * d;
+  out.c[kC][i] = s * d * d;   out.c[kW][i] = s;
+}
+
 // Blended skinning matrix M_v = sum_s w_s K[j_s] of points [0, n) into 12 SoA streams `m`
 // (row-major 3x4 entries). `K` holds 12 floats per joint. kSlots is 4 or 8.
 template <int kSlots>
@@ -70,10 +78,7 @@ inline void face_quadrics(size_t begin, size_t end, const uint32_t* POSELOD_REST
     const float a = nx * inv, b = ny * inv, c = nz * inv;
     const float d = -(a * ax + b * ay + c * az);
     const float s = 0.5f * len;
-    out.c[kA00][f] = s * a * a; out.c[kA11][f] = s * b * b; out.c[kA22][f] = s * c * c;
-    out.c[kA01][f] = s * a * b; out.c[kA02][f] = s * a * c; out.c[kA12][f] = s * b * c;
-    out.c[kB0][f] = s * a * d;  out.c[kB1][f] = s * b * d;  out.c[kB2][f] = s * c * d;
-    out.c[kC][f] = s * d * d;   out.c[kW][f] = s;
+    store_plane(out, f, a, b, c, d, s);
   }
 }
 
@@ -97,10 +102,7 @@ inline void border_quadrics(size_t begin, size_t end, const uint32_t* POSELOD_RE
     const float na = mx * inv, nb = my * inv, nc = mz * inv;
     const float d = -(na * px[a] + nb * py[a] + nc * pz[a]);
     const float s = len > 0.0f ? weight * (ex * ex + ey * ey + ez * ez) : 0.0f;
-    out.c[kA00][e] = s * na * na; out.c[kA11][e] = s * nb * nb; out.c[kA22][e] = s * nc * nc;
-    out.c[kA01][e] = s * na * nb; out.c[kA02][e] = s * na * nc; out.c[kA12][e] = s * nb * nc;
-    out.c[kB0][e] = s * na * d;   out.c[kB1][e] = s * nb * d;   out.c[kB2][e] = s * nc * d;
-    out.c[kC][e] = s * d * d;     out.c[kW][e] = s;
+    store_plane(out, e, na, nb, nc, d, s);
   }
 }
 
@@ -133,10 +135,7 @@ inline void fold_quadrics(size_t begin, size_t end, const uint32_t* POSELOD_REST
     const float na = mx * inv, nb = my * inv, nc = mz * inv;
     const float d = -(na * px[a] + nb * py[a] + nc * pz[a]);
     const float s = len > 0.0f ? weight * 0.25f * (dx * dx + dy * dy + dz * dz) * (ex * ex + ey * ey + ez * ez) : 0.0f;
-    out.c[kA00][e] = s * na * na; out.c[kA11][e] = s * nb * nb; out.c[kA22][e] = s * nc * nc;
-    out.c[kA01][e] = s * na * nb; out.c[kA02][e] = s * na * nc; out.c[kA12][e] = s * nb * nc;
-    out.c[kB0][e] = s * na * d;   out.c[kB1][e] = s * nb * d;   out.c[kB2][e] = s * nc * d;
-    out.c[kC][e] = s * d * d;     out.c[kW][e] = s;
+    store_plane(out, e, na, nb, nc, d, s);
   }
 }
 
