@@ -12,6 +12,12 @@ target_link_libraries(poselod_base PRIVATE poselod_warnings)
 target_compile_features(poselod_base PUBLIC cxx_std_17)
 set_target_properties(poselod_base PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# poselod_playback: what an engine links to play levels back (no TBB, no allocation per call).
+add_library(poselod_playback STATIC
+  src/playback/progressive_mesh.cpp)
+target_link_libraries(poselod_playback PUBLIC poselod_base PRIVATE poselod_warnings)
+set_target_properties(poselod_playback PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
 add_library(poselod_build STATIC
   src/build/animation_clip.cpp
   src/build/collapse_engine.cpp
@@ -19,6 +25,7 @@ add_library(poselod_build STATIC
   src/build/pose_model.cpp
   src/build/pose_sampler.cpp
   src/build/pose_set.cpp
+  src/build/progressive_mesh_data.cpp
   src/build/quadric.cpp
   src/build/quadric_accumulate_job.cpp
   src/build/rig_tables.cpp
@@ -28,7 +35,7 @@ add_library(poselod_build STATIC
   src/build/skinning_poses.cpp
   src/build/welded_mesh.cpp)
 target_include_directories(poselod_build PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/build)
-target_link_libraries(poselod_build PUBLIC poselod_base PRIVATE poselod_warnings)
+target_link_libraries(poselod_build PUBLIC poselod_base poselod_playback PRIVATE poselod_warnings)
 if(POSELOD_SERIAL)
   target_compile_definitions(poselod_build PRIVATE POSELOD_SERIAL=1)
 else()

@@ -14,6 +14,7 @@ add_executable(poselod_tests_build
   build/test_influences.cpp
   build/test_leg.cpp
   build/test_pose_sampler.cpp
+  build/test_progressive_mesh.cpp
   build/test_quadric.cpp
   build/test_quadric_accumulate_job.cpp
   build/test_rig_tables.cpp

@@ -93,6 +93,18 @@ CollapseEngine::CollapseEngine(EngineSetup setup) : s_(std::move(setup)) {
   q_ = std::move(s_.quadrics);
 
   attributes_ = mesh.attributes;
+  for (const VertexAttribute& a : attributes_) float_stride_ += a.component_count;
+  if (CollapseLog* log = s_.log) {
+    *log = CollapseLog();
+    log->float_stride = float_stride_;
+    log->influence_count = mesh.influence_count;
+    uint32_t materials = 1;
+    for (uint32_t m : mesh.materials) materials = std::max(materials, m + 1);
+    log->material_count = materials;
+    for (uint32_t t : w.triangle_source) log->triangle_material.push_back(mesh.materials[t]);
+    for (auto* offsets : {&log->removed_offsets, &log->killed_offsets, &log->corner_offsets, &log->update_offsets})
+      offsets->push_back(0);
+  }
 
   const size_t nt = w.triangle_count();
   tri_p_ = w.triangle_points;
@@ -559,9 +571,44 @@ void CollapseEngine::adjacency_remove(uint32_t p, uint32_t t) {
   }
 }
 
+void CollapseEngine::wedges_of(uint32_t p, std::vector<uint32_t>* out) const {
+  out->clear();
+  for (uint32_t k = adj_offset_[p], e = k + adj_count_[p]; k < e; ++k)
+    for (int c = 0; c < 3; ++c)
+      if (tri_p_[size_t(pool_[k]) * 3 + size_t(c)] == p) out->push_back(tri_w_[size_t(pool_[k]) * 3 + size_t(c)]);
+  std::sort(out->begin(), out->end());
+  out->erase(std::unique(out->begin(), out->end()), out->end());
+}
+
 void CollapseEngine::apply(const Candidate& c, const WedgeMap& map) {
   const uint32_t u = c.remove, v = c.keep;
   const InfluenceSet infl = blended(c);
+  CollapseLog* log = s_.log;
+  const uint32_t stride = float_stride_, slots = s_.mesh->influence_count;
+  // For the log: every wedge the collapse can remove or change, with its data before.
+  std::vector<uint32_t> touched;
+  std::vector<float> before_floats;
+  std::vector<uint16_t> before_joints;
+  std::vector<float> before_weights;
+  if (log) {
+    for (uint32_t i = 0; i < map.count; ++i) touched.push_back(map.from[i]);
+    std::vector<uint32_t> kept;
+    wedges_of(v, &kept);
+    touched.insert(touched.end(), kept.begin(), kept.end());
+    for (uint32_t k = adj_offset_[u], e = k + adj_count_[u]; k < e; ++k) {
+      const uint32_t* tp = &tri_p_[size_t(pool_[k]) * 3];
+      if (tp[0] == v || tp[1] == v || tp[2] == v)
+        touched.insert(touched.end(), &tri_w_[size_t(pool_[k]) * 3], &tri_w_[size_t(pool_[k]) * 3] + 3);
+    }
+    std::sort(touched.begin(), touched.end());
+    touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+    before_floats.resize(touched.size() * stride);
+    before_joints.resize(touched.size() * slots);
+    before_weights.resize(touched.size() * slots);
+    for (size_t i = 0; i < touched.size(); ++i)
+      output_vertex(touched[i], &before_floats[i * stride], slots ? &before_joints[i * slots] : nullptr,
+                    slots ? &before_weights[i * slots] : nullptr);
+  }
 
   // Attributes of the kept wedges: interpolate towards the removed wedge they absorb.
   if (c.t < 1.0) {
@@ -600,8 +647,8 @@ void CollapseEngine::apply(const Candidate& c, const WedgeMap& map) {
   }
   if ((c.moves || c.t < 1.0) && check_count_ > 0) skin_check(infl, c.pos, &check_pos_[size_t(v) * check_count_ * 3]);
 
-  const size_t stride = s_.quadric_slices * kQuadricCoeffCount;
-  for (size_t k = 0; k < stride; ++k) q_[size_t(v) * stride + k] += q_[size_t(u) * stride + k];
+  const size_t q_stride = s_.quadric_slices * kQuadricCoeffCount;
+  for (size_t k = 0; k < q_stride; ++k) q_[size_t(v) * q_stride + k] += q_[size_t(u) * q_stride + k];
 
   // Triangles around u: the two on the edge vanish, the rest move to v with mapped wedges.
   std::vector<uint32_t> list(pool_.begin() + adj_offset_[u], pool_.begin() + adj_offset_[u] + adj_count_[u]);
@@ -609,6 +656,10 @@ void CollapseEngine::apply(const Candidate& c, const WedgeMap& map) {
     uint32_t* tp = &tri_p_[size_t(t) * 3];
     uint32_t* tw = &tri_w_[size_t(t) * 3];
     if (tp[0] == v || tp[1] == v || tp[2] == v) {
+      if (log) {
+        log->killed_triangle.push_back(t);
+        log->killed_corners.insert(log->killed_corners.end(), tw, tw + 3);
+      }
       tri_alive_[t] = 0;
       --alive_triangle_count_;
       for (int k = 0; k < 3; ++k)
@@ -618,11 +669,18 @@ void CollapseEngine::apply(const Candidate& c, const WedgeMap& map) {
     for (int k = 0; k < 3; ++k) {
       if (tp[k] != u) continue;
       tp[k] = v;
+      const uint32_t from = tw[k];
       for (uint32_t i = 0; i < map.count; ++i)
         if (map.from[i] == tw[k]) {
           tw[k] = map.to[i];
           break;
         }
+      if (log) {
+        log->corner_triangle.push_back(t);
+        log->corner_k.push_back(uint8_t(k));
+        log->corner_from.push_back(from);
+        log->corner_to.push_back(tw[k]);
+      }
     }
     adjacency_push(v, t);
   }
@@ -633,6 +691,54 @@ void CollapseEngine::apply(const Candidate& c, const WedgeMap& map) {
   const double error = std::sqrt(c.cost) * s_.scale;
   max_error_ = std::max(max_error_, error);
   records_.push_back({u, v, float(error)});
+  if (log) {
+    // Touched wedges that no triangle uses any more left the mesh (the removed point's, and any
+    // other wedge whose last triangles vanished); the others may have changed (optimal placement).
+    std::vector<uint32_t> live;
+    std::vector<float> now(stride);
+    std::vector<uint16_t> now_joints(slots);
+    std::vector<float> now_weights(slots);
+    for (size_t i = 0; i < touched.size(); ++i) {
+      const uint32_t wedge = touched[i], point = s_.welded->point_of_vertex[wedge];
+      wedges_of(point, &live);
+      const bool alive = point != u && std::binary_search(live.begin(), live.end(), wedge);
+      if (!alive) {
+        uint32_t parent = ~0u;
+        for (uint32_t k = 0; k < map.count; ++k)
+          if (map.from[k] == wedge) parent = map.to[k];
+        if (parent == ~0u) parent = !live.empty() ? live[0] : map.to[0];
+        log->removed_wedge.push_back(wedge);
+        log->removed_parent.push_back(parent);
+        log->removed_floats.insert(log->removed_floats.end(), before_floats.begin() + long(i * stride),
+                                   before_floats.begin() + long((i + 1) * stride));
+        log->removed_joints.insert(log->removed_joints.end(), before_joints.begin() + long(i * slots),
+                                   before_joints.begin() + long((i + 1) * slots));
+        log->removed_weights.insert(log->removed_weights.end(), before_weights.begin() + long(i * slots),
+                                    before_weights.begin() + long((i + 1) * slots));
+        continue;
+      }
+      output_vertex(wedge, now.data(), now_joints.data(), now_weights.data());
+      const bool same = std::equal(now.begin(), now.end(), before_floats.begin() + long(i * stride)) &&
+                        std::equal(now_joints.begin(), now_joints.end(), before_joints.begin() + long(i * slots)) &&
+                        std::equal(now_weights.begin(), now_weights.end(), before_weights.begin() + long(i * slots));
+      if (same) continue;
+      log->update_wedge.push_back(wedge);
+      log->update_fine_floats.insert(log->update_fine_floats.end(), before_floats.begin() + long(i * stride),
+                                     before_floats.begin() + long((i + 1) * stride));
+      log->update_coarse_floats.insert(log->update_coarse_floats.end(), now.begin(), now.end());
+      log->update_fine_joints.insert(log->update_fine_joints.end(), before_joints.begin() + long(i * slots),
+                                     before_joints.begin() + long((i + 1) * slots));
+      log->update_coarse_joints.insert(log->update_coarse_joints.end(), now_joints.begin(), now_joints.end());
+      log->update_fine_weights.insert(log->update_fine_weights.end(), before_weights.begin() + long(i * slots),
+                                      before_weights.begin() + long((i + 1) * slots));
+      log->update_coarse_weights.insert(log->update_coarse_weights.end(), now_weights.begin(), now_weights.end());
+    }
+    log->error.push_back(float(error));
+    log->removed_offsets.push_back(uint32_t(log->removed_wedge.size()));
+    log->killed_offsets.push_back(uint32_t(log->killed_triangle.size()));
+    log->corner_offsets.push_back(uint32_t(log->corner_triangle.size()));
+    log->update_offsets.push_back(uint32_t(log->update_wedge.size()));
+  }
 }
 
 void CollapseEngine::run(ProgressFn progress, void* progress_user) {
@@ -709,10 +815,72 @@ void CollapseEngine::run(ProgressFn progress, void* progress_user) {
   if (progress) progress(progress_user, "collapse", 1.0);
 }
 
+void CollapseEngine::output_vertex(uint32_t v, float* floats, uint16_t* joints, float* weights) const {
+  const SkinnedMesh& in = *s_.mesh;
+  const uint32_t p = s_.welded->point_of_vertex[v];
+  if (moved_[p]) {
+    floats[0] = float(x_[p] * s_.scale + s_.center[0]);
+    floats[1] = float(y_[p] * s_.scale + s_.center[1]);
+    floats[2] = float(z_[p] * s_.scale + s_.center[2]);
+  } else {
+    floats[0] = in.x[v];
+    floats[1] = in.y[v];
+    floats[2] = in.z[v];
+  }
+  uint32_t offset = 3;
+  for (const VertexAttribute& a : attributes_) {
+    std::copy_n(&a.values[size_t(v) * a.component_count], a.component_count, floats + offset);
+    offset += a.component_count;
+  }
+  if (in.influence_count == 0) return;
+  const uint32_t cap = std::min<uint32_t>(s_.options.influence_cap, slot_count_);
+  InfluenceSet set;
+  if (moved_[p]) {
+    set = infl_[p];
+  } else {
+    set.count = in.influence_count;
+    for (uint32_t s = 0; s < in.influence_count; ++s) {
+      set.joint[s] = in.joints[s][v];
+      set.weight[s] = in.weights[s][v];
+    }
+  }
+  uint32_t nonzero = 0;
+  for (uint32_t s = 0; s < set.count; ++s) nonzero += set.weight[s] > 0;
+  if (nonzero > cap || moved_[p]) set = normalize_influences(set, cap);
+  for (uint32_t s = 0; s < in.influence_count; ++s) {
+    joints[s] = s < set.count && set.weight[s] > 0 ? set.joint[s] : 0;
+    weights[s] = s < set.count ? set.weight[s] : 0.0f;
+  }
+}
+
+void CollapseEngine::finish_log() const {
+  CollapseLog* log = s_.log;
+  if (!log) return;
+  const uint32_t stride = float_stride_, slots = s_.mesh->influence_count;
+  std::vector<uint8_t> used(s_.mesh->vertex_count(), 0);
+  for (size_t t = 0; t < tri_alive_.size(); ++t) {
+    if (!tri_alive_[t]) continue;
+    log->base_triangle.push_back(uint32_t(t));
+    for (int k = 0; k < 3; ++k) {
+      log->base_corners.push_back(tri_w_[t * 3 + size_t(k)]);
+      used[tri_w_[t * 3 + size_t(k)]] = 1;
+    }
+  }
+  for (uint32_t v = 0; v < used.size(); ++v) {
+    if (!used[v]) continue;
+    log->base_wedge.push_back(v);
+    const size_t n = log->base_wedge.size() - 1;
+    log->base_floats.resize((n + 1) * stride);
+    log->base_joints.resize((n + 1) * slots);
+    log->base_weights.resize((n + 1) * slots);
+    output_vertex(v, &log->base_floats[n * stride], slots ? &log->base_joints[n * slots] : nullptr,
+                  slots ? &log->base_weights[n * slots] : nullptr);
+  }
+}
+
 void CollapseEngine::write_mesh(SkinnedMesh* out) const {
   const SkinnedMesh& in = *s_.mesh;
   const WeldedMesh& w = *s_.welded;
-  const uint32_t cap = std::min<uint32_t>(s_.options.influence_cap, slot_count_);
   std::vector<uint32_t> remap(in.vertex_count(), ~0u);
   std::vector<uint32_t> order;
   for (size_t t = 0; t < tri_alive_.size(); ++t) {
@@ -728,6 +896,7 @@ void CollapseEngine::write_mesh(SkinnedMesh* out) const {
   std::sort(order.begin(), order.end());  // keep the input's vertex order
   for (size_t i = 0; i < order.size(); ++i) remap[order[i]] = uint32_t(i);
   const size_t nv = order.size();
+  const uint32_t stride = float_stride_, slots = in.influence_count;
 
   SkinnedMesh m;
   m.x.resize(nv);
@@ -735,7 +904,7 @@ void CollapseEngine::write_mesh(SkinnedMesh* out) const {
   m.z.resize(nv);
   m.influence_count = in.influence_count;
   m.joint_count = in.joint_count;
-  for (uint32_t s = 0; s < in.influence_count; ++s) {
+  for (uint32_t s = 0; s < slots; ++s) {
     m.joints[s].assign(nv, 0);
     m.weights[s].assign(nv, 0.0f);
   }
@@ -746,41 +915,22 @@ void CollapseEngine::write_mesh(SkinnedMesh* out) const {
     m.attributes[a].component_count = attributes_[a].component_count;
     m.attributes[a].values.resize(nv * attributes_[a].component_count);
   }
+  std::vector<float> floats(stride);
+  uint16_t joints[kMaxInfluences];
+  float weights[kMaxInfluences];
   for (size_t i = 0; i < nv; ++i) {
-    const uint32_t v = order[i];
-    const uint32_t p = w.point_of_vertex[v];
-    if (moved_[p]) {
-      m.x[i] = float(x_[p] * s_.scale + s_.center[0]);
-      m.y[i] = float(y_[p] * s_.scale + s_.center[1]);
-      m.z[i] = float(z_[p] * s_.scale + s_.center[2]);
-    } else {
-      m.x[i] = in.x[v];
-      m.y[i] = in.y[v];
-      m.z[i] = in.z[v];
+    output_vertex(order[i], floats.data(), joints, weights);
+    m.x[i] = floats[0];
+    m.y[i] = floats[1];
+    m.z[i] = floats[2];
+    uint32_t offset = 3;
+    for (VertexAttribute& a : m.attributes) {
+      std::copy_n(floats.begin() + offset, a.component_count, a.values.begin() + long(i * a.component_count));
+      offset += a.component_count;
     }
-    if (in.influence_count > 0) {
-      InfluenceSet set;
-      if (moved_[p]) {
-        set = infl_[p];
-      } else {
-        set.count = in.influence_count;
-        for (uint32_t s = 0; s < in.influence_count; ++s) {
-          set.joint[s] = in.joints[s][v];
-          set.weight[s] = in.weights[s][v];
-        }
-      }
-      uint32_t nonzero = 0;
-      for (uint32_t s = 0; s < set.count; ++s) nonzero += set.weight[s] > 0;
-      if (nonzero > cap || moved_[p]) set = normalize_influences(set, cap);
-      for (uint32_t s = 0; s < in.influence_count; ++s) {
-        m.joints[s][i] = s < set.count && set.weight[s] > 0 ? set.joint[s] : 0;
-        m.weights[s][i] = s < set.count ? set.weight[s] : 0.0f;
-      }
-    }
-    for (size_t a = 0; a < attributes_.size(); ++a) {
-      const uint32_t nc = attributes_[a].component_count;
-      std::copy(attributes_[a].values.begin() + size_t(v) * nc, attributes_[a].values.begin() + size_t(v) * nc + nc,
-                m.attributes[a].values.begin() + i * nc);
+    for (uint32_t s = 0; s < slots; ++s) {
+      m.joints[s][i] = joints[s];
+      m.weights[s][i] = weights[s];
     }
   }
   for (size_t t = 0; t < tri_alive_.size(); ++t) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "internal/collapse_engine.h"
 #include "internal/invalid.h"
@@ -182,12 +183,39 @@ Status SimplifyJob::run(std::string* out_message) const {
   }
 
   const auto t1 = std::chrono::steady_clock::now();
+  CollapseLog log;
+  if (out_progressive) {
+    setup.log = &log;
+    setup.options.target_triangle_count = std::min(progressive_base_triangle_count, options.target_triangle_count);
+    setup.options.max_error = std::numeric_limits<double>::infinity();
+  }
   internal::CollapseEngine engine(std::move(setup));
   engine.run(progress, progress_user);
-  engine.write_mesh(out_mesh);
+  size_t collapse_count = engine.records().size();
+  double max_error = engine.max_error();
+  if (out_progressive) {
+    engine.finish_log();
+    *out_progressive = build_progressive_mesh(log, mesh->attributes, mesh->joint_count);
+    // The level a plain run would have stopped at: before the first collapse that reaches the
+    // target's triangle count is passed, or that would exceed max_error.
+    size_t triangles = welded.triangle_count(), c = 0;
+    max_error = 0;
+    while (c < log.collapse_count() && triangles > options.target_triangle_count && !(log.error[c] > options.max_error)) {
+      triangles -= log.killed_offsets[c + 1] - log.killed_offsets[c];
+      max_error = std::max(max_error, double(log.error[c]));
+      ++c;
+    }
+    collapse_count = c;
+    *out_mesh = level_mesh(*out_progressive, uint32_t(log.collapse_count() - c));
+  } else {
+    engine.write_mesh(out_mesh);
+  }
   const double seconds_collapse = seconds_since(t1);
 
-  if (out_records) *out_records = engine.records();
+  if (out_records) {
+    *out_records = engine.records();
+    out_records->resize(collapse_count);
+  }
   if (out_stats) {
     SimplifyStats st;
     st.input_vertex_count = mesh->vertex_count();
@@ -197,9 +225,9 @@ Status SimplifyJob::run(std::string* out_message) const {
     st.point_count = np;
     st.locked_point_count = engine.locked_point_count();
     st.dropped_degenerate_count = mesh->triangle_count() - welded.triangle_count();
-    st.collapse_count = engine.records().size();
+    st.collapse_count = collapse_count;
     st.pose_count = method == Method::kStatic ? 1 : quadric_poses.pose_count;
-    st.max_error = engine.max_error();
+    st.max_error = max_error;
     st.seconds_quadrics = seconds_quadrics;
     st.seconds_collapse = seconds_collapse;
     st.reached_target = out_mesh->triangle_count() <= options.target_triangle_count;

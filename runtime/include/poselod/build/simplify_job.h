@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "poselod/base/status.h"
+#include "poselod/build/progressive_mesh_data.h"
 #include "poselod/build/skinned_mesh.h"
 #include "poselod/build/skinning_poses.h"
 
@@ -102,6 +103,12 @@ struct SimplifyJob {
   SkinnedMesh* out_mesh = nullptr;                   // replaced by the simplified mesh
   std::vector<CollapseRecord>* out_records = nullptr;  // optional, fine to coarse
   SimplifyStats* out_stats = nullptr;                // optional
+  // Optional: the whole collapse sequence as a progressive mesh. The collapses then go on past
+  // the target, down to `progressive_base_triangle_count` triangles or until no valid collapse is
+  // left; out_mesh is the level the target and max_error select, with the same geometry the
+  // simplification would have stopped at (its vertices and triangles in progressive order).
+  ProgressiveMeshData* out_progressive = nullptr;
+  size_t progressive_base_triangle_count = 0;
 };
 
 }  // namespace poselod

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "poselod/build/collapse_log.h"
 #include "poselod/build/influences.h"
 #include "poselod/build/simplify_job.h"
 #include "poselod/build/skinned_mesh.h"
@@ -29,6 +30,7 @@ struct EngineSetup {
   size_t quadric_slices = 1;          // 1, or the pose count for kDsd
   const SkinningPoses* dsd_poses = nullptr;    // normalized space, kDsd only
   const SkinningPoses* check_poses = nullptr;  // normalized space, may be null
+  CollapseLog* log = nullptr;                  // when set, every collapse is recorded
 };
 
 class CollapseEngine {
@@ -40,6 +42,8 @@ class CollapseEngine {
   void run(ProgressFn progress, void* progress_user);
 
   void write_mesh(SkinnedMesh* out) const;
+  // Fills the log's base state (call after run()).
+  void finish_log() const;
   const std::vector<CollapseRecord>& records() const { return records_; }
   size_t triangle_count() const { return alive_triangle_count_; }
   size_t locked_point_count() const;
@@ -80,6 +84,10 @@ class CollapseEngine {
   void adjacency_push(uint32_t p, uint32_t t);
   void adjacency_remove(uint32_t p, uint32_t t);
   InfluenceSet blended(const Candidate& c) const;
+  // Render vertex `v` as it would be written out now: float_stride_ floats (model-space xyz,
+  // then the attributes) and the input's influence slots.
+  void output_vertex(uint32_t v, float* floats, uint16_t* joints, float* weights) const;
+  void wedges_of(uint32_t p, std::vector<uint32_t>* out) const;
   void skin_check(const InfluenceSet& infl, const double w[3], float* out) const;
 
   EngineSetup s_;
@@ -95,6 +103,7 @@ class CollapseEngine {
   std::vector<float> check_scratch_;  // [check][3]
 
   std::vector<VertexAttribute> attributes_;  // working copies, per render vertex
+  uint32_t float_stride_ = 3;
   std::vector<uint8_t> vertex_changed_;
 
   std::vector<uint32_t> tri_p_, tri_w_;

@@ -1,0 +1,129 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// Progressive mesh (Hoppe 1996): a base mesh and vertex splits in coarse-to-fine order, laid out
+// so that every level is prefixes of caller-owned buffers (Melax 1998 collapse map):
+//  - vertices: the base vertices first, then the vertices each split adds, in split order; a
+//    level with s splits uses the first vertex_prefix(s) vertices;
+//  - triangles: one region of the index buffer per material (`material_offsets`, in triangles);
+//    inside a region the base triangles come first, then the triangles each split adds, so a
+//    level draws, per material, the first material_triangles(s, m) triangles of its region.
+// A split adds its vertices and triangles at the ends of those prefixes, moves some corners from
+// a coarse vertex back to a fine one, and (optimal placement only) changes the data of some
+// vertices that survive the collapse. Undoing it applies the same edits backwards.
+//
+// Vertex data is `float_stride` floats per vertex (position xyz first, then the attribute
+// streams described by the producer) and `influence_count` (0, 4 or 8) skin influence slots
+// (uint16 joint, float weight). With subset placement no split changes vertex data, so one
+// vertex buffer serves every level and `update_*` spans are empty.
+//
+// ProgressiveMeshView is a non-owning view of validated arrays (from ProgressiveMeshBuilder or a
+// decoded stream); validate() checks every count, index and offset so playback never reads or
+// writes out of bounds. ProgressivePlayback moves between levels incrementally: the work is
+// proportional to the number of splits between the two levels, not to the mesh. Neither
+// allocates nor uses threads; both are usable without the build layer.
+
+#include <cstddef>
+#include <cstdint>
+
+#include "poselod/base/span.h"
+#include "poselod/base/status.h"
+
+namespace poselod {
+
+struct ProgressiveMeshView {
+  uint32_t vertex_count = 0;       // at full detail
+  uint32_t base_vertex_count = 0;
+  uint32_t material_count = 0;
+  uint32_t split_count = 0;        // splits available (a stream being decoded may have fewer so far)
+  uint32_t float_stride = 3;       // floats per vertex (xyz first)
+  uint32_t influence_count = 0;    // 0, 4 or 8
+
+  span<const uint32_t> material_offsets;      // material_count + 1, in triangles; last = triangle count
+  span<const uint32_t> base_triangle_counts;  // material_count
+  span<const uint32_t> base_indices;          // 3 per base triangle, material by material, region order
+
+  // Vertex data as each vertex enters the mesh (base vertices: their base-level data).
+  span<const float> vertex_floats;     // vertex_count * float_stride
+  span<const uint16_t> vertex_joints;  // vertex_count * influence_count
+  span<const float> vertex_weights;    // vertex_count * influence_count
+
+  // Per split s (CSR: entries [offsets[s], offsets[s+1])):
+  span<const uint32_t> split_vertex_offsets;    // split_count + 1; vertices added = difference
+  span<const uint32_t> vertex_parent;           // per added vertex (in order): the vertex it merges
+                                                // into when its split is undone
+  span<const uint32_t> split_triangle_offsets;  // split_count + 1, into the added_* arrays
+  span<const uint32_t> added_triangle_slots;    // global triangle slot (region offset + index)
+  span<const uint32_t> added_triangle_indices;  // 3 per added triangle, at the finer level
+  span<const uint32_t> split_corner_offsets;    // split_count + 1, into the corner_* arrays
+  span<const uint32_t> corner_index;            // position in the index buffer (slot * 3 + corner)
+  span<const uint32_t> corner_coarse;           // vertex before the split
+  span<const uint32_t> corner_fine;             // vertex after the split
+  span<const uint32_t> split_update_offsets;    // split_count + 1, into the update_* arrays
+  span<const uint32_t> update_vertex;
+  span<const float> update_coarse_floats, update_fine_floats;      // float_stride each
+  span<const uint16_t> update_coarse_joints, update_fine_joints;   // influence_count each
+  span<const float> update_coarse_weights, update_fine_weights;    // influence_count each
+  span<const float> split_error;  // split_count: error of the level before split s (model units),
+                                  // non-increasing with s; the full mesh has error 0
+
+  uint32_t triangle_count() const { return material_offsets.empty() ? 0 : material_offsets[material_count]; }
+  uint32_t base_triangle_count() const;
+
+  // Fails with kCorruptData if a size, offset or index is inconsistent or out of range, a CSR is
+  // not non-decreasing, a split adds a triangle slot out of order or a vertex not at the end of
+  // the prefix, or an error is not finite and non-increasing.
+  Status validate() const;
+};
+
+// Caller-owned buffers a playback writes.
+struct PlaybackBuffers {
+  span<uint32_t> indices;   // triangle_count() * 3
+  span<float> floats;       // vertex_count * float_stride (may be empty: indices only)
+  span<uint16_t> joints;    // vertex_count * influence_count (may be empty)
+  span<float> weights;      // vertex_count * influence_count (may be empty)
+};
+
+class ProgressivePlayback {
+ public:
+  // Writes the base level into `buffers` (indices and, when given, vertex data). Fails with
+  // kInvalidArgument if the view does not validate or a buffer is too small. Keeps pointers to
+  // the view's arrays and the buffers: both must outlive the playback.
+  Status reset(const ProgressiveMeshView& view, const PlaybackBuffers& buffers);
+
+  // Moves to `split_count` splits (clamped to the view's splits), incrementally.
+  void set_split_count(uint32_t split_count);
+
+  uint32_t split_count() const { return splits_; }
+  uint32_t vertex_count() const;
+  uint32_t triangle_count() const { return triangles_; }
+  // Triangles of material m at the current level: draw indices [offset*3, offset*3 + count*3).
+  uint32_t material_triangle_count(uint32_t material) const;
+
+  // Level lookups (binary searches, O(log splits)).
+  uint32_t splits_for_triangles(uint32_t triangle_count) const;  // most splits with <= that many
+  uint32_t splits_for_vertices(uint32_t vertex_count) const;     // most splits with <= that many
+  uint32_t splits_for_error(float error) const;                  // fewest splits with error <= it
+  uint32_t triangles_at(uint32_t split_count) const;
+  float error_at(uint32_t split_count) const;  // 0 at full detail
+
+  // Geomorph targets for a transition from level `coarse` (fewer splits) to the current level:
+  // for every vertex v of the current level, out_target[v] is the index of the vertex it merges
+  // into at level `coarse`, so an engine can blend position(v) -> position(out_target[v]).
+  // `out_target` holds vertex_count() entries. Work proportional to the splits in between.
+  void geomorph_targets(uint32_t coarse, span<uint32_t> out_target) const;
+
+ private:
+  void apply_split(uint32_t s);
+  void undo_split(uint32_t s);
+  void write_vertex(uint32_t v, const float* floats, const uint16_t* joints, const float* weights);
+
+  ProgressiveMeshView view_;
+  PlaybackBuffers buffers_;
+  uint32_t splits_ = 0;
+  uint32_t triangles_ = 0;
+  static constexpr uint32_t kMaxMaterials = 256;
+  uint32_t material_counts_[kMaxMaterials] = {};
+};
+
+}  // namespace poselod

@@ -1,0 +1,212 @@
+// SPDX-License-Identifier: MIT
+#include "poselod/build/progressive_mesh_data.h"
+
+#include <algorithm>
+#include <unordered_map>
+
+#include "poselod/base/assert.h"
+
+namespace poselod {
+
+ProgressiveMeshView ProgressiveMeshData::view() const {
+  ProgressiveMeshView v;
+  v.vertex_count = vertex_count;
+  v.base_vertex_count = base_vertex_count;
+  v.material_count = material_count;
+  v.split_count = split_count;
+  v.float_stride = float_stride;
+  v.influence_count = influence_count;
+  v.material_offsets = material_offsets;
+  v.base_triangle_counts = base_triangle_counts;
+  v.base_indices = base_indices;
+  v.vertex_floats = vertex_floats;
+  v.vertex_joints = vertex_joints;
+  v.vertex_weights = vertex_weights;
+  v.split_vertex_offsets = split_vertex_offsets;
+  v.vertex_parent = vertex_parent;
+  v.split_triangle_offsets = split_triangle_offsets;
+  v.added_triangle_slots = added_triangle_slots;
+  v.added_triangle_indices = added_triangle_indices;
+  v.split_corner_offsets = split_corner_offsets;
+  v.corner_index = corner_index;
+  v.corner_coarse = corner_coarse;
+  v.corner_fine = corner_fine;
+  v.split_update_offsets = split_update_offsets;
+  v.update_vertex = update_vertex;
+  v.update_coarse_floats = update_coarse_floats;
+  v.update_fine_floats = update_fine_floats;
+  v.update_coarse_joints = update_coarse_joints;
+  v.update_fine_joints = update_fine_joints;
+  v.update_coarse_weights = update_coarse_weights;
+  v.update_fine_weights = update_fine_weights;
+  v.split_error = split_error;
+  return v;
+}
+
+ProgressiveMeshData build_progressive_mesh(const CollapseLog& log, const std::vector<VertexAttribute>& layout,
+                                           uint32_t joint_count) {
+  ProgressiveMeshData d;
+  const uint32_t stride = log.float_stride, slots = log.influence_count;
+  const size_t collapses = log.collapse_count();
+  d.float_stride = stride;
+  d.influence_count = slots;
+  d.material_count = std::max<uint32_t>(log.material_count, 1);
+  d.joint_count = joint_count;
+  for (const VertexAttribute& a : layout) {
+    VertexAttribute l = a;
+    l.values.clear();
+    d.layout.push_back(std::move(l));
+  }
+
+  // Vertex order: base wedges, then the wedges each split adds (collapses in reverse).
+  std::unordered_map<uint32_t, uint32_t> vertex_of;
+  vertex_of.reserve(log.base_wedge.size() + log.removed_wedge.size());
+  for (uint32_t w : log.base_wedge) vertex_of.emplace(w, uint32_t(vertex_of.size()));
+  d.base_vertex_count = uint32_t(vertex_of.size());
+  for (size_t k = collapses; k-- > 0;)
+    for (uint32_t i = log.removed_offsets[k]; i < log.removed_offsets[k + 1]; ++i)
+      vertex_of.emplace(log.removed_wedge[i], uint32_t(vertex_of.size()));
+  d.vertex_count = uint32_t(vertex_of.size());
+  auto id = [&](uint32_t wedge) {
+    auto it = vertex_of.find(wedge);
+    POSELOD_ASSERT(it != vertex_of.end(), "collapse log refers to an unknown wedge");
+    return it->second;
+  };
+
+  // Triangle slots: per material region, base triangles first, then each split's additions.
+  const uint32_t m_count = d.material_count;
+  std::vector<uint32_t> region(m_count, 0), base_count(m_count, 0);
+  for (uint32_t t : log.base_triangle) ++base_count[log.triangle_material[t]];
+  for (uint32_t t : log.killed_triangle) ++region[log.triangle_material[t]];
+  d.material_offsets.assign(m_count + 1, 0);
+  for (uint32_t m = 0; m < m_count; ++m) d.material_offsets[m + 1] = d.material_offsets[m] + base_count[m] + region[m];
+  d.base_triangle_counts = base_count;
+  std::unordered_map<uint32_t, uint32_t> slot_of;
+  std::vector<uint32_t> fill(m_count);
+  for (uint32_t m = 0; m < m_count; ++m) fill[m] = d.material_offsets[m];
+  std::vector<std::vector<uint32_t>> base_by_material(m_count);
+  for (size_t i = 0; i < log.base_triangle.size(); ++i) {
+    const uint32_t t = log.base_triangle[i], m = log.triangle_material[t];
+    slot_of.emplace(t, fill[m]++);
+    for (int c = 0; c < 3; ++c) base_by_material[m].push_back(id(log.base_corners[i * 3 + size_t(c)]));
+  }
+  for (uint32_t m = 0; m < m_count; ++m) d.base_indices.insert(d.base_indices.end(), base_by_material[m].begin(),
+                                                               base_by_material[m].end());
+  for (size_t k = collapses; k-- > 0;)
+    for (uint32_t i = log.killed_offsets[k]; i < log.killed_offsets[k + 1]; ++i) {
+      const uint32_t t = log.killed_triangle[i];
+      slot_of.emplace(t, fill[log.triangle_material[t]]++);
+    }
+
+  // Vertex data: base data, then each added vertex's data just before its removal.
+  d.vertex_floats.resize(size_t(d.vertex_count) * stride);
+  d.vertex_joints.resize(size_t(d.vertex_count) * slots);
+  d.vertex_weights.resize(size_t(d.vertex_count) * slots);
+  for (size_t i = 0; i < log.base_wedge.size(); ++i) {
+    std::copy_n(&log.base_floats[i * stride], stride, &d.vertex_floats[i * stride]);
+    std::copy_n(&log.base_joints[i * slots], slots, &d.vertex_joints[i * slots]);
+    std::copy_n(&log.base_weights[i * slots], slots, &d.vertex_weights[i * slots]);
+  }
+
+  // Splits: collapse k reversed is split s = collapses - 1 - k.
+  d.split_count = uint32_t(collapses);
+  d.split_vertex_offsets.push_back(0);
+  d.split_triangle_offsets.push_back(0);
+  d.split_corner_offsets.push_back(0);
+  d.split_update_offsets.push_back(0);
+  std::vector<float> running(collapses);
+  float worst = 0;
+  for (size_t k = 0; k < collapses; ++k) running[k] = worst = std::max(worst, log.error[k]);
+  for (size_t s = 0; s < collapses; ++s) {
+    const size_t k = collapses - 1 - s;
+    for (uint32_t i = log.removed_offsets[k]; i < log.removed_offsets[k + 1]; ++i) {
+      const uint32_t v = id(log.removed_wedge[i]);
+      std::copy_n(&log.removed_floats[size_t(i) * stride], stride, &d.vertex_floats[size_t(v) * stride]);
+      std::copy_n(&log.removed_joints[size_t(i) * slots], slots, &d.vertex_joints[size_t(v) * slots]);
+      std::copy_n(&log.removed_weights[size_t(i) * slots], slots, &d.vertex_weights[size_t(v) * slots]);
+      d.vertex_parent.push_back(id(log.removed_parent[i]));
+    }
+    for (uint32_t i = log.killed_offsets[k]; i < log.killed_offsets[k + 1]; ++i) {
+      d.added_triangle_slots.push_back(slot_of.at(log.killed_triangle[i]));
+      for (int c = 0; c < 3; ++c) d.added_triangle_indices.push_back(id(log.killed_corners[size_t(i) * 3 + size_t(c)]));
+    }
+    for (uint32_t i = log.corner_offsets[k]; i < log.corner_offsets[k + 1]; ++i) {
+      d.corner_index.push_back(slot_of.at(log.corner_triangle[i]) * 3 + log.corner_k[i]);
+      d.corner_coarse.push_back(id(log.corner_to[i]));
+      d.corner_fine.push_back(id(log.corner_from[i]));
+    }
+    for (uint32_t i = log.update_offsets[k]; i < log.update_offsets[k + 1]; ++i) {
+      d.update_vertex.push_back(id(log.update_wedge[i]));
+      d.update_coarse_floats.insert(d.update_coarse_floats.end(), &log.update_coarse_floats[size_t(i) * stride],
+                                    &log.update_coarse_floats[size_t(i) * stride] + stride);
+      d.update_fine_floats.insert(d.update_fine_floats.end(), &log.update_fine_floats[size_t(i) * stride],
+                                  &log.update_fine_floats[size_t(i) * stride] + stride);
+      d.update_coarse_joints.insert(d.update_coarse_joints.end(), &log.update_coarse_joints[size_t(i) * slots],
+                                    &log.update_coarse_joints[size_t(i) * slots] + slots);
+      d.update_fine_joints.insert(d.update_fine_joints.end(), &log.update_fine_joints[size_t(i) * slots],
+                                  &log.update_fine_joints[size_t(i) * slots] + slots);
+      d.update_coarse_weights.insert(d.update_coarse_weights.end(), &log.update_coarse_weights[size_t(i) * slots],
+                                     &log.update_coarse_weights[size_t(i) * slots] + slots);
+      d.update_fine_weights.insert(d.update_fine_weights.end(), &log.update_fine_weights[size_t(i) * slots],
+                                   &log.update_fine_weights[size_t(i) * slots] + slots);
+    }
+    d.split_vertex_offsets.push_back(uint32_t(d.vertex_parent.size()));
+    d.split_triangle_offsets.push_back(uint32_t(d.added_triangle_slots.size()));
+    d.split_corner_offsets.push_back(uint32_t(d.corner_index.size()));
+    d.split_update_offsets.push_back(uint32_t(d.update_vertex.size()));
+    d.split_error.push_back(running[k]);
+  }
+  return d;
+}
+
+SkinnedMesh level_mesh(const ProgressiveMeshData& data, uint32_t split_count) {
+  const ProgressiveMeshView view = data.view();
+  std::vector<uint32_t> indices(size_t(view.triangle_count()) * 3);
+  std::vector<float> floats(size_t(data.vertex_count) * data.float_stride);
+  std::vector<uint16_t> joints(size_t(data.vertex_count) * data.influence_count);
+  std::vector<float> weights(size_t(data.vertex_count) * data.influence_count);
+  PlaybackBuffers buffers{indices, floats, joints, weights};
+  ProgressivePlayback playback;
+  const Status status = playback.reset(view, buffers);
+  POSELOD_ASSERT(status == Status::kOk, "progressive mesh data does not validate");
+  (void)status;
+  playback.set_split_count(split_count);
+
+  SkinnedMesh m;
+  const uint32_t nv = playback.vertex_count(), stride = data.float_stride, slots = data.influence_count;
+  m.x.resize(nv);
+  m.y.resize(nv);
+  m.z.resize(nv);
+  for (uint32_t v = 0; v < nv; ++v) {
+    m.x[v] = floats[size_t(v) * stride];
+    m.y[v] = floats[size_t(v) * stride + 1];
+    m.z[v] = floats[size_t(v) * stride + 2];
+  }
+  uint32_t offset = 3;
+  for (const VertexAttribute& l : data.layout) {
+    VertexAttribute a = l;
+    a.values.resize(size_t(nv) * a.component_count);
+    for (uint32_t v = 0; v < nv; ++v)
+      for (uint32_t c = 0; c < a.component_count; ++c) a.values[size_t(v) * a.component_count + c] = floats[size_t(v) * stride + offset + c];
+    offset += a.component_count;
+    m.attributes.push_back(std::move(a));
+  }
+  m.influence_count = slots;
+  m.joint_count = data.joint_count;
+  for (uint32_t s = 0; s < slots; ++s) {
+    m.joints[s].resize(nv);
+    m.weights[s].resize(nv);
+    for (uint32_t v = 0; v < nv; ++v) {
+      m.joints[s][v] = joints[size_t(v) * slots + s];
+      m.weights[s][v] = weights[size_t(v) * slots + s];
+    }
+  }
+  for (uint32_t mat = 0; mat < data.material_count; ++mat) {
+    const uint32_t first = data.material_offsets[mat], count = playback.material_triangle_count(mat);
+    m.indices.insert(m.indices.end(), indices.begin() + long(first) * 3, indices.begin() + long(first + count) * 3);
+    m.materials.insert(m.materials.end(), count, mat);
+  }
+  return m;
+}
+
+}  // namespace poselod

@@ -1,0 +1,272 @@
+// SPDX-License-Identifier: MIT
+// Progressive meshes: Hoppe, "Progressive meshes" (SIGGRAPH 1996); prefix-ordered buffers after
+// Melax, "A simple, fast, and effective polygon reduction algorithm" (Game Developer, 1998).
+#include "poselod/playback/progressive_mesh.h"
+
+#include <cmath>
+#include <cstring>
+
+namespace poselod {
+namespace {
+
+bool csr_ok(span<const uint32_t> offsets, uint32_t splits, size_t entries) {
+  if (offsets.size() != size_t(splits) + 1 || offsets[0] != 0 || offsets[splits] != entries) return false;
+  for (uint32_t s = 0; s < splits; ++s)
+    if (offsets[s] > offsets[s + 1]) return false;
+  return true;
+}
+
+// Material whose region holds `slot` (regions are non-empty ranges in order).
+uint32_t material_of(span<const uint32_t> offsets, uint32_t material_count, uint32_t slot) {
+  uint32_t lo = 0, hi = material_count;
+  while (hi - lo > 1) {
+    const uint32_t mid = (lo + hi) / 2;
+    if (offsets[mid] <= slot)
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return lo;
+}
+
+}  // namespace
+
+uint32_t ProgressiveMeshView::base_triangle_count() const {
+  uint32_t n = 0;
+  for (uint32_t c : base_triangle_counts) n += c;
+  return n;
+}
+
+Status ProgressiveMeshView::validate() const {
+  const Status bad = Status::kCorruptData;
+  if (material_count == 0 || material_count > 256) return bad;
+  if (influence_count != 0 && influence_count != 4 && influence_count != 8) return bad;
+  if (float_stride < 3 || float_stride > 256) return bad;
+  if (base_vertex_count > vertex_count) return bad;
+  if (material_offsets.size() != size_t(material_count) + 1 || material_offsets[0] != 0) return bad;
+  for (uint32_t m = 0; m < material_count; ++m)
+    if (material_offsets[m] > material_offsets[m + 1]) return bad;
+  const uint64_t triangles = material_offsets[material_count];
+  if (triangles * 3 > 0xffffffffull) return bad;
+  if (base_triangle_counts.size() != material_count) return bad;
+  uint64_t base_triangles = 0;
+  for (uint32_t m = 0; m < material_count; ++m) {
+    if (base_triangle_counts[m] > material_offsets[m + 1] - material_offsets[m]) return bad;
+    base_triangles += base_triangle_counts[m];
+  }
+  if (base_indices.size() != base_triangles * 3) return bad;
+  for (uint32_t i : base_indices)
+    if (i >= base_vertex_count) return bad;
+  if (vertex_floats.size() != uint64_t(vertex_count) * float_stride) return bad;
+  const uint64_t slots = uint64_t(vertex_count) * influence_count;
+  if (vertex_joints.size() != slots || vertex_weights.size() != slots) return bad;
+  for (float f : vertex_floats)
+    if (!std::isfinite(f)) return bad;
+  for (float f : vertex_weights)
+    if (!std::isfinite(f)) return bad;
+
+  const uint32_t n = split_count;
+  if (!csr_ok(split_vertex_offsets, n, vertex_parent.size())) return bad;
+  if (uint64_t(base_vertex_count) + vertex_parent.size() > vertex_count) return bad;
+  if (!csr_ok(split_triangle_offsets, n, added_triangle_slots.size())) return bad;
+  if (added_triangle_indices.size() != added_triangle_slots.size() * 3) return bad;
+  if (!csr_ok(split_corner_offsets, n, corner_index.size())) return bad;
+  if (corner_coarse.size() != corner_index.size() || corner_fine.size() != corner_index.size()) return bad;
+  if (!csr_ok(split_update_offsets, n, update_vertex.size())) return bad;
+  const uint64_t updates = update_vertex.size();
+  if (update_coarse_floats.size() != updates * float_stride || update_fine_floats.size() != updates * float_stride) return bad;
+  if (update_coarse_joints.size() != updates * influence_count || update_fine_joints.size() != updates * influence_count)
+    return bad;
+  if (update_coarse_weights.size() != updates * influence_count || update_fine_weights.size() != updates * influence_count)
+    return bad;
+  for (float f : update_coarse_floats)
+    if (!std::isfinite(f)) return bad;
+  for (float f : update_fine_floats)
+    if (!std::isfinite(f)) return bad;
+  if (split_error.size() != n) return bad;
+
+  // Walk the splits: every addition lands at the end of its prefix, every index is alive.
+  uint32_t counts[256];
+  for (uint32_t m = 0; m < material_count; ++m) counts[m] = base_triangle_counts[m];
+  for (uint32_t s = 0; s < n; ++s) {
+    if (!std::isfinite(split_error[s]) || split_error[s] < 0) return bad;
+    if (s > 0 && split_error[s] > split_error[s - 1]) return bad;
+    const uint32_t before = base_vertex_count + split_vertex_offsets[s];
+    const uint32_t after = base_vertex_count + split_vertex_offsets[s + 1];
+    for (uint32_t k = split_vertex_offsets[s]; k < split_vertex_offsets[s + 1]; ++k)
+      if (vertex_parent[k] >= before) return bad;
+    for (uint32_t k = split_triangle_offsets[s]; k < split_triangle_offsets[s + 1]; ++k) {
+      const uint32_t slot = added_triangle_slots[k];
+      if (slot >= triangles) return bad;
+      const uint32_t m = material_of(material_offsets, material_count, slot);
+      if (slot != material_offsets[m] + counts[m] || slot >= material_offsets[m + 1]) return bad;
+      ++counts[m];
+      for (int c = 0; c < 3; ++c)
+        if (added_triangle_indices[size_t(k) * 3 + size_t(c)] >= after) return bad;
+    }
+    for (uint32_t k = split_corner_offsets[s]; k < split_corner_offsets[s + 1]; ++k) {
+      const uint32_t slot = corner_index[k] / 3;
+      if (slot >= triangles) return bad;
+      const uint32_t m = material_of(material_offsets, material_count, slot);
+      if (slot >= material_offsets[m] + counts[m]) return bad;  // not alive after the split
+      if (corner_coarse[k] >= before || corner_fine[k] >= after) return bad;
+    }
+    for (uint32_t k = split_update_offsets[s]; k < split_update_offsets[s + 1]; ++k)
+      if (update_vertex[k] >= before) return bad;
+  }
+  return Status::kOk;
+}
+
+Status ProgressivePlayback::reset(const ProgressiveMeshView& view, const PlaybackBuffers& buffers) {
+  if (view.validate() != Status::kOk) return Status::kInvalidArgument;
+  if (buffers.indices.size() < size_t(view.triangle_count()) * 3) return Status::kInvalidArgument;
+  const bool with_floats = !buffers.floats.empty();
+  if (with_floats && buffers.floats.size() < size_t(view.vertex_count) * view.float_stride) return Status::kInvalidArgument;
+  if (!buffers.joints.empty() && buffers.joints.size() < size_t(view.vertex_count) * view.influence_count)
+    return Status::kInvalidArgument;
+  if (!buffers.weights.empty() && buffers.weights.size() < size_t(view.vertex_count) * view.influence_count)
+    return Status::kInvalidArgument;
+  view_ = view;
+  buffers_ = buffers;
+  splits_ = 0;
+  triangles_ = 0;
+  size_t src = 0;
+  for (uint32_t m = 0; m < view.material_count; ++m) {
+    const uint32_t count = view.base_triangle_counts[m];
+    std::memcpy(&buffers.indices[size_t(view.material_offsets[m]) * 3], &view.base_indices[src], size_t(count) * 3 * 4);
+    src += size_t(count) * 3;
+    material_counts_[m] = count;
+    triangles_ += count;
+  }
+  for (uint32_t v = 0; v < view.base_vertex_count; ++v)
+    write_vertex(v, &view.vertex_floats[size_t(v) * view.float_stride],
+                 view.influence_count ? &view.vertex_joints[size_t(v) * view.influence_count] : nullptr,
+                 view.influence_count ? &view.vertex_weights[size_t(v) * view.influence_count] : nullptr);
+  return Status::kOk;
+}
+
+void ProgressivePlayback::write_vertex(uint32_t v, const float* floats, const uint16_t* joints, const float* weights) {
+  if (!buffers_.floats.empty()) std::memcpy(&buffers_.floats[size_t(v) * view_.float_stride], floats, view_.float_stride * 4);
+  if (view_.influence_count == 0) return;
+  if (!buffers_.joints.empty())
+    std::memcpy(&buffers_.joints[size_t(v) * view_.influence_count], joints, view_.influence_count * 2);
+  if (!buffers_.weights.empty())
+    std::memcpy(&buffers_.weights[size_t(v) * view_.influence_count], weights, view_.influence_count * 4);
+}
+
+void ProgressivePlayback::apply_split(uint32_t s) {
+  const ProgressiveMeshView& w = view_;
+  const uint32_t stride = w.float_stride, slots = w.influence_count;
+  for (uint32_t k = w.split_vertex_offsets[s]; k < w.split_vertex_offsets[s + 1]; ++k) {
+    const uint32_t v = w.base_vertex_count + k;
+    write_vertex(v, &w.vertex_floats[size_t(v) * stride], slots ? &w.vertex_joints[size_t(v) * slots] : nullptr,
+                 slots ? &w.vertex_weights[size_t(v) * slots] : nullptr);
+  }
+  for (uint32_t k = w.split_triangle_offsets[s]; k < w.split_triangle_offsets[s + 1]; ++k) {
+    const uint32_t slot = w.added_triangle_slots[k];
+    std::memcpy(&buffers_.indices[size_t(slot) * 3], &w.added_triangle_indices[size_t(k) * 3], 12);
+    ++material_counts_[material_of(w.material_offsets, w.material_count, slot)];
+    ++triangles_;
+  }
+  for (uint32_t k = w.split_corner_offsets[s]; k < w.split_corner_offsets[s + 1]; ++k)
+    buffers_.indices[w.corner_index[k]] = w.corner_fine[k];
+  for (uint32_t k = w.split_update_offsets[s]; k < w.split_update_offsets[s + 1]; ++k)
+    write_vertex(w.update_vertex[k], &w.update_fine_floats[size_t(k) * stride],
+                 slots ? &w.update_fine_joints[size_t(k) * slots] : nullptr,
+                 slots ? &w.update_fine_weights[size_t(k) * slots] : nullptr);
+}
+
+void ProgressivePlayback::undo_split(uint32_t s) {
+  const ProgressiveMeshView& w = view_;
+  const uint32_t stride = w.float_stride, slots = w.influence_count;
+  for (uint32_t k = w.split_update_offsets[s + 1]; k-- > w.split_update_offsets[s];)
+    write_vertex(w.update_vertex[k], &w.update_coarse_floats[size_t(k) * stride],
+                 slots ? &w.update_coarse_joints[size_t(k) * slots] : nullptr,
+                 slots ? &w.update_coarse_weights[size_t(k) * slots] : nullptr);
+  for (uint32_t k = w.split_corner_offsets[s + 1]; k-- > w.split_corner_offsets[s];)
+    buffers_.indices[w.corner_index[k]] = w.corner_coarse[k];
+  for (uint32_t k = w.split_triangle_offsets[s + 1]; k-- > w.split_triangle_offsets[s];) {
+    --material_counts_[material_of(w.material_offsets, w.material_count, w.added_triangle_slots[k])];
+    --triangles_;
+  }
+}
+
+void ProgressivePlayback::set_split_count(uint32_t split_count) {
+  if (split_count > view_.split_count) split_count = view_.split_count;
+  while (splits_ < split_count) apply_split(splits_++);
+  while (splits_ > split_count) undo_split(--splits_);
+}
+
+uint32_t ProgressivePlayback::vertex_count() const { return view_.base_vertex_count + view_.split_vertex_offsets[splits_]; }
+
+uint32_t ProgressivePlayback::material_triangle_count(uint32_t material) const {
+  return material < view_.material_count ? material_counts_[material] : 0;
+}
+
+uint32_t ProgressivePlayback::triangles_at(uint32_t split_count) const {
+  if (split_count > view_.split_count) split_count = view_.split_count;
+  return view_.base_triangle_count() + view_.split_triangle_offsets[split_count];
+}
+
+float ProgressivePlayback::error_at(uint32_t split_count) const {
+  return split_count < view_.split_count ? view_.split_error[split_count] : 0.0f;
+}
+
+uint32_t ProgressivePlayback::splits_for_triangles(uint32_t triangle_count) const {
+  const uint32_t base = view_.base_triangle_count();
+  if (triangle_count <= base) return 0;
+  const uint32_t added = triangle_count - base;
+  // Largest s with split_triangle_offsets[s] <= added.
+  uint32_t lo = 0, hi = view_.split_count;
+  while (lo < hi) {
+    const uint32_t mid = lo + (hi - lo + 1) / 2;
+    if (view_.split_triangle_offsets[mid] <= added)
+      lo = mid;
+    else
+      hi = mid - 1;
+  }
+  return lo;
+}
+
+uint32_t ProgressivePlayback::splits_for_vertices(uint32_t vertex_count) const {
+  if (vertex_count <= view_.base_vertex_count) return 0;
+  const uint32_t added = vertex_count - view_.base_vertex_count;
+  uint32_t lo = 0, hi = view_.split_count;
+  while (lo < hi) {
+    const uint32_t mid = lo + (hi - lo + 1) / 2;
+    if (view_.split_vertex_offsets[mid] <= added)
+      lo = mid;
+    else
+      hi = mid - 1;
+  }
+  return lo;
+}
+
+uint32_t ProgressivePlayback::splits_for_error(float error) const {
+  // Fewest splits s whose level error (split_error[s], 0 at full detail) is <= error.
+  uint32_t lo = 0, hi = view_.split_count;
+  while (lo < hi) {
+    const uint32_t mid = lo + (hi - lo) / 2;
+    if (view_.split_error[mid] <= error)
+      hi = mid;
+    else
+      lo = mid + 1;
+  }
+  return lo;
+}
+
+void ProgressivePlayback::geomorph_targets(uint32_t coarse, span<uint32_t> out_target) const {
+  if (coarse > splits_) coarse = splits_;
+  const uint32_t limit = view_.base_vertex_count + view_.split_vertex_offsets[coarse];
+  const uint32_t n = vertex_count();
+  for (uint32_t v = 0; v < n && v < out_target.size(); ++v) {
+    if (v < limit) {
+      out_target[v] = v;
+    } else {
+      const uint32_t parent = view_.vertex_parent[v - view_.base_vertex_count];  // parent < v
+      out_target[v] = out_target[parent];
+    }
+  }
+}
+
+}  // namespace poselod
