@@ -14,6 +14,9 @@ set_target_properties(poselod_base PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # poselod_playback: what an engine links to play levels back (no TBB, no allocation per call).
 add_library(poselod_playback STATIC
+  src/playback/crc32.cpp
+  src/playback/lod_select.cpp
+  src/playback/plod_decoder.cpp
   src/playback/progressive_mesh.cpp)
 target_link_libraries(poselod_playback PUBLIC poselod_base PRIVATE poselod_warnings)
 set_target_properties(poselod_playback PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -22,6 +25,7 @@ add_library(poselod_build STATIC
   src/build/animation_clip.cpp
   src/build/collapse_engine.cpp
   src/build/influences.cpp
+  src/build/plod_writer.cpp
   src/build/pose_model.cpp
   src/build/pose_sampler.cpp
   src/build/pose_set.cpp

@@ -2,7 +2,8 @@
 find_package(Catch2 REQUIRED)
 include(Catch)
 
-add_library(poselod_test_support STATIC support/gltf_edit.cpp support/test_main.cpp support/test_support.cpp)
+add_library(poselod_test_support STATIC support/gltf_edit.cpp support/progressive_support.cpp support/test_main.cpp
+  support/test_support.cpp)
 target_include_directories(poselod_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(poselod_test_support PUBLIC Catch2::Catch2 poselod_build poselod_procedural TinyGLTF::TinyGLTF PRIVATE poselod_warnings)
 target_compile_definitions(poselod_test_support PUBLIC
@@ -13,6 +14,8 @@ target_compile_definitions(poselod_test_support PUBLIC
 add_executable(poselod_tests_build
   build/test_influences.cpp
   build/test_leg.cpp
+  build/test_lod_select.cpp
+  build/test_plod.cpp
   build/test_pose_sampler.cpp
   build/test_progressive_mesh.cpp
   build/test_quadric.cpp

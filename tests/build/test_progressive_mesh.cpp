@@ -13,44 +13,14 @@
 #include "poselod/build/welded_mesh.h"
 #include "poselod/playback/progressive_mesh.h"
 #include "procedural/procedural_rig.h"
+#include "support/progressive_support.h"
 
 using namespace poselod;
+using test::Baked;
+using test::bake;
+using test::table_poses;
 
 namespace {
-
-SkinningPoses table_poses(const ProceduralRig& rig, size_t count) {
-  const PoseModel model = humanoid_pose_model(rig.skeleton);
-  PoseSet set;
-  PoseSamplerJob job;
-  job.skeleton = &rig.skeleton;
-  job.model = &model;
-  job.model_pose_count = count;
-  job.out = &set;
-  REQUIRE(job.run() == Status::kOk);
-  return skinning_poses(rig.skeleton, 0, set);
-}
-
-struct Baked {
-  SkinnedMesh level;
-  ProgressiveMeshData data;
-  SimplifyStats stats;
-};
-
-Baked bake(const SkinnedMesh& mesh, const SkinningPoses& poses, Method method, Placement placement, size_t target,
-           bool progressive = true) {
-  Baked b;
-  SimplifyJob job;
-  job.mesh = &mesh;
-  job.poses = &poses;
-  job.options.method = method;
-  job.options.placement = placement;
-  job.options.target_triangle_count = target;
-  job.out_mesh = &b.level;
-  job.out_stats = &b.stats;
-  if (progressive) job.out_progressive = &b.data;
-  REQUIRE(job.run() == Status::kOk);
-  return b;
-}
 
 // A triangle as the data of its corners (position, attributes, influences), rotated so the
 // smallest corner comes first: equal triangles compare equal whatever the vertex numbering.

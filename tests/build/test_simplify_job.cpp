@@ -8,9 +8,11 @@
 #include "poselod/build/rig_tables.h"
 #include "poselod/build/simplify_job.h"
 #include "procedural/procedural_rig.h"
+#include "support/progressive_support.h"
 #include "support/test_support.h"
 
 using namespace poselod;
+using test::table_poses;
 
 namespace {
 
@@ -71,20 +73,6 @@ SkinnedMesh simplify(const SkinnedMesh& mesh, const SkinningPoses* poses, Simpli
   std::string message;
   REQUIRE(job.run(&message) == Status::kOk);
   return out;
-}
-
-SkinningPoses table_poses(const ProceduralRig& rig, size_t count) {
-  bool humanoid = false;
-  const PoseModel model = humanoid_pose_model(rig.skeleton, &humanoid);
-  REQUIRE(humanoid);
-  PoseSet set;
-  PoseSamplerJob job;
-  job.skeleton = &rig.skeleton;
-  job.model = &model;
-  job.model_pose_count = count;
-  job.out = &set;
-  REQUIRE(job.run() == Status::kOk);
-  return skinning_poses(rig.skeleton, 0, set);
 }
 
 double area(const SkinnedMesh& m, size_t t, double* nz = nullptr) {

@@ -37,7 +37,7 @@ uint32_t ProgressiveMeshView::base_triangle_count() const {
   return n;
 }
 
-Status ProgressiveMeshView::validate() const {
+Status ProgressiveMeshView::validate_base() const {
   const Status bad = Status::kCorruptData;
   if (material_count == 0 || material_count > 256) return bad;
   if (influence_count != 0 && influence_count != 4 && influence_count != 8) return bad;
@@ -60,10 +60,11 @@ Status ProgressiveMeshView::validate() const {
   if (vertex_floats.size() != uint64_t(vertex_count) * float_stride) return bad;
   const uint64_t slots = uint64_t(vertex_count) * influence_count;
   if (vertex_joints.size() != slots || vertex_weights.size() != slots) return bad;
-  for (float f : vertex_floats)
-    if (!std::isfinite(f)) return bad;
-  for (float f : vertex_weights)
-    if (!std::isfinite(f)) return bad;
+  // Vertex data of vertices not yet received is not checked here (validate_splits does).
+  for (size_t i = 0; i < size_t(base_vertex_count) * float_stride; ++i)
+    if (!std::isfinite(vertex_floats[i])) return bad;
+  for (size_t i = 0; i < size_t(base_vertex_count) * influence_count; ++i)
+    if (!std::isfinite(vertex_weights[i])) return bad;
 
   const uint32_t n = split_count;
   if (!csr_ok(split_vertex_offsets, n, vertex_parent.size())) return bad;
@@ -79,22 +80,27 @@ Status ProgressiveMeshView::validate() const {
     return bad;
   if (update_coarse_weights.size() != updates * influence_count || update_fine_weights.size() != updates * influence_count)
     return bad;
-  for (float f : update_coarse_floats)
-    if (!std::isfinite(f)) return bad;
-  for (float f : update_fine_floats)
-    if (!std::isfinite(f)) return bad;
   if (split_error.size() != n) return bad;
+  return Status::kOk;
+}
 
-  // Walk the splits: every addition lands at the end of its prefix, every index is alive.
-  uint32_t counts[256];
-  for (uint32_t m = 0; m < material_count; ++m) counts[m] = base_triangle_counts[m];
-  for (uint32_t s = 0; s < n; ++s) {
+Status ProgressiveMeshView::validate_splits(uint32_t begin, uint32_t end, uint32_t* counts) const {
+  const Status bad = Status::kCorruptData;
+  if (begin > end || end > split_count) return bad;
+  const uint32_t triangles = material_offsets[material_count];
+  for (uint32_t s = begin; s < end; ++s) {
     if (!std::isfinite(split_error[s]) || split_error[s] < 0) return bad;
     if (s > 0 && split_error[s] > split_error[s - 1]) return bad;
     const uint32_t before = base_vertex_count + split_vertex_offsets[s];
     const uint32_t after = base_vertex_count + split_vertex_offsets[s + 1];
-    for (uint32_t k = split_vertex_offsets[s]; k < split_vertex_offsets[s + 1]; ++k)
+    for (uint32_t k = split_vertex_offsets[s]; k < split_vertex_offsets[s + 1]; ++k) {
       if (vertex_parent[k] >= before) return bad;
+      const size_t v = size_t(base_vertex_count) + k;
+      for (uint32_t c = 0; c < float_stride; ++c)
+        if (!std::isfinite(vertex_floats[v * float_stride + c])) return bad;
+      for (uint32_t c = 0; c < influence_count; ++c)
+        if (!std::isfinite(vertex_weights[v * influence_count + c])) return bad;
+    }
     for (uint32_t k = split_triangle_offsets[s]; k < split_triangle_offsets[s + 1]; ++k) {
       const uint32_t slot = added_triangle_slots[k];
       if (slot >= triangles) return bad;
@@ -111,10 +117,22 @@ Status ProgressiveMeshView::validate() const {
       if (slot >= material_offsets[m] + counts[m]) return bad;  // not alive after the split
       if (corner_coarse[k] >= before || corner_fine[k] >= after) return bad;
     }
-    for (uint32_t k = split_update_offsets[s]; k < split_update_offsets[s + 1]; ++k)
+    for (uint32_t k = split_update_offsets[s]; k < split_update_offsets[s + 1]; ++k) {
       if (update_vertex[k] >= before) return bad;
+      for (uint32_t c = 0; c < float_stride; ++c)
+        if (!std::isfinite(update_coarse_floats[size_t(k) * float_stride + c]) ||
+            !std::isfinite(update_fine_floats[size_t(k) * float_stride + c]))
+          return bad;
+    }
   }
   return Status::kOk;
+}
+
+Status ProgressiveMeshView::validate() const {
+  if (Status s = validate_base(); s != Status::kOk) return s;
+  uint32_t counts[256];
+  for (uint32_t m = 0; m < material_count; ++m) counts[m] = base_triangle_counts[m];
+  return validate_splits(0, split_count, counts);
 }
 
 Status ProgressivePlayback::reset(const ProgressiveMeshView& view, const PlaybackBuffers& buffers) {

@@ -74,6 +74,12 @@ struct ProgressiveMeshView {
   // not non-decreasing, a split adds a triangle slot out of order or a vertex not at the end of
   // the prefix, or an error is not finite and non-increasing.
   Status validate() const;
+
+  // The checks validate() makes on everything but the splits.
+  Status validate_base() const;
+  // The per-split checks for splits [begin, end), given per material the triangle count before
+  // `begin` (updated to the count after `end`). Lets a decoder check each new chunk in O(chunk).
+  Status validate_splits(uint32_t begin, uint32_t end, uint32_t* material_counts) const;
 };
 
 // Caller-owned buffers a playback writes.

@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// Writes progressive meshes and their skins as a `.plod` stream (runtime/docs/plod_format.md),
+// the format PlodDecoder reads incrementally.
+//
+// Inputs are borrowed for the call. The splits of each mesh are cut into SPLITS chunks of about
+// `chunk_bytes` payload bytes (at least one split each), interleaved across meshes so that every
+// mesh refines as the stream arrives. Output is deterministic: the same inputs give the same
+// bytes. Fails with kInvalidArgument, naming the problem in `out_message`, if a mesh does not
+// validate, refers to a skin that is not given, has a level table that is not ordered (splits
+// increasing, error non-increasing, finite) or counts the format cannot hold; `out` is then
+// left empty. Thread-safe for distinct outputs.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "poselod/base/status.h"
+#include "poselod/build/progressive_mesh_data.h"
+#include "poselod/playback/lod_select.h"
+
+namespace poselod {
+
+struct PlodSkinSource {
+  std::vector<std::string> joints;  // node names
+  std::vector<float> inverse_bind;  // 16 per joint, column-major
+};
+
+struct PlodMeshSource {
+  std::string name, node;  // the mesh, and the node that instances it
+  int32_t skin = -1;       // index into the skins, -1 for a static mesh
+  const ProgressiveMeshData* data = nullptr;
+  std::vector<LevelError> levels;  // measured error table (may be empty)
+};
+
+struct PlodWriteOptions {
+  uint32_t chunk_bytes = 64 * 1024;  // target payload of a SPLITS chunk
+};
+
+Status write_plod(const std::vector<PlodSkinSource>& skins, const std::vector<PlodMeshSource>& meshes,
+                  const PlodWriteOptions& options, std::vector<uint8_t>* out, std::string* out_message);
+
+}  // namespace poselod

@@ -1,0 +1,123 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// PlodDecoder: reads a `.plod` stream (runtime/docs/plod_format.md) incrementally. Feed it the
+// bytes as they arrive, in pieces of any size; after each complete chunk the meshes refine to
+// the splits received so far (view()).
+//
+// Nothing is used before it is checked: the header and every chunk's CRC, every count against
+// the payload length and fixed limits, and every split (indices, slots, offsets) before it
+// becomes visible. Memory is allocated only when the header arrives (a staging buffer of the
+// declared largest chunk) and when a mesh's MESH chunk arrives (its arrays, from the declared
+// counts), never per feed otherwise, and never beyond `memory_limit_bytes`. A corrupt, truncated
+// or unsupported chunk stops the decoder with an error (status(), message()); the meshes stay at
+// the last good level. Not thread-safe; one decoder per stream.
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "poselod/base/status.h"
+#include "poselod/playback/lod_select.h"
+#include "poselod/playback/progressive_mesh.h"
+
+namespace poselod {
+
+constexpr uint32_t kPlodVersion = 1;
+
+enum class PlodChunk : uint32_t { kSkins = 1, kMesh = 2, kLevels = 3, kBase = 4, kSplits = 5, kEnd = 6 };
+
+struct PlodSkin {
+  std::vector<std::string> joints;
+  std::vector<float> inverse_bind;  // 16 per joint, column-major
+};
+
+struct PlodAttribute {
+  std::string name;
+  uint8_t kind = 0;  // AttributeKind
+  uint8_t component_count = 0;
+};
+
+struct PlodMeshInfo {
+  std::string name, node;
+  int32_t skin = -1;
+  uint32_t joint_count = 0;
+  uint32_t vertex_count = 0, base_vertex_count = 0, triangle_count = 0, material_count = 0, split_count = 0;
+  uint32_t float_stride = 3, influence_count = 0;
+  uint32_t added_triangles = 0, corners = 0, updates = 0;
+  std::vector<PlodAttribute> attributes;
+  std::vector<LevelError> levels;
+};
+
+class PlodDecoder {
+ public:
+  explicit PlodDecoder(size_t memory_limit_bytes = size_t(4) << 30) : limit_(memory_limit_bytes) {}
+
+  // Consumes the bytes. Returns kOk while the stream is good so far (complete or not), else the
+  // first error (kCorruptData, kUnsupportedVersion, kOutOfMemory), which stays.
+  Status feed(const uint8_t* data, size_t size);
+
+  Status status() const { return status_; }
+  const std::string& message() const { return message_; }
+  bool header_received() const { return phase_ > kHeader; }
+  bool complete() const { return phase_ == kDone; }
+  uint32_t version() const { return version_; }
+  uint32_t flags() const { return flags_; }
+  uint32_t chunks_received() const { return chunks_; }
+  uint32_t chunk_count() const { return chunk_count_; }  // declared in the header
+  uint64_t bytes_received() const { return consumed_; }
+  uint64_t total_bytes() const { return total_; }  // declared in the header
+
+  const std::vector<PlodSkin>& skins() const { return skins_; }
+  uint32_t mesh_count() const { return uint32_t(meshes_.size()); }
+  const PlodMeshInfo& mesh_info(uint32_t mesh) const { return meshes_[mesh].info; }
+  // True once the mesh's base has arrived: view() can be played back.
+  bool mesh_ready(uint32_t mesh) const { return mesh < meshes_.size() && meshes_[mesh].base; }
+  uint32_t splits_received(uint32_t mesh) const { return mesh < meshes_.size() ? meshes_[mesh].splits : 0; }
+  // The mesh with the splits received so far (valid only when mesh_ready()).
+  ProgressiveMeshView view(uint32_t mesh) const;
+
+ private:
+  enum Phase { kHeader, kChunkHeader, kPayload, kDone, kFailed };
+  struct Mesh {
+    PlodMeshInfo info;
+    bool declared = false, base = false, levels = false;
+    uint32_t splits = 0;
+    uint32_t counts[256] = {};
+    std::vector<uint32_t> material_offsets, base_triangle_counts, base_indices;
+    std::vector<float> vertex_floats;
+    std::vector<uint16_t> vertex_joints;
+    std::vector<float> vertex_weights;
+    std::vector<uint32_t> split_vertex_offsets, vertex_parent;
+    std::vector<uint32_t> split_triangle_offsets, added_triangle_slots, added_triangle_indices;
+    std::vector<uint32_t> split_corner_offsets, corner_index, corner_coarse, corner_fine;
+    std::vector<uint32_t> split_update_offsets, update_vertex;
+    std::vector<float> update_coarse_floats, update_fine_floats;
+    std::vector<uint16_t> update_coarse_joints, update_fine_joints;
+    std::vector<float> update_coarse_weights, update_fine_weights;
+    std::vector<float> split_error;
+  };
+
+  Status fail(Status s, std::string message);
+  Status header();
+  Status chunk();
+  Status mesh_chunk(Mesh& m, const uint8_t* p, size_t n);
+  Status base_chunk(Mesh& m, const uint8_t* p, size_t n);
+  Status splits_chunk(Mesh& m, const uint8_t* p, size_t n);
+  ProgressiveMeshView view_of(const Mesh& m, uint32_t splits) const;
+
+  size_t limit_, used_ = 0;
+  Phase phase_ = kHeader;
+  Status status_ = Status::kOk;
+  std::string message_;
+  std::vector<uint8_t> staging_;
+  size_t have_ = 0, need_ = 48;
+  uint64_t consumed_ = 0, total_ = 0;
+  uint32_t version_ = 0, flags_ = 0, chunk_count_ = 0, max_chunk_ = 0, chunks_ = 0;
+  uint32_t chunk_type_ = 0, chunk_mesh_ = 0, chunk_bytes_ = 0, chunk_crc_ = 0;
+  std::vector<PlodSkin> skins_;
+  std::vector<Mesh> meshes_;
+};
+
+}  // namespace poselod

@@ -1,0 +1,286 @@
+// SPDX-License-Identifier: MIT
+#include "poselod/build/plod_writer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "poselod/playback/crc32.h"
+#include "poselod/playback/plod_decoder.h"
+
+namespace poselod {
+namespace {
+
+constexpr uint32_t kNoMesh = 0xFFFFFFFFu;
+constexpr size_t kMaxString = 4096;
+
+// Little-endian appender; every array ends 4-byte aligned.
+struct Bytes {
+  std::vector<uint8_t> b;
+
+  void u32(uint32_t v) {
+    const uint8_t le[4] = {uint8_t(v), uint8_t(v >> 8), uint8_t(v >> 16), uint8_t(v >> 24)};
+    b.insert(b.end(), le, le + 4);
+  }
+  void f32(float f) {
+    uint32_t u;
+    std::memcpy(&u, &f, 4);
+    u32(u);
+  }
+  void pad() {
+    while (b.size() % 4) b.push_back(0);
+  }
+  void string(const std::string& s) {
+    u32(uint32_t(s.size()));
+    b.insert(b.end(), s.begin(), s.end());
+    pad();
+  }
+  void words(const uint32_t* p, size_t n) {
+    for (size_t i = 0; i < n; ++i) u32(p[i]);
+  }
+  void words(const float* p, size_t n) {
+    for (size_t i = 0; i < n; ++i) f32(p[i]);
+  }
+  void halves(const uint16_t* p, size_t n) {
+    for (size_t i = 0; i < n; ++i) {
+      b.push_back(uint8_t(p[i]));
+      b.push_back(uint8_t(p[i] >> 8));
+    }
+    pad();
+  }
+};
+
+struct Chunk {
+  uint32_t type, mesh;
+  std::vector<uint8_t> payload;
+};
+
+Status invalid(std::string* out_message, const std::string& message) {
+  if (out_message) *out_message = message;
+  return Status::kInvalidArgument;
+}
+
+std::vector<uint8_t> mesh_payload(const PlodMeshSource& m) {
+  const ProgressiveMeshData& d = *m.data;
+  Bytes w;
+  w.string(m.name);
+  w.string(m.node);
+  w.u32(uint32_t(m.skin));
+  w.u32(d.vertex_count);
+  w.u32(d.base_vertex_count);
+  w.u32(d.material_offsets[d.material_count]);
+  w.u32(d.material_count);
+  w.u32(d.split_count);
+  w.u32(d.float_stride);
+  w.u32(d.influence_count);
+  w.u32(d.joint_count);
+  w.u32(uint32_t(d.layout.size()));
+  for (const VertexAttribute& a : d.layout) {
+    w.string(a.name);
+    w.u32(uint32_t(a.kind) | a.component_count << 8);
+  }
+  w.words(d.material_offsets.data(), d.material_offsets.size());
+  w.u32(uint32_t(d.added_triangle_slots.size()));
+  w.u32(uint32_t(d.corner_index.size()));
+  w.u32(uint32_t(d.update_vertex.size()));
+  return w.b;
+}
+
+std::vector<uint8_t> levels_payload(const std::vector<LevelError>& levels) {
+  Bytes w;
+  w.u32(uint32_t(levels.size()));
+  for (const LevelError& e : levels) {
+    w.u32(e.splits);
+    w.u32(e.triangles);
+    w.f32(e.error);
+  }
+  return w.b;
+}
+
+std::vector<uint8_t> base_payload(const ProgressiveMeshData& d) {
+  Bytes w;
+  const size_t bv = d.base_vertex_count, slots = d.influence_count;
+  w.words(d.base_triangle_counts.data(), d.base_triangle_counts.size());
+  w.words(d.base_indices.data(), d.base_indices.size());
+  w.words(d.vertex_floats.data(), bv * d.float_stride);
+  w.halves(d.vertex_joints.data(), bv * slots);
+  w.words(d.vertex_weights.data(), bv * slots);
+  return w.b;
+}
+
+// Payload bytes split s adds to a SPLITS chunk (halves padding aside).
+size_t split_bytes(const ProgressiveMeshData& d, uint32_t s) {
+  const size_t stride = d.float_stride, slots = d.influence_count;
+  const size_t nv = d.split_vertex_offsets[s + 1] - d.split_vertex_offsets[s];
+  const size_t nt = d.split_triangle_offsets[s + 1] - d.split_triangle_offsets[s];
+  const size_t nc = d.split_corner_offsets[s + 1] - d.split_corner_offsets[s];
+  const size_t nu = d.split_update_offsets[s + 1] - d.split_update_offsets[s];
+  return 16 + nv * (4 + stride * 4 + slots * 6) + nt * 16 + nc * 12 + nu * (4 + 2 * (stride * 4 + slots * 6)) + 4;
+}
+
+std::vector<uint8_t> splits_payload(const ProgressiveMeshData& d, uint32_t first, uint32_t count) {
+  Bytes w;
+  w.u32(first);
+  w.u32(count);
+  const uint32_t end = first + count;
+  for (uint32_t s = first; s < end; ++s) {
+    w.u32(d.split_vertex_offsets[s + 1] - d.split_vertex_offsets[s]);
+    w.u32(d.split_triangle_offsets[s + 1] - d.split_triangle_offsets[s]);
+    w.u32(d.split_corner_offsets[s + 1] - d.split_corner_offsets[s]);
+    w.u32(d.split_update_offsets[s + 1] - d.split_update_offsets[s]);
+  }
+  const size_t stride = d.float_stride, slots = d.influence_count, bv = d.base_vertex_count;
+  const size_t v0 = d.split_vertex_offsets[first], v1 = d.split_vertex_offsets[end];
+  const size_t t0 = d.split_triangle_offsets[first], t1 = d.split_triangle_offsets[end];
+  const size_t c0 = d.split_corner_offsets[first], c1 = d.split_corner_offsets[end];
+  const size_t u0 = d.split_update_offsets[first], u1 = d.split_update_offsets[end];
+  w.words(d.vertex_parent.data() + v0, v1 - v0);
+  w.words(d.vertex_floats.data() + (bv + v0) * stride, (v1 - v0) * stride);
+  w.halves(d.vertex_joints.data() + (bv + v0) * slots, (v1 - v0) * slots);
+  w.words(d.vertex_weights.data() + (bv + v0) * slots, (v1 - v0) * slots);
+  w.words(d.added_triangle_slots.data() + t0, t1 - t0);
+  w.words(d.added_triangle_indices.data() + t0 * 3, (t1 - t0) * 3);
+  w.words(d.corner_index.data() + c0, c1 - c0);
+  w.words(d.corner_coarse.data() + c0, c1 - c0);
+  w.words(d.corner_fine.data() + c0, c1 - c0);
+  w.words(d.update_vertex.data() + u0, u1 - u0);
+  w.words(d.update_coarse_floats.data() + u0 * stride, (u1 - u0) * stride);
+  w.words(d.update_fine_floats.data() + u0 * stride, (u1 - u0) * stride);
+  w.halves(d.update_coarse_joints.data() + u0 * slots, (u1 - u0) * slots);
+  w.halves(d.update_fine_joints.data() + u0 * slots, (u1 - u0) * slots);
+  w.words(d.update_coarse_weights.data() + u0 * slots, (u1 - u0) * slots);
+  w.words(d.update_fine_weights.data() + u0 * slots, (u1 - u0) * slots);
+  w.words(d.split_error.data() + first, count);
+  return w.b;
+}
+
+Status check_mesh(const PlodMeshSource& m, size_t mesh, size_t skin_count, std::string* out_message) {
+  const std::string what = "mesh " + std::to_string(mesh) + " '" + m.name + "': ";
+  if (!m.data) return invalid(out_message, what + "no progressive mesh");
+  const ProgressiveMeshData& d = *m.data;
+  if (m.name.size() > kMaxString || m.node.size() > kMaxString) return invalid(out_message, what + "name too long");
+  if (m.skin < -1 || (m.skin >= 0 && size_t(m.skin) >= skin_count)) return invalid(out_message, what + "skin out of range");
+  if (d.layout.size() > 64) return invalid(out_message, what + "more than 64 attributes");
+  uint32_t stride = 3;
+  for (const VertexAttribute& a : d.layout) {
+    if (a.name.size() > kMaxString || a.component_count < 1 || a.component_count > 4)
+      return invalid(out_message, what + "attribute '" + a.name + "' cannot be stored");
+    stride += a.component_count;
+  }
+  if (stride != d.float_stride) return invalid(out_message, what + "layout does not match the float stride");
+  if (d.material_count < 1 || d.material_count > 256) return invalid(out_message, what + "material count not in 1..256");
+  if (d.view().validate() != Status::kOk) return invalid(out_message, what + "progressive mesh does not validate");
+  for (size_t i = 0; i < m.levels.size(); ++i) {
+    const LevelError& e = m.levels[i];
+    const bool order = i == 0 || (e.splits > m.levels[i - 1].splits && e.error <= m.levels[i - 1].error);
+    if (e.splits > d.split_count || !std::isfinite(e.error) || e.error < 0 || !order || m.levels.size() > 65536)
+      return invalid(out_message, what + "level table not ordered (splits increasing, error non-increasing)");
+  }
+  return Status::kOk;
+}
+
+void put_u32(uint8_t* p, uint32_t v) {
+  p[0] = uint8_t(v);
+  p[1] = uint8_t(v >> 8);
+  p[2] = uint8_t(v >> 16);
+  p[3] = uint8_t(v >> 24);
+}
+
+}  // namespace
+
+Status write_plod(const std::vector<PlodSkinSource>& skins, const std::vector<PlodMeshSource>& meshes,
+                  const PlodWriteOptions& options, std::vector<uint8_t>* out, std::string* out_message) {
+  out->clear();
+  if (meshes.size() > 1024 || skins.size() > 1024) return invalid(out_message, "more than 1024 meshes or skins");
+  for (size_t i = 0; i < skins.size(); ++i) {
+    if (skins[i].inverse_bind.size() != skins[i].joints.size() * 16 || skins[i].joints.size() > 65536)
+      return invalid(out_message, "skin " + std::to_string(i) + ": inverse bind matrices do not match the joints");
+    for (const std::string& j : skins[i].joints)
+      if (j.size() > kMaxString) return invalid(out_message, "skin " + std::to_string(i) + ": joint name too long");
+    for (float f : skins[i].inverse_bind)
+      if (!std::isfinite(f)) return invalid(out_message, "skin " + std::to_string(i) + ": inverse bind matrix not finite");
+  }
+  for (size_t i = 0; i < meshes.size(); ++i) {
+    const Status s = check_mesh(meshes[i], i, skins.size(), out_message);
+    if (s != Status::kOk) return s;
+  }
+
+  std::vector<Chunk> chunks;
+  {
+    Bytes w;
+    for (const PlodSkinSource& skin : skins) {
+      w.u32(uint32_t(skin.joints.size()));
+      for (const std::string& j : skin.joints) w.string(j);
+      w.words(skin.inverse_bind.data(), skin.inverse_bind.size());
+    }
+    chunks.push_back({uint32_t(PlodChunk::kSkins), kNoMesh, std::move(w.b)});
+  }
+  // Every mesh's splits, cut by size.
+  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> ranges(meshes.size());
+  for (size_t i = 0; i < meshes.size(); ++i) {
+    const ProgressiveMeshData& d = *meshes[i].data;
+    chunks.push_back({uint32_t(PlodChunk::kMesh), uint32_t(i), mesh_payload(meshes[i])});
+    chunks.push_back({uint32_t(PlodChunk::kLevels), uint32_t(i), levels_payload(meshes[i].levels)});
+    chunks.push_back({uint32_t(PlodChunk::kBase), uint32_t(i), base_payload(d)});
+    uint32_t first = 0;
+    size_t bytes = 8;
+    for (uint32_t s = 0; s < d.split_count; ++s) {
+      const size_t b = split_bytes(d, s);
+      if (s > first && bytes + b > options.chunk_bytes) {
+        ranges[i].push_back({first, s - first});
+        first = s;
+        bytes = 8;
+      }
+      bytes += b;
+    }
+    if (d.split_count > first) ranges[i].push_back({first, d.split_count - first});
+  }
+  for (size_t round = 0;; ++round) {
+    bool any = false;
+    for (size_t i = 0; i < meshes.size(); ++i) {
+      if (round >= ranges[i].size()) continue;
+      any = true;
+      chunks.push_back({uint32_t(PlodChunk::kSplits), uint32_t(i),
+                        splits_payload(*meshes[i].data, ranges[i][round].first, ranges[i][round].second)});
+    }
+    if (!any) break;
+  }
+  chunks.push_back({uint32_t(PlodChunk::kEnd), kNoMesh, {}});
+
+  uint64_t total = 48, max_chunk = 0;
+  for (const Chunk& c : chunks) {
+    total += 16 + ((c.payload.size() + 3) & ~size_t(3));
+    max_chunk = std::max<uint64_t>(max_chunk, c.payload.size());
+  }
+  if (total > 0xFFFFFFFFull || max_chunk > (1u << 30)) return invalid(out_message, "stream larger than 4 GiB");
+
+  std::vector<uint8_t>& o = *out;
+  o.assign(48, 0);
+  std::memcpy(o.data(), "PLOD", 4);
+  bool subset = true;
+  for (const PlodMeshSource& m : meshes) subset &= m.data->update_vertex.empty();
+  o[4] = uint8_t(kPlodVersion);
+  o[5] = uint8_t(kPlodVersion >> 8);
+  o[6] = subset ? 1 : 0;
+  put_u32(&o[8], 48);
+  put_u32(&o[12], uint32_t(meshes.size()));
+  put_u32(&o[16], uint32_t(skins.size()));
+  put_u32(&o[20], uint32_t(chunks.size()));
+  put_u32(&o[24], uint32_t(max_chunk));
+  put_u32(&o[28], uint32_t(total));
+  put_u32(&o[44], crc32(o.data(), 44));
+  o.reserve(size_t(total));
+  for (const Chunk& c : chunks) {
+    uint8_t h[16];
+    put_u32(h, c.type);
+    put_u32(h + 4, c.mesh);
+    put_u32(h + 8, uint32_t(c.payload.size()));
+    put_u32(h + 12, crc32(c.payload.data(), c.payload.size()));
+    o.insert(o.end(), h, h + 16);
+    o.insert(o.end(), c.payload.begin(), c.payload.end());
+    while (o.size() % 4) o.push_back(0);
+  }
+  return Status::kOk;
+}
+
+}  // namespace poselod

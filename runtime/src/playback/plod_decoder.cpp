@@ -1,0 +1,401 @@
+// SPDX-License-Identifier: MIT
+#include "poselod/playback/plod_decoder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "poselod/playback/crc32.h"
+
+namespace poselod {
+namespace {
+
+constexpr uint32_t kMaxMeshes = 1024, kMaxSkins = 1024, kMaxJoints = 65536, kMaxString = 4096;
+constexpr uint32_t kMaxCount = 1u << 28;  // any element count
+constexpr uint32_t kMaxChunk = 1u << 30;
+
+uint32_t align4(uint32_t n) { return (n + 3u) & ~3u; }
+
+uint32_t load_u32(const uint8_t* p) { return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24; }
+
+// Bounds-checked little-endian reader over one payload.
+struct Reader {
+  const uint8_t* p;
+  size_t n, pos = 0;
+  bool ok = true;
+
+  bool need(size_t bytes) {
+    if (!ok || bytes > n - pos) ok = false;
+    return ok;
+  }
+  uint32_t u32() {
+    if (!need(4)) return 0;
+    const uint32_t v = load_u32(p + pos);
+    pos += 4;
+    return v;
+  }
+  int32_t i32() { return int32_t(u32()); }
+  float f32() {
+    const uint32_t u = u32();
+    float f;
+    std::memcpy(&f, &u, 4);
+    return f;
+  }
+  bool string(std::string* out) {
+    const uint32_t len = u32();
+    if (!ok || len > kMaxString || !need(align4(len))) return ok = false;
+    out->assign(reinterpret_cast<const char*>(p + pos), len);
+    pos += align4(len);
+    return true;
+  }
+  // Reads `count` 4-byte values into out[0..count).
+  template <class T>
+  bool words(T* out, uint64_t count) {
+    static_assert(sizeof(T) == 4, "4-byte values");
+    if (count > kMaxCount || !need(size_t(count) * 4)) return ok = false;
+    for (size_t i = 0; i < count; ++i) {
+      const uint32_t u = load_u32(p + pos + i * 4);
+      std::memcpy(&out[i], &u, 4);
+    }
+    pos += size_t(count) * 4;
+    return true;
+  }
+  bool halves(uint16_t* out, uint64_t count) {
+    if (count > kMaxCount || !need(size_t(align4(uint32_t(count * 2))))) return ok = false;
+    for (size_t i = 0; i < count; ++i) out[i] = uint16_t(p[pos + i * 2] | p[pos + i * 2 + 1] << 8);
+    pos += align4(uint32_t(count * 2));
+    return true;
+  }
+};
+
+bool finite_all(const float* f, size_t n) {
+  for (size_t i = 0; i < n; ++i)
+    if (!std::isfinite(f[i])) return false;
+  return true;
+}
+
+}  // namespace
+
+Status PlodDecoder::fail(Status s, std::string message) {
+  if (status_ == Status::kOk) {
+    status_ = s;
+    message_ = std::move(message);
+  }
+  phase_ = kFailed;
+  return status_;
+}
+
+Status PlodDecoder::feed(const uint8_t* data, size_t size) {
+  if (phase_ == kFailed) return status_;
+  while (size > 0) {
+    if (phase_ == kDone) return fail(Status::kCorruptData, "bytes after the END chunk");
+    uint8_t* dst = phase_ == kPayload ? staging_.data() : nullptr;
+    if (phase_ != kPayload) {
+      if (staging_.size() < 48) staging_.resize(48);
+      dst = staging_.data();
+    }
+    const size_t take = need_ - have_ < size ? need_ - have_ : size;
+    std::memcpy(dst + have_, data, take);
+    have_ += take;
+    consumed_ += take;
+    data += take;
+    size -= take;
+    if (have_ < need_) break;
+    Status s = Status::kOk;
+    if (phase_ == kHeader) {
+      s = header();
+    } else if (phase_ == kChunkHeader) {
+      chunk_type_ = load_u32(staging_.data());
+      chunk_mesh_ = load_u32(staging_.data() + 4);
+      chunk_bytes_ = load_u32(staging_.data() + 8);
+      chunk_crc_ = load_u32(staging_.data() + 12);
+      if (chunk_bytes_ > max_chunk_) return fail(Status::kCorruptData, "chunk larger than the header's max_chunk_bytes");
+      have_ = 0;
+      need_ = align4(chunk_bytes_);
+      phase_ = kPayload;
+      if (need_ == 0) s = chunk();
+    } else {
+      s = chunk();
+    }
+    if (s != Status::kOk) return s;
+  }
+  return status_;
+}
+
+Status PlodDecoder::header() {
+  const uint8_t* h = staging_.data();
+  if (std::memcmp(h, "PLOD", 4) != 0) return fail(Status::kCorruptData, "not a .plod stream (bad magic)");
+  version_ = uint32_t(h[4] | h[5] << 8);
+  flags_ = uint32_t(h[6] | h[7] << 8);
+  if (crc32(h, 44) != load_u32(h + 44)) return fail(Status::kCorruptData, "header checksum mismatch");
+  if (version_ != kPlodVersion) return fail(Status::kUnsupportedVersion, "unsupported .plod version " + std::to_string(version_));
+  if (load_u32(h + 8) != 48) return fail(Status::kCorruptData, "bad header size");
+  const uint32_t meshes = load_u32(h + 12), skins = load_u32(h + 16);
+  chunk_count_ = load_u32(h + 20);
+  max_chunk_ = load_u32(h + 24);
+  total_ = load_u32(h + 28);
+  if (meshes > kMaxMeshes || skins > kMaxSkins || max_chunk_ > kMaxChunk)
+    return fail(Status::kCorruptData, "header counts out of range");
+  if (size_t(align4(max_chunk_)) + 64 > limit_) return fail(Status::kOutOfMemory, "stream chunks exceed the memory limit");
+  staging_.assign(std::max<size_t>(align4(max_chunk_), 48), 0);
+  used_ += staging_.size();
+  meshes_.assign(meshes, Mesh());
+  skins_.reserve(skins);
+  skins_.resize(skins);
+  phase_ = kChunkHeader;
+  have_ = 0;
+  need_ = 16;
+  return Status::kOk;
+}
+
+Status PlodDecoder::chunk() {
+  const uint8_t* p = staging_.data();
+  const size_t n = chunk_bytes_;
+  phase_ = kChunkHeader;
+  have_ = 0;
+  need_ = 16;
+  if (++chunks_ > chunk_count_) return fail(Status::kCorruptData, "more chunks than the header declares");
+  if (crc32(p, n) != chunk_crc_) return fail(Status::kCorruptData, "chunk " + std::to_string(chunks_) + ": checksum mismatch");
+  for (size_t k = n; k < align4(uint32_t(n)); ++k)
+    if (p[k] != 0) return fail(Status::kCorruptData, "chunk " + std::to_string(chunks_) + ": nonzero padding");
+  if (chunk_type_ < uint32_t(PlodChunk::kSkins) || chunk_type_ > uint32_t(PlodChunk::kEnd))
+    return fail(Status::kCorruptData, "chunk " + std::to_string(chunks_) + ": unknown type " + std::to_string(chunk_type_));
+  const bool file_level = chunk_type_ == uint32_t(PlodChunk::kSkins) || chunk_type_ == uint32_t(PlodChunk::kEnd);
+  if (file_level ? chunk_mesh_ != 0xFFFFFFFFu : chunk_mesh_ >= meshes_.size())
+    return fail(Status::kCorruptData, "chunk " + std::to_string(chunks_) + ": bad mesh index");
+  if ((chunks_ == 1) != (chunk_type_ == uint32_t(PlodChunk::kSkins)))
+    return fail(Status::kCorruptData, "the SKINS chunk must come first, and only once");
+  switch (PlodChunk(chunk_type_)) {
+    case PlodChunk::kSkins: {
+      Reader r{p, n};
+      for (PlodSkin& skin : skins_) {
+        const uint32_t joints = r.u32();
+        if (!r.ok || joints > kMaxJoints) return fail(Status::kCorruptData, "bad skin joint count");
+        skin.joints.resize(joints);
+        for (std::string& name : skin.joints)
+          if (!r.string(&name)) return fail(Status::kCorruptData, "bad joint name");
+        skin.inverse_bind.resize(size_t(joints) * 16);
+        if (!r.words(skin.inverse_bind.data(), uint64_t(joints) * 16) || !finite_all(skin.inverse_bind.data(), skin.inverse_bind.size()))
+          return fail(Status::kCorruptData, "bad inverse bind matrices");
+      }
+      return Status::kOk;
+    }
+    case PlodChunk::kMesh: return mesh_chunk(meshes_[chunk_mesh_], p, n);
+    case PlodChunk::kLevels: {
+      Mesh& m = meshes_[chunk_mesh_];
+      if (!m.declared || m.levels) return fail(Status::kCorruptData, "LEVELS chunk out of order");
+      Reader r{p, n};
+      const uint32_t count = r.u32();
+      if (!r.ok || count > 65536 || !r.need(size_t(count) * 12)) return fail(Status::kCorruptData, "bad level table");
+      m.info.levels.resize(count);
+      for (uint32_t i = 0; i < count; ++i) {
+        LevelError& e = m.info.levels[i];
+        e.splits = r.u32();
+        e.triangles = r.u32();
+        e.error = r.f32();
+        const bool order = i == 0 || (e.splits > m.info.levels[i - 1].splits && e.error <= m.info.levels[i - 1].error);
+        if (e.splits > m.info.split_count || e.triangles > m.info.triangle_count || !std::isfinite(e.error) || e.error < 0 || !order)
+          return fail(Status::kCorruptData, "bad level table entry");
+      }
+      m.levels = true;
+      return Status::kOk;
+    }
+    case PlodChunk::kBase: return base_chunk(meshes_[chunk_mesh_], p, n);
+    case PlodChunk::kSplits: return splits_chunk(meshes_[chunk_mesh_], p, n);
+    case PlodChunk::kEnd:
+      if (chunks_ != chunk_count_) return fail(Status::kCorruptData, "END before all declared chunks");
+      if (consumed_ != total_) return fail(Status::kCorruptData, "stream size differs from the header's total_bytes");
+      phase_ = kDone;
+      return Status::kOk;
+  }
+  return Status::kOk;
+}
+
+Status PlodDecoder::mesh_chunk(Mesh& m, const uint8_t* p, size_t n) {
+  if (m.declared) return fail(Status::kCorruptData, "second MESH chunk for a mesh");
+  Reader r{p, n};
+  PlodMeshInfo& i = m.info;
+  r.string(&i.name);
+  r.string(&i.node);
+  i.skin = r.i32();
+  i.vertex_count = r.u32();
+  i.base_vertex_count = r.u32();
+  i.triangle_count = r.u32();
+  i.material_count = r.u32();
+  i.split_count = r.u32();
+  i.float_stride = r.u32();
+  i.influence_count = r.u32();
+  i.joint_count = r.u32();
+  const uint32_t attributes = r.u32();
+  if (!r.ok || attributes > 64) return fail(Status::kCorruptData, "bad mesh header");
+  uint32_t stride = 3;
+  i.attributes.resize(attributes);
+  for (PlodAttribute& a : i.attributes) {
+    r.string(&a.name);
+    const uint32_t packed = r.u32();
+    a.kind = uint8_t(packed & 0xff);
+    a.component_count = uint8_t((packed >> 8) & 0xff);
+    if (a.kind > 3 || a.component_count < 1 || a.component_count > 4) return fail(Status::kCorruptData, "bad attribute");
+    stride += a.component_count;
+  }
+  if (!r.ok || i.material_count < 1 || i.material_count > 256 || i.float_stride != stride ||
+      (i.influence_count != 0 && i.influence_count != 4 && i.influence_count != 8) || i.base_vertex_count > i.vertex_count ||
+      i.vertex_count > kMaxCount || i.triangle_count > kMaxCount || i.split_count > kMaxCount ||
+      (i.skin >= 0 && uint32_t(i.skin) >= skins_.size()) || i.skin < -1 || i.joint_count > kMaxJoints)
+    return fail(Status::kCorruptData, "mesh counts out of range");
+  m.material_offsets.resize(size_t(i.material_count) + 1);
+  if (!r.words(m.material_offsets.data(), m.material_offsets.size())) return fail(Status::kCorruptData, "bad material offsets");
+  if (m.material_offsets[0] != 0 || m.material_offsets[i.material_count] != i.triangle_count)
+    return fail(Status::kCorruptData, "bad material offsets");
+  for (uint32_t k = 0; k < i.material_count; ++k)
+    if (m.material_offsets[k] > m.material_offsets[k + 1]) return fail(Status::kCorruptData, "bad material offsets");
+  i.added_triangles = r.u32();
+  i.corners = r.u32();
+  i.updates = r.u32();
+  if (!r.ok || i.added_triangles > i.triangle_count || i.corners > kMaxCount || i.updates > kMaxCount)
+    return fail(Status::kCorruptData, "bad split totals");
+  // Memory: every array at its full size, checked against the limit before allocating.
+  const uint64_t added_vertices = i.vertex_count - i.base_vertex_count;
+  const uint64_t vertex_bytes = uint64_t(i.float_stride) * 4 + uint64_t(i.influence_count) * 6;
+  const uint64_t bytes = uint64_t(i.vertex_count) * vertex_bytes + (uint64_t(i.split_count) + 1) * 16 + added_vertices * 4 +
+                         uint64_t(i.added_triangles) * 16 + uint64_t(i.corners) * 12 +
+                         uint64_t(i.updates) * (4 + 2 * vertex_bytes) + uint64_t(i.split_count) * 4 +
+                         uint64_t(i.triangle_count) * 12;
+  if (bytes > limit_ || used_ + bytes > limit_) return fail(Status::kOutOfMemory, "mesh '" + i.name + "' exceeds the memory limit");
+  used_ += size_t(bytes);
+  const size_t slots = i.influence_count;
+  m.vertex_floats.assign(size_t(i.vertex_count) * i.float_stride, 0.0f);
+  m.vertex_joints.assign(size_t(i.vertex_count) * slots, 0);
+  m.vertex_weights.assign(size_t(i.vertex_count) * slots, 0.0f);
+  for (auto* o : {&m.split_vertex_offsets, &m.split_triangle_offsets, &m.split_corner_offsets, &m.split_update_offsets})
+    o->assign(size_t(i.split_count) + 1, 0);
+  m.vertex_parent.assign(size_t(added_vertices), 0);
+  m.added_triangle_slots.assign(i.added_triangles, 0);
+  m.added_triangle_indices.assign(size_t(i.added_triangles) * 3, 0);
+  for (auto* c : {&m.corner_index, &m.corner_coarse, &m.corner_fine}) c->assign(i.corners, 0);
+  m.update_vertex.assign(i.updates, 0);
+  for (auto* f : {&m.update_coarse_floats, &m.update_fine_floats}) f->assign(size_t(i.updates) * i.float_stride, 0.0f);
+  for (auto* j : {&m.update_coarse_joints, &m.update_fine_joints}) j->assign(size_t(i.updates) * slots, 0);
+  for (auto* w : {&m.update_coarse_weights, &m.update_fine_weights}) w->assign(size_t(i.updates) * slots, 0.0f);
+  m.split_error.assign(i.split_count, 0.0f);
+  m.base_triangle_counts.assign(i.material_count, 0);
+  m.declared = true;
+  return Status::kOk;
+}
+
+Status PlodDecoder::base_chunk(Mesh& m, const uint8_t* p, size_t n) {
+  if (!m.declared || m.base) return fail(Status::kCorruptData, "BASE chunk out of order");
+  const PlodMeshInfo& i = m.info;
+  Reader r{p, n};
+  if (!r.words(m.base_triangle_counts.data(), i.material_count)) return fail(Status::kCorruptData, "bad base");
+  uint64_t triangles = 0;
+  for (uint32_t k = 0; k < i.material_count; ++k) {
+    if (m.base_triangle_counts[k] > m.material_offsets[k + 1] - m.material_offsets[k])
+      return fail(Status::kCorruptData, "bad base triangle count");
+    triangles += m.base_triangle_counts[k];
+  }
+  if (triangles + i.added_triangles != i.triangle_count) return fail(Status::kCorruptData, "triangle totals disagree");
+  m.base_indices.assign(size_t(triangles) * 3, 0);
+  const size_t slots = i.influence_count, bv = i.base_vertex_count;
+  if (!r.words(m.base_indices.data(), m.base_indices.size()) || !r.words(m.vertex_floats.data(), uint64_t(bv) * i.float_stride) ||
+      !r.halves(m.vertex_joints.data(), uint64_t(bv) * slots) || !r.words(m.vertex_weights.data(), uint64_t(bv) * slots))
+    return fail(Status::kCorruptData, "base chunk too short");
+  if (view_of(m, 0).validate_base() != Status::kOk) return fail(Status::kCorruptData, "base mesh does not validate");
+  for (uint32_t k = 0; k < i.material_count; ++k) m.counts[k] = m.base_triangle_counts[k];
+  m.base = true;
+  return Status::kOk;
+}
+
+Status PlodDecoder::splits_chunk(Mesh& m, const uint8_t* p, size_t n) {
+  if (!m.base) return fail(Status::kCorruptData, "SPLITS chunk before the mesh's base");
+  const PlodMeshInfo& i = m.info;
+  Reader r{p, n};
+  const uint32_t first = r.u32(), count = r.u32();
+  if (!r.ok || first != m.splits || count == 0 || count > i.split_count - first)
+    return fail(Status::kCorruptData, "SPLITS chunk out of order");
+  if (!r.need(size_t(count) * 16)) return fail(Status::kCorruptData, "SPLITS chunk too short");
+  // Per-split counts become the CSR offsets (checked against the declared totals).
+  uint64_t v = m.split_vertex_offsets[first], t = m.split_triangle_offsets[first], c = m.split_corner_offsets[first],
+           u = m.split_update_offsets[first];
+  const uint64_t v0 = v, t0 = t, c0 = c, u0 = u;
+  for (uint32_t s = 0; s < count; ++s) {
+    v += r.u32();
+    t += r.u32();
+    c += r.u32();
+    u += r.u32();
+    if (v > m.vertex_parent.size() || t > i.added_triangles || c > i.corners || u > i.updates)
+      return fail(Status::kCorruptData, "SPLITS chunk adds more than the mesh declares");
+    m.split_vertex_offsets[first + s + 1] = uint32_t(v);
+    m.split_triangle_offsets[first + s + 1] = uint32_t(t);
+    m.split_corner_offsets[first + s + 1] = uint32_t(c);
+    m.split_update_offsets[first + s + 1] = uint32_t(u);
+  }
+  const size_t stride = i.float_stride, slots = i.influence_count, bv = i.base_vertex_count;
+  const uint64_t nv = v - v0, nt = t - t0, nc = c - c0, nu = u - u0;
+  bool ok = r.words(m.vertex_parent.data() + v0, nv) && r.words(m.vertex_floats.data() + (bv + v0) * stride, nv * stride) &&
+            r.halves(m.vertex_joints.data() + (bv + v0) * slots, nv * slots) &&
+            r.words(m.vertex_weights.data() + (bv + v0) * slots, nv * slots) &&
+            r.words(m.added_triangle_slots.data() + t0, nt) && r.words(m.added_triangle_indices.data() + t0 * 3, nt * 3) &&
+            r.words(m.corner_index.data() + c0, nc) && r.words(m.corner_coarse.data() + c0, nc) && r.words(m.corner_fine.data() + c0, nc) &&
+            r.words(m.update_vertex.data() + u0, nu) && r.words(m.update_coarse_floats.data() + u0 * stride, nu * stride) &&
+            r.words(m.update_fine_floats.data() + u0 * stride, nu * stride) &&
+            r.halves(m.update_coarse_joints.data() + u0 * slots, nu * slots) &&
+            r.halves(m.update_fine_joints.data() + u0 * slots, nu * slots) &&
+            r.words(m.update_coarse_weights.data() + u0 * slots, nu * slots) &&
+            r.words(m.update_fine_weights.data() + u0 * slots, nu * slots) && r.words(m.split_error.data() + first, count);
+  if (!ok) return fail(Status::kCorruptData, "SPLITS chunk too short");
+  uint32_t counts[256];
+  std::memcpy(counts, m.counts, sizeof(counts));
+  if (view_of(m, first + count).validate_splits(first, first + count, counts) != Status::kOk)
+    return fail(Status::kCorruptData, "splits " + std::to_string(first) + ".." + std::to_string(first + count) +
+                                          " of mesh '" + i.name + "' do not validate");
+  std::memcpy(m.counts, counts, sizeof(counts));
+  m.splits = first + count;
+  return Status::kOk;
+}
+
+ProgressiveMeshView PlodDecoder::view_of(const Mesh& m, uint32_t splits) const {
+  ProgressiveMeshView v;
+  const PlodMeshInfo& i = m.info;
+  v.vertex_count = i.vertex_count;
+  v.base_vertex_count = i.base_vertex_count;
+  v.material_count = i.material_count;
+  v.split_count = splits;
+  v.float_stride = i.float_stride;
+  v.influence_count = i.influence_count;
+  v.material_offsets = m.material_offsets;
+  v.base_triangle_counts = m.base_triangle_counts;
+  v.base_indices = m.base_indices;
+  v.vertex_floats = m.vertex_floats;
+  v.vertex_joints = m.vertex_joints;
+  v.vertex_weights = m.vertex_weights;
+  const size_t nv = m.split_vertex_offsets[splits], nt = m.split_triangle_offsets[splits];
+  const size_t nc = m.split_corner_offsets[splits], nu = m.split_update_offsets[splits];
+  const size_t stride = i.float_stride, slots = i.influence_count;
+  v.split_vertex_offsets = span<const uint32_t>(m.split_vertex_offsets.data(), size_t(splits) + 1);
+  v.vertex_parent = span<const uint32_t>(m.vertex_parent.data(), nv);
+  v.split_triangle_offsets = span<const uint32_t>(m.split_triangle_offsets.data(), size_t(splits) + 1);
+  v.added_triangle_slots = span<const uint32_t>(m.added_triangle_slots.data(), nt);
+  v.added_triangle_indices = span<const uint32_t>(m.added_triangle_indices.data(), nt * 3);
+  v.split_corner_offsets = span<const uint32_t>(m.split_corner_offsets.data(), size_t(splits) + 1);
+  v.corner_index = span<const uint32_t>(m.corner_index.data(), nc);
+  v.corner_coarse = span<const uint32_t>(m.corner_coarse.data(), nc);
+  v.corner_fine = span<const uint32_t>(m.corner_fine.data(), nc);
+  v.split_update_offsets = span<const uint32_t>(m.split_update_offsets.data(), size_t(splits) + 1);
+  v.update_vertex = span<const uint32_t>(m.update_vertex.data(), nu);
+  v.update_coarse_floats = span<const float>(m.update_coarse_floats.data(), nu * stride);
+  v.update_fine_floats = span<const float>(m.update_fine_floats.data(), nu * stride);
+  v.update_coarse_joints = span<const uint16_t>(m.update_coarse_joints.data(), nu * slots);
+  v.update_fine_joints = span<const uint16_t>(m.update_fine_joints.data(), nu * slots);
+  v.update_coarse_weights = span<const float>(m.update_coarse_weights.data(), nu * slots);
+  v.update_fine_weights = span<const float>(m.update_fine_weights.data(), nu * slots);
+  v.split_error = span<const float>(m.split_error.data(), splits);
+  return v;
+}
+
+ProgressiveMeshView PlodDecoder::view(uint32_t mesh) const {
+  if (mesh >= meshes_.size() || !meshes_[mesh].base) return ProgressiveMeshView();
+  return view_of(meshes_[mesh], meshes_[mesh].splits);
+}
+
+}  // namespace poselod

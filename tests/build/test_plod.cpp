@@ -1,0 +1,303 @@
+// SPDX-License-Identifier: MIT
+// The .plod stream: writer and incremental decoder.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <random>
+
+#include "poselod/build/plod_writer.h"
+#include "poselod/playback/crc32.h"
+#include "poselod/playback/plod_decoder.h"
+#include "support/progressive_support.h"
+
+using namespace poselod;
+using test::Baked;
+using test::bake;
+using test::table_poses;
+
+namespace {
+
+// Two meshes (a skinned figure with optimal placement, so vertex updates are present, and a
+// static leg with subset placement) and one skin.
+struct Stream {
+  Baked figure, leg;
+  std::vector<PlodSkinSource> skins;
+  std::vector<PlodMeshSource> meshes;
+  std::vector<uint8_t> bytes;
+};
+
+const Stream& stream() {
+  static const Stream built = [] {
+    Stream s;
+    const ProceduralRig figure = make_figure(FigureOptions{16, 1});
+    s.figure = bake(figure.mesh, table_poses(figure, 8), Method::kPose, Placement::kOptimal, 0);
+    LegOptions lo;
+    lo.rings = 10;
+    lo.segments = 8;
+    const ProceduralRig leg = make_leg(lo);
+    s.leg = bake(leg.mesh, SkinningPoses::make_bind_pose(2), Method::kStatic, Placement::kSubset, 0);
+    PlodSkinSource skin;
+    for (uint32_t j = 0; j < figure.mesh.joint_count; ++j) {
+      skin.joints.push_back("joint" + std::to_string(j));
+      for (int k = 0; k < 16; ++k) skin.inverse_bind.push_back(k % 5 == 0 ? 1.0f : 0.0f);
+    }
+    s.skins.push_back(skin);
+    PlodMeshSource a;
+    a.name = "figure";
+    a.node = "Figure";
+    a.skin = 0;
+    a.data = &s.figure.data;
+    const uint32_t n = s.figure.data.split_count;
+    a.levels = {{0, s.figure.data.view().base_triangle_count(), 0.5f}, {n / 2, 0, 0.1f}, {n, 0, 0.0f}};
+    PlodMeshSource b;
+    b.name = "leg";
+    b.node = "Leg";
+    b.data = &s.leg.data;
+    s.meshes = {a, b};
+    PlodWriteOptions options;
+    options.chunk_bytes = 2048;  // many small chunks
+    std::string message;
+    REQUIRE(write_plod(s.skins, s.meshes, options, &s.bytes, &message) == Status::kOk);
+    return s;
+  }();
+  return built;
+}
+
+template <class T>
+bool same(span<const T> a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin());
+}
+
+void check_equal(const ProgressiveMeshView& v, const ProgressiveMeshData& d) {
+  CHECK(v.vertex_count == d.vertex_count);
+  CHECK(v.base_vertex_count == d.base_vertex_count);
+  CHECK(v.material_count == d.material_count);
+  CHECK(v.split_count == d.split_count);
+  CHECK(v.float_stride == d.float_stride);
+  CHECK(v.influence_count == d.influence_count);
+  CHECK(same(v.material_offsets, d.material_offsets));
+  CHECK(same(v.base_triangle_counts, d.base_triangle_counts));
+  CHECK(same(v.base_indices, d.base_indices));
+  CHECK(same(v.vertex_floats, d.vertex_floats));
+  CHECK(same(v.vertex_joints, d.vertex_joints));
+  CHECK(same(v.vertex_weights, d.vertex_weights));
+  CHECK(same(v.split_vertex_offsets, d.split_vertex_offsets));
+  CHECK(same(v.vertex_parent, d.vertex_parent));
+  CHECK(same(v.split_triangle_offsets, d.split_triangle_offsets));
+  CHECK(same(v.added_triangle_slots, d.added_triangle_slots));
+  CHECK(same(v.added_triangle_indices, d.added_triangle_indices));
+  CHECK(same(v.split_corner_offsets, d.split_corner_offsets));
+  CHECK(same(v.corner_index, d.corner_index));
+  CHECK(same(v.corner_coarse, d.corner_coarse));
+  CHECK(same(v.corner_fine, d.corner_fine));
+  CHECK(same(v.split_update_offsets, d.split_update_offsets));
+  CHECK(same(v.update_vertex, d.update_vertex));
+  CHECK(same(v.update_coarse_floats, d.update_coarse_floats));
+  CHECK(same(v.update_fine_floats, d.update_fine_floats));
+  CHECK(same(v.update_coarse_joints, d.update_coarse_joints));
+  CHECK(same(v.update_fine_joints, d.update_fine_joints));
+  CHECK(same(v.update_coarse_weights, d.update_coarse_weights));
+  CHECK(same(v.update_fine_weights, d.update_fine_weights));
+  CHECK(same(v.split_error, d.split_error));
+}
+
+// Feeds `bytes` in pieces of random size; returns the decoder.
+void feed_in_pieces(PlodDecoder& d, const std::vector<uint8_t>& bytes, uint32_t seed) {
+  std::mt19937 rng(seed);
+  size_t at = 0;
+  while (at < bytes.size()) {
+    const size_t piece = std::min<size_t>(bytes.size() - at, 1 + rng() % 3000);
+    REQUIRE(d.feed(bytes.data() + at, piece) == Status::kOk);
+    at += piece;
+  }
+}
+
+}  // namespace
+
+TEST_CASE("plod: encoding then decoding gives the same progressive meshes, skins and levels", "[plod]") {
+  const Stream& s = stream();
+  REQUIRE(s.figure.data.update_vertex.size() > 0);
+  REQUIRE(s.leg.data.update_vertex.empty());
+  CHECK(s.bytes.size() % 4 == 0);
+  for (uint32_t seed : {1u, 2u, 3u}) {
+    PlodDecoder d;
+    feed_in_pieces(d, s.bytes, seed);
+    REQUIRE(d.complete());
+    CHECK(d.status() == Status::kOk);
+    CHECK(d.flags() == 0);  // the figure has vertex updates
+    CHECK(d.bytes_received() == s.bytes.size());
+    REQUIRE(d.mesh_count() == 2);
+    REQUIRE(d.skins().size() == 1);
+    CHECK(d.skins()[0].joints == s.skins[0].joints);
+    CHECK(d.skins()[0].inverse_bind == s.skins[0].inverse_bind);
+    for (uint32_t m = 0; m < 2; ++m) {
+      CAPTURE(m);
+      const PlodMeshInfo& info = d.mesh_info(m);
+      CHECK(info.name == s.meshes[m].name);
+      CHECK(info.node == s.meshes[m].node);
+      CHECK(info.skin == s.meshes[m].skin);
+      CHECK(info.joint_count == s.meshes[m].data->joint_count);
+      REQUIRE(info.attributes.size() == s.meshes[m].data->layout.size());
+      for (size_t a = 0; a < info.attributes.size(); ++a) {
+        CHECK(info.attributes[a].name == s.meshes[m].data->layout[a].name);
+        CHECK(info.attributes[a].kind == uint8_t(s.meshes[m].data->layout[a].kind));
+        CHECK(info.attributes[a].component_count == s.meshes[m].data->layout[a].component_count);
+      }
+      REQUIRE(info.levels.size() == s.meshes[m].levels.size());
+      for (size_t l = 0; l < info.levels.size(); ++l) {
+        CHECK(info.levels[l].splits == s.meshes[m].levels[l].splits);
+        CHECK(info.levels[l].error == s.meshes[m].levels[l].error);
+      }
+      REQUIRE(d.mesh_ready(m));
+      CHECK(d.splits_received(m) == s.meshes[m].data->split_count);
+      const ProgressiveMeshView v = d.view(m);
+      CHECK(v.validate() == Status::kOk);
+      check_equal(v, *s.meshes[m].data);
+    }
+  }
+  // Deterministic.
+  std::vector<uint8_t> again;
+  REQUIRE(write_plod(s.skins, s.meshes, PlodWriteOptions{2048}, &again, nullptr) == Status::kOk);
+  CHECK(again == s.bytes);
+}
+
+TEST_CASE("plod: every prefix is a valid partial stream that refines chunk by chunk", "[plod]") {
+  const Stream& s = stream();
+  PlodDecoder d;
+  uint32_t last[2] = {0, 0};
+  uint32_t refinements = 0;
+  for (size_t i = 0; i < s.bytes.size(); ++i) {
+    REQUIRE(d.feed(&s.bytes[i], 1) == Status::kOk);
+    if (i + 1 < s.bytes.size()) REQUIRE(!d.complete());  // a truncated stream never looks complete
+    for (uint32_t m = 0; m < d.mesh_count(); ++m) {
+      const uint32_t now = d.splits_received(m);
+      REQUIRE(now >= last[m]);
+      if (now != last[m]) {
+        ++refinements;
+        // The partial mesh validates and plays back at every split received so far.
+        const ProgressiveMeshView v = d.view(m);
+        REQUIRE(v.split_count == now);
+        REQUIRE(v.validate() == Status::kOk);
+        std::vector<uint32_t> indices(size_t(v.triangle_count()) * 3);
+        std::vector<float> floats(size_t(v.vertex_count) * v.float_stride);
+        ProgressivePlayback p;
+        REQUIRE(p.reset(v, {indices, floats, {}, {}}) == Status::kOk);
+        p.set_split_count(now);
+        REQUIRE(p.split_count() == now);
+        last[m] = now;
+      }
+    }
+  }
+  CHECK(d.complete());
+  CHECK(refinements >= 10);  // small chunks: the meshes refined many times as bytes arrived
+}
+
+TEST_CASE("plod: every single corrupted byte is detected", "[plod]") {
+  const Stream& s = stream();
+  std::vector<uint8_t> bad = s.bytes;
+  // Every byte of the header and of every chunk header and chunk end (lengths, types, CRCs,
+  // padding), and every 11th payload byte (all payload bytes are covered by the same CRC).
+  std::vector<size_t> positions;
+  for (size_t i = 0; i < 48; ++i) positions.push_back(i);
+  for (size_t at = 48; at < bad.size();) {
+    const uint32_t bytes = uint32_t(bad[at + 8]) | uint32_t(bad[at + 9]) << 8 | uint32_t(bad[at + 10]) << 16 |
+                           uint32_t(bad[at + 11]) << 24;
+    const size_t end = at + 16 + ((bytes + 3) & ~3u);
+    for (size_t i = at; i < end; ++i)
+      if (i < at + 24 || i + 8 >= end || (i - at) % 11 == 0) positions.push_back(i);
+    at = end;
+  }
+  INFO(positions.size() << " of " << bad.size() << " bytes");
+  REQUIRE(positions.back() == bad.size() - 1);
+  size_t undetected = 0;
+  for (size_t i : positions) {
+    for (uint8_t flip : {uint8_t(0x01), uint8_t(0x80)}) {
+      bad[i] ^= flip;
+      PlodDecoder d;
+      const Status st = d.feed(bad.data(), bad.size());
+      if (st == Status::kOk && d.complete()) ++undetected;
+      // Whatever was accepted before the damage still validates.
+      for (uint32_t m = 0; m < d.mesh_count(); ++m)
+        if (d.mesh_ready(m)) REQUIRE(d.view(m).validate() == Status::kOk);
+      bad[i] ^= flip;
+    }
+  }
+  CHECK(undetected == 0);
+}
+
+TEST_CASE("plod: header problems are named", "[plod]") {
+  const Stream& s = stream();
+  auto decode = [](std::vector<uint8_t> b, PlodDecoder& d) { return d.feed(b.data(), b.size()); };
+  {
+    std::vector<uint8_t> b = s.bytes;
+    b[0] = 'X';
+    PlodDecoder d;
+    CHECK(decode(b, d) == Status::kCorruptData);
+    CHECK(d.message().find("magic") != std::string::npos);
+  }
+  {
+    std::vector<uint8_t> b = s.bytes;
+    b[4] = 2;  // version 2, checksum fixed up
+    const uint32_t c = crc32(b.data(), 44);
+    for (int k = 0; k < 4; ++k) b[44 + k] = uint8_t(c >> (8 * k));
+    PlodDecoder d;
+    CHECK(decode(b, d) == Status::kUnsupportedVersion);
+    CHECK(d.message().find("version 2") != std::string::npos);
+  }
+  {
+    PlodDecoder d(4096);  // far too little memory for the meshes
+    CHECK(decode(s.bytes, d) == Status::kOutOfMemory);
+    CHECK(d.message().find("memory limit") != std::string::npos);
+    CHECK(!d.mesh_ready(0));
+  }
+  {
+    std::vector<uint8_t> b = s.bytes;
+    b.push_back(0);
+    PlodDecoder d;
+    CHECK(decode(b, d) == Status::kCorruptData);
+    CHECK(d.message().find("after the END") != std::string::npos);
+  }
+}
+
+TEST_CASE("plod: the writer refuses what the format cannot hold", "[plod]") {
+  const Stream& s = stream();
+  std::vector<uint8_t> out = {1, 2, 3};
+  std::string message;
+  std::vector<PlodMeshSource> meshes = s.meshes;
+  meshes[0].skin = 3;
+  CHECK(write_plod(s.skins, meshes, {}, &out, &message) == Status::kInvalidArgument);
+  CHECK(message.find("skin out of range") != std::string::npos);
+  CHECK(out.empty());
+  meshes = s.meshes;
+  meshes[0].levels[1].error = 0.9f;  // error grows with detail
+  CHECK(write_plod(s.skins, meshes, {}, &out, &message) == Status::kInvalidArgument);
+  CHECK(message.find("level table") != std::string::npos);
+  ProgressiveMeshData broken = s.leg.data;
+  broken.corner_fine[0] = broken.vertex_count;
+  meshes = s.meshes;
+  meshes[1].data = &broken;
+  CHECK(write_plod(s.skins, meshes, {}, &out, &message) == Status::kInvalidArgument);
+  CHECK(message.find("'leg'") != std::string::npos);
+  std::vector<PlodSkinSource> skins = s.skins;
+  skins[0].inverse_bind.pop_back();
+  CHECK(write_plod(skins, s.meshes, {}, &out, &message) == Status::kInvalidArgument);
+}
+
+TEST_CASE("crc32 matches the zlib/PNG check values", "[plod]") {
+  const char* check = "123456789";
+  CHECK(crc32(reinterpret_cast<const uint8_t*>(check), 9) == 0xCBF43926u);
+  CHECK(crc32(nullptr, 0) == 0u);
+  // Any split of the input gives the same CRC as one call (chained through `crc`).
+  std::vector<uint8_t> bytes(1000);
+  for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = uint8_t(i * 131 + 7);
+  const uint32_t whole = crc32(bytes.data(), bytes.size());
+  for (size_t cut : {size_t(1), size_t(7), size_t(8), size_t(513)})
+    CHECK(crc32(bytes.data() + cut, bytes.size() - cut, crc32(bytes.data(), cut)) == whole);
+  // The bytewise definition.
+  uint32_t c = ~0u;
+  for (uint8_t b : bytes) {
+    c ^= b;
+    for (int k = 0; k < 8; ++k) c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+  }
+  CHECK(~c == whole);
+}
