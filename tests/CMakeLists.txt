@@ -33,10 +33,12 @@ add_executable(poselod_tests_tools
   tools/test_bake.cpp
   tools/test_gltf_import.cpp
   tools/test_gltf_roundtrip.cpp
+  tools/test_level_errors.cpp
   tools/test_measure.cpp
   tools/test_pose_config.cpp
   tools/test_preview_command.cpp
   tools/test_procedural_rig.cpp
+  tools/test_progressive_outputs.cpp
   tools/test_raycast_renderer.cpp
   tools/test_shared_models.cpp)
 target_link_libraries(poselod_tests_tools PRIVATE poselod_test_support poselod_commands poselod_preview poselod_warnings)

@@ -17,7 +17,6 @@ target_include_directories(poselod_procedural PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(poselod_procedural PUBLIC poselod_build poselod_gltf PRIVATE poselod_warnings)
 
 add_library(poselod_bake STATIC
-  bake/bake_command.cpp
   bake/cli_args.cpp
   bake/pose_config.cpp
   bake/pose_setup.cpp
@@ -34,6 +33,7 @@ target_link_libraries(poselod_preview PRIVATE embree TBB::tbb poselod_warnings)
 
 # Pose-aware Metro: posed scenes, test poses, retargeting, Embree closest-point distances.
 add_library(poselod_measure STATIC
+  measure/level_errors.cpp
   measure/pose_aware_metro.cpp
   measure/posed_scene.cpp
   measure/retarget.cpp
@@ -45,6 +45,9 @@ target_link_libraries(poselod_measure PUBLIC poselod_gltf poselod_bake PRIVATE e
 # The commands behind `poselod`, and the executable.
 add_library(poselod_commands STATIC
   bake/bake_cli.cpp
+  bake/bake_command.cpp
+  bake/stream_export.cpp
+  inspect/inspect_command.cpp
   bake/demo_command.cpp
   measure/measure_command.cpp
   preview/preview_command.cpp)

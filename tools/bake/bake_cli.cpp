@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
 // `poselod bake` options: help text and parsing into BakeOptions.
+#include <algorithm>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -43,6 +44,17 @@ const char* kBakeHelp =
     "                         their rims; 0 = plain QSlim                         [1]\n"
     "  --regularize W         point quadric at each vertex, W x its area weight (meshoptimizer\n"
     "                         1.x uses 0.1); keeps thin parts, evens out triangles     [0]\n"
+    "levels (progressive mesh):\n"
+    "  --stream OUT.plod      also write the progressive stream: base mesh, vertex splits in\n"
+    "                         checksummed chunks and the measured level errors (runtime/docs/plod_format.md)\n"
+    "  --lods R,R,...         write OUT.glb as a glTF LOD chain: the original meshes plus one\n"
+    "                         level per ratio (decreasing, each in (0, 1)), linked by MSFT_lod\n"
+    "                         with MSFT_screencoverage from the measured errors; --ratio is unused\n"
+    "  --lod-pixels P         screen error (pixels) the coverage values allow      [1]\n"
+    "  --lod-viewport H       viewport height (pixels) they assume                 [1080]\n"
+    "  --level-errors N       levels measured for the error table (log-uniform)    [20]\n"
+    "  --level-error-poses N  sampled poses the error table is measured in        [8]\n"
+    "  --stream-chunk BYTES   target size of a refinement chunk                    [65536]\n"
     "run:\n"
     "  --threads N            worker threads, 0 = all                             [0]\n"
     "  --report FILE.json     write counts, timings and settings as JSON\n"
@@ -142,6 +154,43 @@ int parse_bake(ArgReader& args, BakeOptions* o) {
       double w = 0;
       if (!need(&v) || !parse_double(v, &w) || w < 0) return usage_error("--border-weight needs a non-negative number");
       o->border_weight = float(w);
+    } else if (arg == "--stream") {
+      if (!need(&o->stream) || o->stream.empty()) return usage_error("--stream needs a file name");
+    } else if (arg == "--lods") {
+      if (!need(&v)) return usage_error("--lods needs ratios, e.g. 0.5,0.25,0.1");
+      o->lods.clear();
+      size_t at = 0;
+      while (at <= v.size()) {
+        const size_t comma = std::min(v.find(',', at), v.size());
+        double r = 0;
+        if (!parse_double(v.substr(at, comma - at), &r) || !(r > 0 && r < 1) || (!o->lods.empty() && !(r < o->lods.back())))
+          return usage_error("--lods needs decreasing ratios in (0, 1), e.g. 0.5,0.25,0.1, not '" + v + "'");
+        o->lods.push_back(r);
+        at = comma + 1;
+      }
+      if (o->lods.size() > 16) return usage_error("--lods takes at most 16 levels");
+    } else if (arg == "--lod-pixels") {
+      double p = 0;
+      if (!need(&v) || !parse_double(v, &p) || !(p > 0)) return usage_error("--lod-pixels needs a positive number");
+      o->lod_pixels = float(p);
+    } else if (arg == "--lod-viewport") {
+      double h = 0;
+      if (!need(&v) || !parse_double(v, &h) || !(h >= 1)) return usage_error("--lod-viewport needs a height in pixels");
+      o->lod_viewport = float(h);
+    } else if (arg == "--level-errors") {
+      size_t n = 0;
+      if (!need(&v) || !parse_size(v, &n) || n < 2 || n > 256) return usage_error("--level-errors needs an integer in [2, 256]");
+      o->level_error_levels = uint32_t(n);
+    } else if (arg == "--level-error-poses") {
+      size_t n = 0;
+      if (!need(&v) || !parse_size(v, &n) || n < 1 || n > 256)
+        return usage_error("--level-error-poses needs an integer in [1, 256]");
+      o->level_error_poses = uint32_t(n);
+    } else if (arg == "--stream-chunk") {
+      size_t n = 0;
+      if (!need(&v) || !parse_size(v, &n) || n < 256 || n > (size_t(1) << 28))
+        return usage_error("--stream-chunk needs a size in bytes in [256, 2^28]");
+      o->stream_chunk_bytes = uint32_t(n);
     } else if (arg == "--threads") {
       size_t n = 0;
       if (!need(&v) || !parse_size(v, &n) || n > 1024) return usage_error("--threads needs an integer in [0, 1024]");
@@ -159,6 +208,8 @@ int parse_bake(ArgReader& args, BakeOptions* o) {
   if (positional.size() != 1) return usage_error("bake needs exactly one input file");
   o->input = positional[0];
   if (o->output.empty()) return usage_error("bake needs an output file (-o OUT.glb)");
+  if (!o->stream.empty() && (o->stream == o->output || o->stream == o->report))
+    return usage_error("--stream must name a file other than the other outputs");
   return 0;
 }
 

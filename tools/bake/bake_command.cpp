@@ -13,7 +13,9 @@
 #include "../gltf/gltf_export.h"
 #include "../gltf/gltf_import.h"
 #include "../gltf/gltf_io.h"
+#include "measure/level_errors.h"
 #include "progress.h"
+#include "stream_export.h"
 #include "poselod/build/pose_set.h"
 
 namespace poselod {
@@ -28,12 +30,33 @@ int fail(const std::string& message) {
   return 1;
 }
 
+struct LodReport {
+  double ratio = 0;
+  uint32_t splits = 0, triangles = 0;
+  float error = 0;
+  double coverage = 0;
+};
+
 struct MeshReport {
   std::string name;
   bool skinned = false;
   SimplifyStats stats;
   size_t target = 0;
+  std::vector<LevelError> levels;
+  std::vector<LodReport> lods;
+  double radius = 0;
 };
+
+// Half the bind-pose bounding-box diagonal: the bounding sphere radius the LOD coverages use.
+double bounding_radius(const SkinnedMesh& m) {
+  if (m.vertex_count() == 0) return 0;
+  double lo[3] = {m.x[0], m.y[0], m.z[0]}, hi[3] = {m.x[0], m.y[0], m.z[0]};
+  for (size_t v = 0; v < m.vertex_count(); ++v) {
+    const double p[3] = {m.x[v], m.y[v], m.z[v]};
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], p[k]), hi[k] = std::max(hi[k], p[k]);
+  }
+  return 0.5 * std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+}
 
 }  // namespace
 
@@ -72,8 +95,12 @@ int run_bake(const BakeOptions& options) {
   // Simplify each mesh.
   const size_t total_triangles = scene.triangle_count();
   std::vector<SkinnedMesh> simplified(scene.meshes.size());
+  const bool progressive = !options.stream.empty() || !options.lods.empty();
+  std::vector<ProgressiveMeshData> chains(progressive ? scene.meshes.size() : 0);
+  std::vector<std::vector<SkinnedMesh>> lod_meshes(scene.meshes.size());
+  std::vector<std::vector<double>> coverages(scene.meshes.size());
   std::vector<MeshReport> reports;
-  double seconds_quadrics = 0, seconds_collapse = 0;
+  double seconds_quadrics = 0, seconds_collapse = 0, seconds_levels = 0;
   for (size_t i = 0; i < scene.meshes.size(); ++i) {
     const MeshSource& src = scene.meshes[i];
     MeshReport rep;
@@ -106,6 +133,7 @@ int run_bake(const BakeOptions& options) {
     job.progress_user = &progress;
     job.out_mesh = &simplified[i];
     job.out_stats = &rep.stats;
+    if (progressive) job.out_progressive = &chains[i];
     char context[160];
     std::snprintf(context, sizeof(context), "mesh %zu/%zu '%s' (%zu triangles) ", i + 1, scene.meshes.size(),
                   rep.name.c_str(), nt);
@@ -114,6 +142,38 @@ int run_bake(const BakeOptions& options) {
     if (job.run(&message) != Status::kOk) return fail(options.input + ": mesh '" + rep.name + "': " + message);
     seconds_quadrics += rep.stats.seconds_quadrics;
     seconds_collapse += rep.stats.seconds_collapse;
+    if (progressive) {
+      // The measured error table (and the LOD levels, measured exactly).
+      const auto t_levels = Clock::now();
+      progress.message(std::string(context) + "measuring level errors");
+      LevelErrorOptions lo;
+      lo.levels = options.level_error_levels;
+      lo.poses = options.level_error_poses;
+      for (double r : options.lods) {
+        LodReport lod;
+        lod.ratio = r;
+        lod.splits = splits_for_triangle_count(chains[i], size_t(std::llround(r * double(nt))));
+        rep.lods.push_back(lod);
+        lo.extra_splits.push_back(lod.splits);
+      }
+      if (!measure_level_errors(chains[i], rep.skinned ? &skin_poses : nullptr, lo, &rep.levels, &error))
+        return fail(options.input + ": mesh '" + rep.name + "': " + error);
+      rep.radius = bounding_radius(src.geometry);
+      double previous = 1.0;
+      for (LodReport& lod : rep.lods) {
+        lod.error = error_for_splits(rep.levels, lod.splits);
+        lod_meshes[i].push_back(level_mesh(chains[i], lod.splits));
+        lod.triangles = uint32_t(lod_meshes[i].back().triangle_count());
+        // The share of the viewport height the bounding sphere covers when this level's error
+        // projects to lod_pixels: below it the level is good enough.
+        const double c = lod.error > 0 ? 2.0 * rep.radius * options.lod_pixels / (double(lod.error) * options.lod_viewport) : 1.0;
+        lod.coverage = std::min(previous, std::min(1.0, c));
+        previous = lod.coverage;
+        coverages[i].push_back(lod.coverage);
+      }
+      if (!rep.lods.empty()) coverages[i].push_back(0.0);
+      seconds_levels += seconds(t_levels, Clock::now());
+    }
     if (!rep.stats.reached_target) {
       char line[256];
       std::snprintf(line, sizeof(line),
@@ -128,23 +188,36 @@ int run_bake(const BakeOptions& options) {
   progress.set_context("");
   const auto t_simplified = Clock::now();
 
-  // Write.
+  // Write: every output staged, then all renamed into place.
   tinygltf::Model out;
-  if (!export_scene(model, scene, simplified, &out, &error, &warnings)) return fail(options.input + ": " + error);
-  if (!save_gltf(out, options.output, &error)) return fail(error);
+  if (options.lods.empty()) {
+    if (!export_scene(model, scene, simplified, &out, &error, &warnings)) return fail(options.input + ": " + error);
+  } else {
+    if (!export_lod_chain(model, scene, lod_meshes, coverages, &out, &error, &warnings))
+      return fail(options.input + ": " + error);
+  }
+  StagedFiles files;
+  std::string bytes;
+  if (!serialize_gltf(out, options.output, &bytes, &error) || !files.stage(options.output, bytes, &error)) return fail(error);
+  size_t stream_bytes = 0;
+  if (!options.stream.empty()) {
+    if (!encode_stream(model, scene, chains, [&] {
+          std::vector<std::vector<LevelError>> t;
+          for (const MeshReport& r : reports) t.push_back(r.levels);
+          return t;
+        }(), options.stream_chunk_bytes, &bytes, &error))
+      return fail(options.input + ": " + error);
+    stream_bytes = bytes.size();
+    if (!files.stage(options.stream, bytes, &error)) return fail(error);
+  }
   const auto t_written = Clock::now();
 
-  for (const std::string& w : warnings) progress.message("warning: " + w);
   size_t out_triangles = 0, in_vertices = 0, out_vertices = 0;
   for (const MeshReport& r : reports) {
     out_triangles += r.stats.output_triangle_count;
     in_vertices += r.stats.input_vertex_count;
     out_vertices += r.stats.output_vertex_count;
   }
-  char summary[256];
-  std::snprintf(summary, sizeof(summary), "%s: %zu -> %zu triangles, %zu -> %zu vertices in %.2f s", options.output.c_str(),
-                total_triangles, out_triangles, in_vertices, out_vertices, seconds(t_start, t_written));
-  progress.message(summary);
 
   if (!options.report.empty()) {
     nlohmann::json j;
@@ -168,6 +241,7 @@ int run_bake(const BakeOptions& options) {
                     {"pose_sampling", seconds(t_loaded, t_posed)},
                     {"quadrics", seconds_quadrics},
                     {"collapse", seconds_collapse},
+                    {"level_errors", seconds_levels},
                     {"write", seconds(t_simplified, t_written)},
                     {"total", seconds(t_start, t_written)}};
     nlohmann::json meshes = nlohmann::json::array();
@@ -184,10 +258,54 @@ int run_bake(const BakeOptions& options) {
                         {"locked_points", r.stats.locked_point_count},
                         {"max_error", r.stats.max_error},
                         {"seconds", {{"quadrics", r.stats.seconds_quadrics}, {"collapse", r.stats.seconds_collapse}}}});
+      if (!r.levels.empty()) {
+        nlohmann::json levels = nlohmann::json::array();
+        for (const LevelError& e : r.levels) levels.push_back({{"splits", e.splits}, {"triangles", e.triangles}, {"error", e.error}});
+        meshes.back()["levels"] = levels;
+        meshes.back()["bounding_radius"] = r.radius;
+      }
+      if (!r.lods.empty()) {
+        nlohmann::json lods = nlohmann::json::array();
+        lods.push_back({{"level", 0}, {"triangles", r.stats.input_triangle_count}, {"error", 0.0}, {"screen_coverage", 1.0}});
+        for (size_t k = 0; k < r.lods.size(); ++k)
+          lods.push_back({{"level", k + 1},
+                          {"ratio", r.lods[k].ratio},
+                          {"triangles", r.lods[k].triangles},
+                          {"error", r.lods[k].error},
+                          {"screen_coverage", r.lods[k].coverage}});
+        meshes.back()["lods"] = lods;
+      }
     }
     j["meshes"] = meshes;
     j["warnings"] = warnings;
-    if (!write_file_atomic(options.report, j.dump(2) + "\n", &error)) return fail(error);
+    if (!options.stream.empty()) j["stream"] = {{"path", options.stream}, {"bytes", stream_bytes}};
+    if (!options.lods.empty())
+      j["lod_selection"] = {{"pixels", options.lod_pixels}, {"viewport_height", options.lod_viewport}};
+    if (!files.stage(options.report, j.dump(2) + "\n", &error)) return fail(error);
+  }
+  if (!files.commit(&error)) return fail(error);
+
+  for (const std::string& w : warnings) progress.message("warning: " + w);
+  char summary[256];
+  if (options.lods.empty()) {
+    std::snprintf(summary, sizeof(summary), "%s: %zu -> %zu triangles, %zu -> %zu vertices in %.2f s",
+                  options.output.c_str(), total_triangles, out_triangles, in_vertices, out_vertices,
+                  seconds(t_start, t_written));
+  } else {
+    std::snprintf(summary, sizeof(summary), "%s: LOD chain, %zu triangles at LOD0 and %zu levels per mesh, in %.2f s",
+                  options.output.c_str(), total_triangles, options.lods.size(), seconds(t_start, t_written));
+  }
+  progress.message(summary);
+  for (const MeshReport& r : reports)
+    for (size_t k = 0; k < r.lods.size(); ++k) {
+      std::snprintf(summary, sizeof(summary), "  '%s' LOD%zu: %u triangles, pose-aware error %.4g, screen coverage %.4g",
+                    r.name.c_str(), k + 1, r.lods[k].triangles, double(r.lods[k].error), r.lods[k].coverage);
+      progress.message(summary);
+    }
+  if (!options.stream.empty()) {
+    std::snprintf(summary, sizeof(summary), "%s: %zu bytes, %zu meshes", options.stream.c_str(), stream_bytes,
+                  reports.size());
+    progress.message(summary);
   }
   return 0;
 }

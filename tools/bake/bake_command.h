@@ -4,11 +4,14 @@
 // `poselod bake IN -o OUT`: load a glTF, choose and sample the pose distribution, simplify every
 // triangle mesh of the default scene (skinned meshes with the chosen method, static meshes with
 // the bind pose), write the glTF with skins, animations, materials and textures kept, and
-// optionally a JSON report. Nothing is written unless the whole bake succeeds.
+// optionally a JSON report. With --stream, also the progressive stream (.plod); with --lods, the
+// glTF is a LOD chain (MSFT_lod) instead of one level. Nothing is written unless the whole bake
+// succeeds: all outputs are staged and renamed into place together.
 
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "pose_setup.h"
 #include "poselod/build/simplify_job.h"
@@ -32,6 +35,15 @@ struct BakeOptions {
   float border_weight = 1.0f;
   float regularize = 0.0f;      // point-quadric regularization weight (simplify_job.h)
   float fold_weight = 1.0f;     // fold constraint weight (simplify_job.h)
+  // Progressive output. Either makes the collapses go on to a small base mesh and measures each
+  // mesh's pose-aware level error table (measure/level_errors.h).
+  std::string stream;               // also write the .plod stream here
+  std::vector<double> lods;         // write OUTPUT as a glTF LOD chain with these ratios (decreasing)
+  float lod_pixels = 1.0f;          // screen error the MSFT_screencoverage values allow
+  float lod_viewport = 1080.0f;     // viewport height (pixels) those values assume
+  uint32_t level_error_levels = 20; // levels measured for the error table
+  uint32_t level_error_poses = 8;   // of the sampled poses, used to measure them
+  uint32_t stream_chunk_bytes = 64 * 1024;
   int threads = 0;              // 0: all hardware threads
   bool quiet = false;
 };

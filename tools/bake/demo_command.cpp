@@ -23,8 +23,10 @@ const char* kDemoHelp =
     "Writes the procedural demo character to DIR/figure.glb (default DIR: out) and bakes it to 10%\n"
     "of its triangles with --method dsd (the default, DIR/figure_dsd.glb), --method pose\n"
     "(DIR/figure_pose.glb) and --method static (DIR/figure_static.glb), with a JSON report for each\n"
-    "(DIR/*.report.json); then pictures of the four in the bind pose and bent (DIR/figure_{flat,random,area,error}.png) and their pose-aware error\n"
-    "(DIR/figure_measure.txt).\n";
+    "(DIR/*.report.json); a glTF LOD chain at 50, 25, 10 and 3% linked with MSFT_lod\n"
+    "(DIR/figure_lods.glb) and the progressive stream (DIR/figure.plod); then pictures of the\n"
+    "original and the three 10% bakes in the bind pose and bent (DIR/figure_{flat,random,area,error}.png)\n"
+    "and their pose-aware error (DIR/figure_measure.txt).\n";
 
 int run_demo(const DemoOptions& options) {
   if (mkdir(options.directory.c_str(), 0755) != 0 && errno != EEXIST) {
@@ -50,6 +52,17 @@ int run_demo(const DemoOptions& options) {
     bake.report = dir + "figure_" + to_string(method) + ".report.json";
     bake.ratio = 0.1;
     bake.method = method;
+    bake.quiet = options.quiet;
+    if (const int r = run_bake(bake); r != 0) return r;
+  }
+  {
+    // The progressive products: a glTF LOD chain (MSFT_lod) and the streaming file.
+    BakeOptions bake;
+    bake.input = dir + "figure.glb";
+    bake.output = dir + "figure_lods.glb";
+    bake.report = dir + "figure_lods.report.json";
+    bake.stream = dir + "figure.plod";
+    bake.lods = {0.5, 0.25, 0.1, 0.03};
     bake.quiet = options.quiet;
     if (const int r = run_bake(bake); r != 0) return r;
   }

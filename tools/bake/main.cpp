@@ -11,6 +11,7 @@
 #include "bake_command.h"
 #include "cli_args.h"
 #include "demo_command.h"
+#include "inspect/inspect_command.h"
 #include "measure/measure_command.h"
 #include "preview/preview_command.h"
 
@@ -27,9 +28,11 @@ const char* kMainHelp =
     "usage: poselod <command> [options]\n"
     "\n"
     "commands:\n"
-    "  bake IN.glb -o OUT.glb   simplify every mesh of a glTF (skinned ones over sampled poses)\n"
+    "  bake IN.glb -o OUT.glb   simplify every mesh of a glTF (skinned ones over sampled poses);\n"
+    "                           --lods for a glTF LOD chain, --stream for a progressive .plod\n"
     "  measure REF.glb CAND.glb  pose-aware surface distance between two files, over test poses\n"
     "  preview IN.glb OUT.png   pictures of one or more files in chosen poses\n"
+    "  inspect FILE.plod        print a progressive stream's header, levels and chunks; check it\n"
     "  demo [DIR]               write the procedural demo character to DIR (default out/), bake it\n"
     "                           with the pose and static methods, measure and picture them\n"
     "\n"
@@ -61,6 +64,7 @@ int main(int argc, char** argv) {
   if (command == "bake") return bake_main(args);
   if (command == "measure") return measure_main(args);
   if (command == "preview") return preview_main(args);
+  if (command == "inspect") return inspect_main(args);
   if (command == "demo") {
     DemoOptions options;
     for (const std::string& a : rest) {

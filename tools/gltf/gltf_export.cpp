@@ -14,11 +14,12 @@ namespace {
 
 constexpr int kNewBuffer = -1;  // buffer index of views that live in AccessorWriter bytes
 
-// Extensions known not to refer to accessors or buffer views by index (or handled here).
+// Extensions known not to refer to accessors or buffer views by index (or handled here). MSFT_lod
+// refers to nodes and materials, which are never renumbered (new ones are only appended).
 bool extension_is_safe(const std::string& name) {
   static const char* kSafe[] = {"KHR_materials_", "KHR_texture_transform", "KHR_lights_punctual", "KHR_texture_basisu",
                                 "EXT_texture_webp", "EXT_texture_avif", "KHR_mesh_quantization", "KHR_materials_variants",
-                                "KHR_xmp", "KHR_animation_pointer", "EXT_lights_image_based"};
+                                "KHR_xmp", "KHR_animation_pointer", "EXT_lights_image_based", "MSFT_lod"};
   for (const char* s : kSafe)
     if (name.rfind(s, 0) == 0) return true;
   return false;
@@ -89,11 +90,10 @@ void flat_frames(const SkinnedMesh& mesh, const std::vector<uint32_t>& corner_fa
   }
 }
 
-// New primitives for one simplified mesh.
-bool write_mesh(const tinygltf::Model& input, const MeshSource& source, const SkinnedMesh& mesh, tinygltf::Model* out,
-                AccessorWriter* writer, std::string* error, std::vector<std::string>* warnings) {
+// New primitives for one simplified mesh, written into out->meshes[dest].
+bool write_mesh(const tinygltf::Model& input, const MeshSource& source, const SkinnedMesh& mesh, size_t dest,
+                tinygltf::Model* out, AccessorWriter* writer, std::string* error, std::vector<std::string>* warnings) {
   const tinygltf::Mesh& in_mesh = input.meshes[size_t(source.mesh)];
-  tinygltf::Mesh& out_mesh = out->meshes[size_t(source.mesh)];
   std::vector<tinygltf::Primitive> primitives;
   const size_t nt = mesh.triangle_count();
   for (size_t si = 0; si < source.slots.size(); ++si) {
@@ -224,7 +224,7 @@ bool write_mesh(const tinygltf::Model& input, const MeshSource& source, const Sk
     *error = "mesh " + std::to_string(source.mesh) + " has no triangles left after simplification";
     return false;
   }
-  out_mesh.primitives = std::move(primitives);
+  out->meshes[dest].primitives = std::move(primitives);
   return true;
 }
 
@@ -370,6 +370,31 @@ bool pack_buffers(tinygltf::Model* model, const std::vector<unsigned char>& appe
   return true;
 }
 
+namespace {
+
+// Embeds URI images, then packs every buffer view into one buffer: the views `writer` made (the
+// ones after the input's) are placed from its bytes.
+bool finish_model(const tinygltf::Model& input, AccessorWriter* writer, tinygltf::Model* model, std::string* error,
+                  std::vector<std::string>* warnings) {
+  // Embed URI images; drop the decoded copy tinygltf kept for buffer-view images.
+  for (tinygltf::Image& img : model->images) {
+    if (img.bufferView < 0 && !img.image.empty()) {
+      if (img.mimeType.empty()) img.mimeType = sniff_mime(img.image, img.uri);
+      img.bufferView = writer->add_bytes(model, img.image.data(), img.image.size());
+      img.uri.clear();
+    } else if (img.bufferView < 0 && !img.uri.empty()) {
+      warnings->push_back("image '" + img.uri + "' could not be read; its URI is kept as it is");
+    }
+    img.image.clear();
+    img.as_is = false;
+  }
+  // Views created by the writer live in its bytes until pack_buffers places them.
+  for (size_t v = input.bufferViews.size(); v < model->bufferViews.size(); ++v) model->bufferViews[v].buffer = kNewBuffer;
+  return pack_buffers(model, writer->bytes(), error, warnings);
+}
+
+}  // namespace
+
 bool export_scene(const tinygltf::Model& input, const ImportedScene& scene, const std::vector<SkinnedMesh>& simplified,
                   tinygltf::Model* out, std::string* error, std::vector<std::string>* warnings) {
   if (simplified.size() != scene.meshes.size()) {
@@ -379,24 +404,79 @@ bool export_scene(const tinygltf::Model& input, const ImportedScene& scene, cons
   tinygltf::Model model = input;
   AccessorWriter writer;
   for (size_t i = 0; i < scene.meshes.size(); ++i)
-    if (!write_mesh(input, scene.meshes[i], simplified[i], &model, &writer, error, warnings)) return false;
+    if (!write_mesh(input, scene.meshes[i], simplified[i], size_t(scene.meshes[i].mesh), &model, &writer, error, warnings))
+      return false;
+  if (!finish_model(input, &writer, &model, error, warnings)) return false;
+  *out = std::move(model);
+  return true;
+}
 
-  // Embed URI images; drop the decoded copy tinygltf kept for buffer-view images.
-  for (tinygltf::Image& img : model.images) {
-    if (img.bufferView < 0 && !img.image.empty()) {
-      if (img.mimeType.empty()) img.mimeType = sniff_mime(img.image, img.uri);
-      img.bufferView = writer.add_bytes(&model, img.image.data(), img.image.size());
-      img.uri.clear();
-    } else if (img.bufferView < 0 && !img.uri.empty()) {
-      warnings->push_back("image '" + img.uri + "' could not be read; its URI is kept as it is");
-    }
-    img.image.clear();
-    img.as_is = false;
+bool export_lod_chain(const tinygltf::Model& input, const ImportedScene& scene,
+                      const std::vector<std::vector<SkinnedMesh>>& lods, const std::vector<std::vector<double>>& coverage,
+                      tinygltf::Model* out, std::string* error, std::vector<std::string>* warnings) {
+  if (lods.size() != scene.meshes.size() || coverage.size() != scene.meshes.size()) {
+    *error = "internal error: one LOD list per imported mesh expected";
+    return false;
   }
-  // Views created by the writer live in its bytes until pack_buffers places them.
-  const size_t first_new = input.bufferViews.size();
-  for (size_t v = first_new; v < model.bufferViews.size(); ++v) model.bufferViews[v].buffer = kNewBuffer;
-  if (!pack_buffers(&model, writer.bytes(), error, warnings)) return false;
+  tinygltf::Model model = input;
+  AccessorWriter writer;
+  const size_t input_nodes = model.nodes.size();
+  bool any = false;
+  for (size_t i = 0; i < scene.meshes.size(); ++i) {
+    const MeshSource& src = scene.meshes[i];
+    if (lods[i].empty()) continue;
+    if (coverage[i].size() != lods[i].size() + 1) {
+      *error = "internal error: one screen coverage per level expected";
+      return false;
+    }
+    std::vector<int> lod_meshes;
+    for (size_t k = 0; k < lods[i].size(); ++k) {
+      const size_t dest = model.meshes.size();
+      model.meshes.push_back(input.meshes[size_t(src.mesh)]);
+      tinygltf::Mesh& m = model.meshes.back();
+      m.name = (m.name.empty() ? "mesh" + std::to_string(src.mesh) : m.name) + "_LOD" + std::to_string(k + 1);
+      if (!write_mesh(input, src, lods[i][k], dest, &model, &writer, error, warnings)) return false;
+      lod_meshes.push_back(int(dest));
+    }
+    tinygltf::Value::Array cover;
+    for (double c : coverage[i]) cover.push_back(tinygltf::Value(c));
+    // Every node of the default scene that instances the mesh gets its chain of detached LOD nodes
+    // (outside the hierarchy, so loaders without MSFT_lod draw only the full mesh).
+    for (size_t n = 0; n < input_nodes; ++n) {
+      if (model.nodes[n].mesh != src.mesh || n >= scene.in_scene.size() || !scene.in_scene[n]) continue;
+      tinygltf::Value::Array ids;
+      for (size_t k = 0; k < lod_meshes.size(); ++k) {
+        tinygltf::Node lod;
+        const tinygltf::Node& base = model.nodes[n];
+        lod.name = (base.name.empty() ? "node" + std::to_string(n) : base.name) + "_LOD" + std::to_string(k + 1);
+        lod.mesh = lod_meshes[k];
+        lod.skin = base.skin;
+        lod.translation = base.translation;
+        lod.rotation = base.rotation;
+        lod.scale = base.scale;
+        lod.matrix = base.matrix;
+        lod.weights = base.weights;
+        ids.push_back(tinygltf::Value(int(model.nodes.size())));
+        model.nodes.push_back(std::move(lod));
+      }
+      tinygltf::Node& base = model.nodes[n];
+      tinygltf::Value::Object ext;
+      ext["ids"] = tinygltf::Value(ids);
+      base.extensions["MSFT_lod"] = tinygltf::Value(ext);
+      if (base.extras.IsObject() || base.extras.Type() == tinygltf::NULL_TYPE) {
+        tinygltf::Value::Object extras = base.extras.IsObject() ? base.extras.Get<tinygltf::Value::Object>()
+                                                                : tinygltf::Value::Object();
+        extras["MSFT_screencoverage"] = tinygltf::Value(cover);
+        base.extras = tinygltf::Value(extras);
+      } else {
+        warnings->push_back("node '" + base.name + "' has extras that are not an object; MSFT_screencoverage not written");
+      }
+      any = true;
+    }
+  }
+  if (any && std::find(model.extensionsUsed.begin(), model.extensionsUsed.end(), "MSFT_lod") == model.extensionsUsed.end())
+    model.extensionsUsed.push_back("MSFT_lod");
+  if (!finish_model(input, &writer, &model, error, warnings)) return false;
   *out = std::move(model);
   return true;
 }

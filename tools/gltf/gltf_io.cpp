@@ -138,7 +138,10 @@ bool load_gltf(const std::string& path, tinygltf::Model* out, std::string* error
   return true;
 }
 
-bool write_file_atomic(const std::string& path, const std::string& bytes, std::string* error) {
+namespace {
+
+// Writes `bytes` to a new flushed temporary file next to `path`; its name in `out_temp`.
+bool write_temporary(const std::string& path, const std::string& bytes, std::string* out_temp, std::string* error) {
   const size_t slash = path.rfind('/');
   const std::string dir = slash == std::string::npos ? std::string(".") : path.substr(0, slash);
   const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
@@ -169,15 +172,41 @@ bool write_file_atomic(const std::string& path, const std::string& bytes, std::s
     return false;
   }
   ::close(fd);
-  if (std::rename(name.data(), path.c_str()) != 0) {
-    *error = path + ": cannot rename the temporary file into place (" + std::strerror(errno) + ")";
-    ::unlink(name.data());
-    return false;
+  *out_temp = name.data();
+  return true;
+}
+
+}  // namespace
+
+bool write_file_atomic(const std::string& path, const std::string& bytes, std::string* error) {
+  StagedFiles files;
+  return files.stage(path, bytes, error) && files.commit(error);
+}
+
+StagedFiles::~StagedFiles() {
+  for (const auto& f : staged_) ::unlink(f.first.c_str());
+}
+
+bool StagedFiles::stage(const std::string& path, const std::string& bytes, std::string* error) {
+  std::string temp;
+  if (!write_temporary(path, bytes, &temp, error)) return false;
+  staged_.push_back({temp, path});
+  return true;
+}
+
+bool StagedFiles::commit(std::string* error) {
+  while (!staged_.empty()) {
+    const auto& f = staged_.front();
+    if (std::rename(f.first.c_str(), f.second.c_str()) != 0) {
+      *error = f.second + ": cannot rename the temporary file into place (" + std::strerror(errno) + ")";
+      return false;  // the rest are removed by the destructor
+    }
+    staged_.erase(staged_.begin());
   }
   return true;
 }
 
-bool save_gltf(const tinygltf::Model& model, const std::string& path, std::string* error) {
+bool serialize_gltf(const tinygltf::Model& model, const std::string& path, std::string* out, std::string* error) {
   tinygltf::TinyGLTF writer;
   writer.SetImageWriter(&no_image_write, nullptr);
   const bool json = ends_with(path, ".gltf");
@@ -186,7 +215,13 @@ bool save_gltf(const tinygltf::Model& model, const std::string& path, std::strin
     *error = path + ": cannot serialize the glTF";
     return false;
   }
-  return write_file_atomic(path, stream.str(), error);
+  *out = stream.str();
+  return true;
+}
+
+bool save_gltf(const tinygltf::Model& model, const std::string& path, std::string* error) {
+  std::string bytes;
+  return serialize_gltf(model, path, &bytes, error) && write_file_atomic(path, bytes, error);
 }
 
 }  // namespace poselod

@@ -26,4 +26,25 @@ bool save_gltf(const tinygltf::Model& model, const std::string& path, std::strin
 // Writes `bytes` to `path` through a temporary file in the same folder and a rename.
 bool write_file_atomic(const std::string& path, const std::string& bytes, std::string* error);
 
+// The glTF as the bytes save_gltf would write (.glb, or JSON for a path ending in ".gltf").
+bool serialize_gltf(const tinygltf::Model& model, const std::string& path, std::string* out, std::string* error);
+
+// Several outputs that appear together or not at all: stage() writes each to a flushed
+// temporary file next to its target; commit() renames them all into place (in one folder a
+// rename does not fail short of a vanished folder; if one does, the ones before it stay). Files staged but
+// not committed (an error, or the object destroyed first) are removed, leaving any previous
+// outputs untouched.
+class StagedFiles {
+ public:
+  StagedFiles() = default;
+  StagedFiles(const StagedFiles&) = delete;
+  StagedFiles& operator=(const StagedFiles&) = delete;
+  ~StagedFiles();
+  bool stage(const std::string& path, const std::string& bytes, std::string* error);
+  bool commit(std::string* error);
+
+ private:
+  std::vector<std::pair<std::string, std::string>> staged_;  // temporary name, target
+};
+
 }  // namespace poselod

@@ -1,0 +1,233 @@
+// SPDX-License-Identifier: MIT
+// bake --lods (glTF LOD chain with MSFT_lod), bake --stream (.plod) and inspect.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "gltf/gltf_import.h"
+#include "gltf/gltf_io.h"
+#include "poselod/playback/lod_select.h"
+#include "poselod/playback/plod_decoder.h"
+#include "procedural/procedural_gltf.h"
+#include "support/test_support.h"
+
+using namespace poselod;
+
+namespace {
+
+std::string figure_file(const std::string& dir, size_t resolution = 32) {
+  const std::string path = dir + "/figure.glb";
+  std::string error;
+  REQUIRE(write_rig_gltf(make_figure(FigureOptions{resolution, 2}), path, &error));
+  return path;
+}
+
+tinygltf::Model load(const std::string& path) {
+  tinygltf::Model m;
+  std::string error;
+  std::vector<std::string> warnings;
+  REQUIRE(load_gltf(path, &m, &error, &warnings));
+  return m;
+}
+
+size_t mesh_triangles(const tinygltf::Model& m, int mesh) {
+  size_t n = 0;
+  for (const auto& p : m.meshes[size_t(mesh)].primitives) n += m.accessors[size_t(p.indices)].count / 3;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("bake --lods writes a glTF LOD chain linked with MSFT_lod", "[tools][bake][lods]") {
+  const std::string dir = test::temp_dir("bake_lods");
+  const std::string in = figure_file(dir);
+  std::string output;
+  REQUIRE(test::run_poselod({"bake", in, "-o", dir + "/lods.glb", "--lods", "0.5,0.25,0.1,0.03", "--report",
+                             dir + "/r.json", "--quiet"},
+                            &output) == 0);
+  const tinygltf::Model a = load(in), b = load(dir + "/lods.glb");
+  REQUIRE(std::count(b.extensionsUsed.begin(), b.extensionsUsed.end(), "MSFT_lod") == 1);
+  CHECK(std::count(b.extensionsRequired.begin(), b.extensionsRequired.end(), "MSFT_lod") == 0);
+  // LOD0 is the input, unchanged: same nodes first, same mesh geometry.
+  REQUIRE(b.nodes.size() == a.nodes.size() + 4);
+  REQUIRE(b.meshes.size() == a.meshes.size() + 4);
+  for (size_t n = 0; n < a.nodes.size(); ++n) CHECK(b.nodes[n].name == a.nodes[n].name);
+  const size_t full = mesh_triangles(a, 0);
+  CHECK(mesh_triangles(b, 0) == full);
+  CHECK(b.accessors[size_t(b.meshes[0].primitives[0].attributes.at("POSITION"))].count ==
+        a.accessors[size_t(a.meshes[0].primitives[0].attributes.at("POSITION"))].count);
+
+  size_t base = a.nodes.size();
+  for (size_t n = 0; n < a.nodes.size(); ++n) {
+    const tinygltf::Node& node = b.nodes[n];
+    if (node.mesh < 0) {
+      CHECK(node.extensions.count("MSFT_lod") == 0);
+      continue;
+    }
+    REQUIRE(node.extensions.count("MSFT_lod") == 1);
+    const tinygltf::Value& ids = node.extensions.at("MSFT_lod").Get("ids");
+    REQUIRE(ids.ArrayLen() == 4);
+    const tinygltf::Value& cover = node.extras.Get("MSFT_screencoverage");
+    REQUIRE(cover.ArrayLen() == 5);
+    double previous = 1.0;
+    const double ratios[] = {0.5, 0.25, 0.1, 0.03};
+    size_t previous_triangles = full;
+    for (int k = 0; k < 4; ++k) {
+      const int id = ids.Get(k).GetNumberAsInt();
+      REQUIRE(id >= int(a.nodes.size()));
+      REQUIRE(id < int(b.nodes.size()));
+      CHECK(id == int(base++));
+      const tinygltf::Node& lod = b.nodes[size_t(id)];
+      CHECK(lod.skin == node.skin);  // one skeleton and skin for every level
+      CHECK(lod.mesh >= int(a.meshes.size()));
+      CHECK(lod.children.empty());
+      const size_t t = mesh_triangles(b, lod.mesh);
+      CHECK(t <= size_t(std::llround(ratios[k] * double(full))));
+      CHECK(t >= size_t(0.9 * ratios[k] * double(full)));
+      CHECK(t < previous_triangles);
+      previous_triangles = t;
+      // Skinned: joints and weights on every level.
+      CHECK(b.meshes[size_t(lod.mesh)].primitives[0].attributes.count("JOINTS_0") == 1);
+      CHECK(b.meshes[size_t(lod.mesh)].primitives[0].attributes.count("WEIGHTS_0") == 1);
+      const double c = cover.Get(k).GetNumberAsDouble();
+      CHECK(c > 0.0);
+      CHECK(c <= previous);
+      previous = c;
+    }
+    CHECK(cover.Get(4).GetNumberAsDouble() == 0.0);
+  }
+  // LOD nodes sit outside the hierarchy: loaders without MSFT_lod draw only LOD0.
+  std::set<int> reachable;
+  std::vector<int> stack(b.scenes[0].nodes.begin(), b.scenes[0].nodes.end());
+  while (!stack.empty()) {
+    const int n = stack.back();
+    stack.pop_back();
+    reachable.insert(n);
+    for (int c : b.nodes[size_t(n)].children) stack.push_back(c);
+  }
+  for (size_t n = a.nodes.size(); n < b.nodes.size(); ++n) CHECK(reachable.count(int(n)) == 0);
+  // The chain imports as a valid skinned scene (LOD0 only), and the report gives each level's error.
+  ImportedScene scene;
+  std::string error;
+  REQUIRE(import_scene(b, &scene, &error));
+  const nlohmann::json r = nlohmann::json::parse(test::read_file(dir + "/r.json"));
+  const nlohmann::json& lods = r["meshes"][0]["lods"];
+  REQUIRE(lods.size() == 5);
+  for (size_t k = 1; k < 5; ++k) {
+    CHECK(lods[k]["error"] >= lods[k - 1]["error"]);
+    CHECK(lods[k]["triangles"] == mesh_triangles(b, b.nodes[a.nodes.size() + k - 1].mesh));
+    // coverage = min(1, 2 R px / (e H)), made non-increasing.
+    const double radius = r["meshes"][0]["bounding_radius"], e = lods[k]["error"];
+    const double c = std::min(1.0, 2.0 * radius * 1.0 / (e * 1080.0));
+    CHECK(double(lods[k]["screen_coverage"]) <= c + 1e-9);
+  }
+}
+
+TEST_CASE("bake --stream writes a .plod that decodes to the bake's progressive mesh", "[tools][bake][stream]") {
+  const std::string dir = test::temp_dir("bake_stream");
+  const std::string in = figure_file(dir);
+  std::string output;
+  for (const char* threads : {"1", "2"})
+    REQUIRE(test::run_poselod({"bake", in, "-o", dir + "/t" + threads + ".glb", "--stream", dir + "/t" + threads + ".plod",
+                               "--lods", "0.3,0.05", "--threads", threads, "--report", dir + "/r.json", "--quiet",
+                               "--stream-chunk", "4096"},
+                              &output) == 0);
+  // Byte-identical for any thread count.
+  const std::string bytes = test::read_file(dir + "/t1.plod");
+  CHECK(bytes == test::read_file(dir + "/t2.plod"));
+  CHECK(test::read_file(dir + "/t1.glb") == test::read_file(dir + "/t2.glb"));
+
+  PlodDecoder d;
+  REQUIRE(d.feed(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()) == Status::kOk);
+  REQUIRE(d.complete());
+  CHECK(d.chunks_received() > 20);  // small chunks
+  const tinygltf::Model a = load(in);
+  REQUIRE(d.skins().size() == a.skins.size());
+  REQUIRE(d.skins()[0].joints.size() == a.skins[0].joints.size());
+  for (size_t j = 0; j < a.skins[0].joints.size(); ++j)
+    CHECK(d.skins()[0].joints[j] == a.nodes[size_t(a.skins[0].joints[j])].name);
+  REQUIRE(d.mesh_count() == 1);
+  const PlodMeshInfo& info = d.mesh_info(0);
+  CHECK(info.name == a.meshes[0].name);
+  CHECK(info.skin == 0);
+  CHECK(info.triangle_count == mesh_triangles(a, 0));
+  const ProgressiveMeshView v = d.view(0);
+  REQUIRE(v.validate() == Status::kOk);
+  CHECK(v.base_triangle_count() < 100);
+  // The level table is the report's, measured, monotone, ending at the full mesh.
+  const nlohmann::json r = nlohmann::json::parse(test::read_file(dir + "/r.json"));
+  const nlohmann::json& levels = r["meshes"][0]["levels"];
+  REQUIRE(info.levels.size() == levels.size());
+  for (size_t l = 0; l < info.levels.size(); ++l) {
+    CHECK(info.levels[l].splits == levels[l]["splits"]);
+    CHECK(info.levels[l].error == float(levels[l]["error"]));
+  }
+  CHECK(info.levels.back().splits == v.split_count);
+  CHECK(info.levels.back().error == 0.0f);
+  CHECK(info.levels.size() >= 15);
+  // The LOD levels are measured levels of the same table.
+  for (const auto& lod : r["meshes"][0]["lods"]) {
+    if (lod["level"] == 0) continue;
+    CHECK(std::any_of(info.levels.begin(), info.levels.end(),
+                      [&](const LevelError& e) { return e.triangles == lod["triangles"] && e.error == float(lod["error"]); }));
+  }
+  // Playback reaches every level the table names.
+  std::vector<uint32_t> indices(size_t(v.triangle_count()) * 3);
+  std::vector<float> floats(size_t(v.vertex_count) * v.float_stride);
+  ProgressivePlayback p;
+  REQUIRE(p.reset(v, {indices, floats, {}, {}}) == Status::kOk);
+  for (const LevelError& e : info.levels) {
+    p.set_split_count(e.splits);
+    CHECK(p.triangle_count() == e.triangles);
+  }
+  // The stream inspects clean.
+  REQUIRE(test::run_poselod({"inspect", dir + "/t1.plod"}, &output) == 0);
+  CHECK(output.find("stream valid") != std::string::npos);
+  CHECK(output.find("levels (pose-aware error") != std::string::npos);
+  CHECK(output.find(a.meshes[0].name) != std::string::npos);
+}
+
+TEST_CASE("inspect names what is wrong with a stream", "[tools][inspect]") {
+  const std::string dir = test::temp_dir("inspect");
+  const std::string in = figure_file(dir, 24);
+  std::string output;
+  REQUIRE(test::run_poselod({"bake", in, "-o", dir + "/o.glb", "--stream", dir + "/s.plod", "--quiet"}, &output) == 0);
+  const std::string bytes = test::read_file(dir + "/s.plod");
+  test::write_file(dir + "/cut.plod", bytes.substr(0, bytes.size() / 2));
+  CHECK(test::run_poselod({"inspect", dir + "/cut.plod"}, &output) == 1);
+  CHECK(output.find("truncated") != std::string::npos);
+  std::string flipped = bytes;
+  flipped[bytes.size() / 3] = char(flipped[bytes.size() / 3] ^ 0x10);
+  test::write_file(dir + "/flip.plod", flipped);
+  CHECK(test::run_poselod({"inspect", dir + "/flip.plod"}, &output) == 1);
+  CHECK(output.find("checksum") != std::string::npos);
+  CHECK(output.find("MISMATCH") != std::string::npos);
+  CHECK(test::run_poselod({"inspect", in}, &output) == 1);
+  CHECK(output.find("not a .plod") != std::string::npos);
+  CHECK(test::run_poselod({"inspect", dir + "/missing.plod"}, &output) == 1);
+  CHECK(output.find("cannot open") != std::string::npos);
+  CHECK(test::run_poselod({"inspect"}, &output) == 2);
+  CHECK(test::run_poselod({"inspect", dir + "/s.plod", "--quiet"}, &output) == 0);
+  CHECK(output.empty());
+}
+
+TEST_CASE("bake --lods and --stream reject bad usage and write nothing on failure", "[tools][bake][bad-input]") {
+  const std::string dir = test::temp_dir("bake_lods_bad");
+  const std::string in = figure_file(dir, 16);
+  std::string output;
+  CHECK(test::run_poselod({"bake", in, "-o", dir + "/o.glb", "--lods", "0.5,0.7"}, &output) == 2);
+  CHECK(output.find("decreasing") != std::string::npos);
+  CHECK(test::run_poselod({"bake", in, "-o", dir + "/o.glb", "--lods", "1.5"}, &output) == 2);
+  CHECK(test::run_poselod({"bake", in, "-o", dir + "/o.glb", "--lods", "0.5,,0.1"}, &output) == 2);
+  CHECK(test::run_poselod({"bake", in, "-o", dir + "/o.glb", "--stream", dir + "/o.glb"}, &output) == 2);
+  CHECK(test::run_poselod({"bake", in, "-o", dir + "/o.glb", "--lod-pixels", "0"}, &output) == 2);
+  // The stream cannot be written: neither output appears.
+  CHECK(test::run_poselod({"bake", in, "-o", dir + "/o.glb", "--stream", dir + "/no/such/dir/s.plod"}, &output) == 1);
+  CHECK(output.find("s.plod") != std::string::npos);
+  CHECK(!test::file_exists(dir + "/o.glb"));
+  for (const std::string& f : test::list_dir(dir)) CHECK(f.find(".tmp-") == std::string::npos);
+}

@@ -1,0 +1,45 @@
+// SPDX-License-Identifier: MIT
+#include "stream_export.h"
+
+#include "poselod/build/plod_writer.h"
+
+namespace poselod {
+
+bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, const std::vector<ProgressiveMeshData>& progressive,
+                   const std::vector<std::vector<LevelError>>& levels, uint32_t chunk_bytes, std::string* out,
+                   std::string* error) {
+  std::vector<PlodSkinSource> skins;
+  for (const Skin& skin : scene.skeleton.skins) {
+    PlodSkinSource s;
+    for (size_t j = 0; j < skin.joints.size(); ++j) {
+      s.joints.push_back(scene.skeleton.nodes[skin.joints[j]].name);
+      float m[16];
+      skin.inverse_bind[j].to_column_major(m);
+      s.inverse_bind.insert(s.inverse_bind.end(), m, m + 16);
+    }
+    skins.push_back(std::move(s));
+  }
+  std::vector<PlodMeshSource> meshes;
+  for (size_t i = 0; i < scene.meshes.size(); ++i) {
+    const MeshSource& src = scene.meshes[i];
+    PlodMeshSource m;
+    m.name = model.meshes[size_t(src.mesh)].name;
+    if (src.node >= 0) m.node = model.nodes[size_t(src.node)].name;
+    m.skin = src.skin;
+    m.data = &progressive[i];
+    m.levels = levels[i];
+    meshes.push_back(std::move(m));
+  }
+  PlodWriteOptions options;
+  options.chunk_bytes = chunk_bytes;
+  std::vector<uint8_t> bytes;
+  std::string message;
+  if (write_plod(skins, meshes, options, &bytes, &message) != Status::kOk) {
+    *error = "cannot write the stream: " + message;
+    return false;
+  }
+  out->assign(bytes.begin(), bytes.end());
+  return true;
+}
+
+}  // namespace poselod

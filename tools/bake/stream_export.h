@@ -1,0 +1,25 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// The `.plod` stream of a bake: the imported scene's skins (joint node names and inverse bind
+// matrices) and each mesh's progressive mesh and measured level table, named after the glTF
+// mesh and the node that instances it.
+
+#include <string>
+#include <vector>
+
+#include <tiny_gltf.h>
+
+#include "gltf/gltf_import.h"
+#include "poselod/build/progressive_mesh_data.h"
+#include "poselod/playback/lod_select.h"
+
+namespace poselod {
+
+// `progressive[i]` and `levels[i]` belong to scene.meshes[i]. Fails (message in `error`) if the
+// writer refuses the data.
+bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, const std::vector<ProgressiveMeshData>& progressive,
+                   const std::vector<std::vector<LevelError>>& levels, uint32_t chunk_bytes, std::string* out,
+                   std::string* error);
+
+}  // namespace poselod

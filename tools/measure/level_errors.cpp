@@ -1,0 +1,150 @@
+// SPDX-License-Identifier: MIT
+#include "level_errors.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "surface_distance.h"
+
+namespace poselod {
+namespace {
+
+uint32_t triangles_at(const ProgressiveMeshData& d, uint32_t splits) {
+  uint32_t base = 0;
+  for (uint32_t c : d.base_triangle_counts) base += c;
+  return base + d.split_triangle_offsets[splits];
+}
+
+// Linear blend skinning of a level's positions into one pose.
+std::vector<float> skin_level(const SkinnedMesh& m, const SkinningPoses* poses, size_t pose) {
+  const size_t nv = m.vertex_count();
+  std::vector<float> out(nv * 3);
+  for (size_t v = 0; v < nv; ++v) {
+    const double p[3] = {m.x[v], m.y[v], m.z[v]};
+    double q[3] = {0, 0, 0};
+    if (!poses || m.influence_count == 0) {
+      q[0] = p[0], q[1] = p[1], q[2] = p[2];
+    } else {
+      for (uint32_t s = 0; s < m.influence_count; ++s) {
+        const double w = m.weights[s][v];
+        if (w == 0) continue;
+        const float* k = poses->matrix(pose, m.joints[s][v]);
+        for (int r = 0; r < 3; ++r) q[r] += w * (k[r * 4] * p[0] + k[r * 4 + 1] * p[1] + k[r * 4 + 2] * p[2] + k[r * 4 + 3]);
+      }
+    }
+    for (int r = 0; r < 3; ++r) out[v * 3 + size_t(r)] = float(q[r]);
+  }
+  return out;
+}
+
+// Area samples plus (a capped, evenly strided subset of) the vertices the triangles use.
+std::vector<float> probe_points(const std::vector<float>& positions, const std::vector<uint32_t>& indices, size_t samples,
+                                uint64_t seed) {
+  std::vector<float> points = sample_surface(positions, indices, samples, seed);
+  std::vector<uint8_t> used(positions.size() / 3, 0);
+  for (uint32_t i : indices) used[i] = 1;
+  std::vector<uint32_t> vertices;
+  for (uint32_t v = 0; v < used.size(); ++v)
+    if (used[v]) vertices.push_back(v);
+  const size_t take = std::min(vertices.size(), samples);
+  for (size_t k = 0; k < take; ++k) {
+    const uint32_t v = vertices[k * vertices.size() / take];
+    points.insert(points.end(), &positions[size_t(v) * 3], &positions[size_t(v) * 3 + 3]);
+  }
+  return points;
+}
+
+double max_distance(const std::vector<float>& points, const SurfaceIndex& index) {
+  std::vector<float> d(points.size() / 3);
+  index.distances(points.data(), d.size(), d.data());
+  double m = 0;
+  for (float x : d) m = std::max(m, double(x));
+  return m;
+}
+
+double diagonal(const std::vector<float>& positions) {
+  float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (size_t i = 0; i < positions.size(); ++i) {
+    lo[i % 3] = std::min(lo[i % 3], positions[i]);
+    hi[i % 3] = std::max(hi[i % 3], positions[i]);
+  }
+  double d2 = 0;
+  for (int k = 0; k < 3; ++k) d2 += double(hi[k] - lo[k]) * double(hi[k] - lo[k]);
+  return std::sqrt(d2);
+}
+
+}  // namespace
+
+uint32_t splits_for_triangle_count(const ProgressiveMeshData& data, size_t triangles) {
+  uint32_t lo = 0, hi = data.split_count;  // answer in [lo, hi]
+  if (triangles_at(data, 0) > triangles) return 0;
+  while (lo < hi) {
+    const uint32_t mid = lo + (hi - lo + 1) / 2;
+    if (triangles_at(data, mid) <= triangles)
+      lo = mid;
+    else
+      hi = mid - 1;
+  }
+  return lo;
+}
+
+std::vector<uint32_t> log_uniform_levels(const ProgressiveMeshData& data, uint32_t count) {
+  std::vector<uint32_t> out = {0, data.split_count};
+  const double t0 = std::max(1u, triangles_at(data, 0)), t1 = std::max(1u, triangles_at(data, data.split_count));
+  for (uint32_t i = 1; i + 1 < count; ++i) {
+    const double t = t0 * std::pow(t1 / t0, double(i) / double(count - 1));
+    out.push_back(splits_for_triangle_count(data, size_t(std::llround(t))));
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+bool measure_level_errors(const ProgressiveMeshData& data, const SkinningPoses* poses, const LevelErrorOptions& options,
+                          std::vector<LevelError>* out, std::string* error) {
+  out->clear();
+  std::vector<uint32_t> levels = log_uniform_levels(data, std::max(2u, options.levels));
+  for (uint32_t s : options.extra_splits) levels.push_back(std::min(s, data.split_count));
+  std::sort(levels.begin(), levels.end());
+  levels.erase(std::unique(levels.begin(), levels.end()), levels.end());
+
+  std::vector<size_t> pose_ids;
+  const size_t available = poses ? poses->pose_count : 1;
+  const size_t take = std::min<size_t>(available, std::max(1u, options.poses));
+  for (size_t k = 0; k < take; ++k) pose_ids.push_back(k * available / take);
+
+  const SkinnedMesh full = level_mesh(data, data.split_count);
+  if (full.triangle_count() == 0) {
+    *error = "the progressive mesh has no triangles";
+    return false;
+  }
+  std::vector<SkinnedMesh> meshes;
+  for (uint32_t s : levels) meshes.push_back(s == data.split_count ? SkinnedMesh() : level_mesh(data, s));
+  std::vector<double> worst(levels.size(), 0.0);
+  for (size_t p : pose_ids) {
+    const std::vector<float> ref = skin_level(full, poses, p);
+    SurfaceIndex ref_index;
+    if (!ref_index.build(ref, full.indices, error)) return false;
+    const std::vector<float> ref_points = probe_points(ref, full.indices, options.samples, options.seed + p);
+    for (size_t l = 0; l < levels.size(); ++l) {
+      if (levels[l] == data.split_count) continue;
+      if (meshes[l].triangle_count() == 0) {  // nothing left: as far off as the whole mesh is wide
+        worst[l] = std::max(worst[l], diagonal(ref));
+        continue;
+      }
+      const std::vector<float> pos = skin_level(meshes[l], poses, p);
+      SurfaceIndex index;
+      if (!index.build(pos, meshes[l].indices, error)) return false;
+      const std::vector<float> points = probe_points(pos, meshes[l].indices, options.samples, options.seed + p + 7919);
+      const double h = std::max(max_distance(points, ref_index), max_distance(ref_points, index));
+      worst[l] = std::max(worst[l], h);
+    }
+  }
+  // Monotone: from the full mesh down, a coarser level keeps at least the error of finer ones.
+  for (size_t l = levels.size() - 1; l-- > 0;) worst[l] = std::max(worst[l], worst[l + 1]);
+  for (size_t l = 0; l < levels.size(); ++l)
+    out->push_back({levels[l], triangles_at(data, levels[l]), levels[l] == data.split_count ? 0.0f : float(worst[l])});
+  return true;
+}
+
+}  // namespace poselod

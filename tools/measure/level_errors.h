@@ -1,0 +1,48 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// The per-level pose-aware error table of a progressive mesh, measured (not estimated from the
+// quadrics): at a few dozen levels spread log-uniformly in triangle count between the base and
+// the full mesh (plus any levels the caller asks for), the two-sided Hausdorff distance between
+// that level and the full mesh, each skinned into each of a subset of the bake's sampled poses,
+// taking the worst pose. Then made monotone: a coarser level never reports less error than a
+// finer one (a running max from the full mesh down).
+//
+// Each side of a distance uses `samples` area samples plus its vertices (all of them up to
+// `samples`, else an evenly strided subset of that many), measured to the exact closest point of
+// the other side (Embree point queries). Distances are in the mesh's model units (the bind-pose
+// space its positions are given in). Deterministic for any thread count.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "poselod/build/progressive_mesh_data.h"
+#include "poselod/build/skinning_poses.h"
+#include "poselod/playback/lod_select.h"
+
+namespace poselod {
+
+struct LevelErrorOptions {
+  uint32_t levels = 20;      // log-uniform levels measured between base and full
+  uint32_t poses = 8;        // of the given poses: this many, evenly spaced (all if fewer)
+  size_t samples = 3000;     // area samples per surface, level and pose
+  uint64_t seed = 1;
+  std::vector<uint32_t> extra_splits;  // levels (split counts) to measure as well
+};
+
+// `poses`: the bake's skinning poses for this mesh's skin, or null for a static mesh (measured in
+// the bind pose). Returns the table from the base (splits 0) to the full mesh (error 0), splits
+// increasing, error non-increasing. Fails (message in `error`) if the mesh is empty or a level
+// cannot be indexed.
+bool measure_level_errors(const ProgressiveMeshData& data, const SkinningPoses* poses, const LevelErrorOptions& options,
+                          std::vector<LevelError>* out, std::string* error);
+
+// The split counts log-uniform in triangle count that measure_level_errors uses (0 and
+// split_count included, ascending, unique).
+std::vector<uint32_t> log_uniform_levels(const ProgressiveMeshData& data, uint32_t count);
+
+// Most splits whose level has at most `triangles` triangles.
+uint32_t splits_for_triangle_count(const ProgressiveMeshData& data, size_t triangles);
+
+}  // namespace poselod
