@@ -110,3 +110,32 @@ TEST_CASE("LOD selection: the batch form equals the one-instance form", "[lod]")
   for (size_t i = 0; i < n; ++i)
     REQUIRE(out[i] == select_splits(t, allowed_error(distances[i], camera, 1.5f), current[i], 0.1f));
 }
+
+TEST_CASE("LOD selection: the batch form equals the one-instance form bit for bit over many distances", "[lod]") {
+  // Log-uniform distances hit interpolated split counts at every rounding boundary; the batch must
+  // compute the allowed error exactly as allowed_error does. Tables with flat stretches, one and
+  // no entry.
+  const std::vector<LevelError> full = table();
+  const std::vector<LevelError> one{{7, 100, 0.1f}};
+  const std::vector<LevelError> none;
+  const LodCamera camera{1.0f, 1080.0f};
+  std::mt19937 rng(5);
+  const size_t n = 200000;
+  std::vector<float> distances(n);
+  std::vector<uint32_t> current(n), out(n);
+  for (size_t i = 0; i < n; ++i) {
+    distances[i] = 0.05f * std::pow(10000.0f, float(rng() >> 8) / 16777216.0f);
+    current[i] = rng() % 9001;
+  }
+  distances[0] = 0.0f;
+  for (const std::vector<LevelError>* t : {&full, &one, &none}) {
+    for (float threshold : {1.0f, 0.7f}) {
+      select_splits_batch(*t, camera, threshold, 0.1f, distances, current, out);
+      size_t differ = 0;
+      for (size_t i = 0; i < n; ++i)
+        differ += out[i] != select_splits(*t, allowed_error(distances[i], camera, threshold), current[i], 0.1f);
+      CAPTURE(t->size(), threshold);
+      CHECK(differ == 0);
+    }
+  }
+}
