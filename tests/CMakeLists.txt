@@ -59,3 +59,4 @@ add_library(poselod_header_check OBJECT ${header_sources})
 target_link_libraries(poselod_header_check PRIVATE poselod_base poselod_warnings)
 add_test(NAME headers_compile_alone
   COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target poselod_header_check)
+add_subdirectory(fuzz)
