@@ -115,7 +115,7 @@ size_t split_bytes(const ProgressiveMeshData& d, uint32_t s) {
   const size_t nt = d.split_triangle_offsets[s + 1] - d.split_triangle_offsets[s];
   const size_t nc = d.split_corner_offsets[s + 1] - d.split_corner_offsets[s];
   const size_t nu = d.split_update_offsets[s + 1] - d.split_update_offsets[s];
-  return 16 + nv * (4 + stride * 4 + slots * 6) + nt * 16 + nc * 12 + nu * (4 + 2 * (stride * 4 + slots * 6)) + 4;
+  return 16 + nv * (4 + stride * 4 + slots * 6) + nt * 16 + nc * 8 + nu * (4 + stride * 4 + slots * 6) + 4;
 }
 
 std::vector<uint8_t> splits_payload(const ProgressiveMeshData& d, uint32_t first, uint32_t count) {
@@ -140,15 +140,12 @@ std::vector<uint8_t> splits_payload(const ProgressiveMeshData& d, uint32_t first
   w.words(d.vertex_weights.data() + (bv + v0) * slots, (v1 - v0) * slots);
   w.words(d.added_triangle_slots.data() + t0, t1 - t0);
   w.words(d.added_triangle_indices.data() + t0 * 3, (t1 - t0) * 3);
+  // The coarse side of corners and updates is what the level before holds: readers rebuild it.
   w.words(d.corner_index.data() + c0, c1 - c0);
-  w.words(d.corner_coarse.data() + c0, c1 - c0);
   w.words(d.corner_fine.data() + c0, c1 - c0);
   w.words(d.update_vertex.data() + u0, u1 - u0);
-  w.words(d.update_coarse_floats.data() + u0 * stride, (u1 - u0) * stride);
   w.words(d.update_fine_floats.data() + u0 * stride, (u1 - u0) * stride);
-  w.halves(d.update_coarse_joints.data() + u0 * slots, (u1 - u0) * slots);
   w.halves(d.update_fine_joints.data() + u0 * slots, (u1 - u0) * slots);
-  w.words(d.update_coarse_weights.data() + u0 * slots, (u1 - u0) * slots);
   w.words(d.update_fine_weights.data() + u0 * slots, (u1 - u0) * slots);
   w.words(d.split_error.data() + first, count);
   return w.b;

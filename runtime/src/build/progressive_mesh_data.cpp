@@ -16,6 +16,7 @@ ProgressiveMeshView ProgressiveMeshData::view() const {
   v.split_count = split_count;
   v.float_stride = float_stride;
   v.influence_count = influence_count;
+  v.joint_count = joint_count;
   v.material_offsets = material_offsets;
   v.base_triangle_counts = base_triangle_counts;
   v.base_indices = base_indices;

@@ -13,6 +13,7 @@ namespace {
 constexpr uint32_t kMaxMeshes = 1024, kMaxSkins = 1024, kMaxJoints = 65536, kMaxString = 4096;
 constexpr uint32_t kMaxCount = 1u << 28;  // any element count
 constexpr uint32_t kMaxChunk = 1u << 30;
+constexpr uint32_t kEntry = 0xFFFFFFFFu;
 
 uint32_t align4(uint32_t n) { return (n + 3u) & ~3u; }
 
@@ -171,6 +172,10 @@ Status PlodDecoder::chunk() {
       for (PlodSkin& skin : skins_) {
         const uint32_t joints = r.u32();
         if (!r.ok || joints > kMaxJoints) return fail(Status::kCorruptData, "bad skin joint count");
+        // A joint: its matrix, its name's bytes (at most the payload) and the string object.
+        const size_t bytes = size_t(joints) * (64 + sizeof(std::string));
+        if (bytes > limit_ - used_ || n > limit_ - used_ - bytes) return fail(Status::kOutOfMemory, "skins exceed the memory limit");
+        used_ += bytes;
         skin.joints.resize(joints);
         for (std::string& name : skin.joints)
           if (!r.string(&name)) return fail(Status::kCorruptData, "bad joint name");
@@ -178,6 +183,8 @@ Status PlodDecoder::chunk() {
         if (!r.words(skin.inverse_bind.data(), uint64_t(joints) * 16) || !finite_all(skin.inverse_bind.data(), skin.inverse_bind.size()))
           return fail(Status::kCorruptData, "bad inverse bind matrices");
       }
+      used_ += n;  // joint names
+      if (r.pos != n) return fail(Status::kCorruptData, "SKINS chunk longer than its skins");
       return Status::kOk;
     }
     case PlodChunk::kMesh: return mesh_chunk(meshes_[chunk_mesh_], p, n);
@@ -197,6 +204,7 @@ Status PlodDecoder::chunk() {
         if (e.splits > m.info.split_count || e.triangles > m.info.triangle_count || !std::isfinite(e.error) || e.error < 0 || !order)
           return fail(Status::kCorruptData, "bad level table entry");
       }
+      if (r.pos != n) return fail(Status::kCorruptData, "LEVELS chunk longer than its table");
       m.levels = true;
       return Status::kOk;
     }
@@ -241,7 +249,9 @@ Status PlodDecoder::mesh_chunk(Mesh& m, const uint8_t* p, size_t n) {
   if (!r.ok || i.material_count < 1 || i.material_count > 256 || i.float_stride != stride ||
       (i.influence_count != 0 && i.influence_count != 4 && i.influence_count != 8) || i.base_vertex_count > i.vertex_count ||
       i.vertex_count > kMaxCount || i.triangle_count > kMaxCount || i.split_count > kMaxCount ||
-      (i.skin >= 0 && uint32_t(i.skin) >= skins_.size()) || i.skin < -1 || i.joint_count > kMaxJoints)
+      (i.skin >= 0 && uint32_t(i.skin) >= skins_.size()) || i.skin < -1 || i.joint_count > kMaxJoints ||
+      (i.influence_count > 0 && i.joint_count == 0) ||
+      (i.skin >= 0 && i.joint_count > skins_[size_t(i.skin)].joints.size()))
     return fail(Status::kCorruptData, "mesh counts out of range");
   m.material_offsets.resize(size_t(i.material_count) + 1);
   if (!r.words(m.material_offsets.data(), m.material_offsets.size())) return fail(Status::kCorruptData, "bad material offsets");
@@ -254,13 +264,14 @@ Status PlodDecoder::mesh_chunk(Mesh& m, const uint8_t* p, size_t n) {
   i.updates = r.u32();
   if (!r.ok || i.added_triangles > i.triangle_count || i.corners > kMaxCount || i.updates > kMaxCount)
     return fail(Status::kCorruptData, "bad split totals");
+  if (r.pos != n) return fail(Status::kCorruptData, "MESH chunk longer than its fields");
   // Memory: every array at its full size, checked against the limit before allocating.
   const uint64_t added_vertices = i.vertex_count - i.base_vertex_count;
   const uint64_t vertex_bytes = uint64_t(i.float_stride) * 4 + uint64_t(i.influence_count) * 6;
   const uint64_t bytes = uint64_t(i.vertex_count) * vertex_bytes + (uint64_t(i.split_count) + 1) * 16 + added_vertices * 4 +
                          uint64_t(i.added_triangles) * 16 + uint64_t(i.corners) * 12 +
                          uint64_t(i.updates) * (4 + 2 * vertex_bytes) + uint64_t(i.split_count) * 4 +
-                         uint64_t(i.triangle_count) * 12;
+                         uint64_t(i.triangle_count) * 24 + uint64_t(i.vertex_count) * 4;
   if (bytes > limit_ || used_ + bytes > limit_) return fail(Status::kOutOfMemory, "mesh '" + i.name + "' exceeds the memory limit");
   used_ += size_t(bytes);
   const size_t slots = i.influence_count;
@@ -279,6 +290,8 @@ Status PlodDecoder::mesh_chunk(Mesh& m, const uint8_t* p, size_t n) {
   for (auto* w : {&m.update_coarse_weights, &m.update_fine_weights}) w->assign(size_t(i.updates) * slots, 0.0f);
   m.split_error.assign(i.split_count, 0.0f);
   m.base_triangle_counts.assign(i.material_count, 0);
+  m.state_indices.assign(size_t(i.triangle_count) * 3, 0);
+  m.last_update.assign(i.vertex_count, kEntry);
   m.declared = true;
   return Status::kOk;
 }
@@ -300,8 +313,15 @@ Status PlodDecoder::base_chunk(Mesh& m, const uint8_t* p, size_t n) {
   if (!r.words(m.base_indices.data(), m.base_indices.size()) || !r.words(m.vertex_floats.data(), uint64_t(bv) * i.float_stride) ||
       !r.halves(m.vertex_joints.data(), uint64_t(bv) * slots) || !r.words(m.vertex_weights.data(), uint64_t(bv) * slots))
     return fail(Status::kCorruptData, "base chunk too short");
+  if (r.pos != n) return fail(Status::kCorruptData, "BASE chunk longer than its base mesh");
   if (view_of(m, 0).validate_base() != Status::kOk) return fail(Status::kCorruptData, "base mesh does not validate");
-  for (uint32_t k = 0; k < i.material_count; ++k) m.counts[k] = m.base_triangle_counts[k];
+  size_t src = 0;
+  for (uint32_t k = 0; k < i.material_count; ++k) {
+    m.counts[k] = m.base_triangle_counts[k];
+    std::memcpy(m.state_indices.data() + size_t(m.material_offsets[k]) * 3, m.base_indices.data() + src,
+                size_t(m.base_triangle_counts[k]) * 12);
+    src += size_t(m.base_triangle_counts[k]) * 3;
+  }
   m.base = true;
   return Status::kOk;
 }
@@ -336,14 +356,42 @@ Status PlodDecoder::splits_chunk(Mesh& m, const uint8_t* p, size_t n) {
             r.halves(m.vertex_joints.data() + (bv + v0) * slots, nv * slots) &&
             r.words(m.vertex_weights.data() + (bv + v0) * slots, nv * slots) &&
             r.words(m.added_triangle_slots.data() + t0, nt) && r.words(m.added_triangle_indices.data() + t0 * 3, nt * 3) &&
-            r.words(m.corner_index.data() + c0, nc) && r.words(m.corner_coarse.data() + c0, nc) && r.words(m.corner_fine.data() + c0, nc) &&
-            r.words(m.update_vertex.data() + u0, nu) && r.words(m.update_coarse_floats.data() + u0 * stride, nu * stride) &&
-            r.words(m.update_fine_floats.data() + u0 * stride, nu * stride) &&
-            r.halves(m.update_coarse_joints.data() + u0 * slots, nu * slots) &&
+            r.words(m.corner_index.data() + c0, nc) && r.words(m.corner_fine.data() + c0, nc) &&
+            r.words(m.update_vertex.data() + u0, nu) && r.words(m.update_fine_floats.data() + u0 * stride, nu * stride) &&
             r.halves(m.update_fine_joints.data() + u0 * slots, nu * slots) &&
-            r.words(m.update_coarse_weights.data() + u0 * slots, nu * slots) &&
             r.words(m.update_fine_weights.data() + u0 * slots, nu * slots) && r.words(m.split_error.data() + first, count);
   if (!ok) return fail(Status::kCorruptData, "SPLITS chunk too short");
+  if (r.pos != n) return fail(Status::kCorruptData, "SPLITS chunk longer than its splits");
+  // Rebuild the coarse side of corners and updates by applying the splits, in playback's order,
+  // to the finest level so far (indices bounds-checked here; validate_splits checks the rest).
+  for (uint64_t k = t0; k < t; ++k)
+    if (m.added_triangle_slots[k] >= i.triangle_count) return fail(Status::kCorruptData, "triangle slot out of range");
+  for (uint64_t k = c0; k < c; ++k)
+    if (m.corner_index[k] >= uint64_t(i.triangle_count) * 3) return fail(Status::kCorruptData, "corner out of range");
+  for (uint64_t k = u0; k < u; ++k)
+    if (m.update_vertex[k] >= i.vertex_count) return fail(Status::kCorruptData, "updated vertex out of range");
+  for (uint32_t s = first; s < first + count; ++s) {
+    for (uint32_t k = m.split_triangle_offsets[s]; k < m.split_triangle_offsets[s + 1]; ++k)
+      std::memcpy(m.state_indices.data() + size_t(m.added_triangle_slots[k]) * 3, m.added_triangle_indices.data() + size_t(k) * 3,
+                  12);
+    for (uint32_t k = m.split_corner_offsets[s]; k < m.split_corner_offsets[s + 1]; ++k) {
+      uint32_t& index = m.state_indices[m.corner_index[k]];
+      m.corner_coarse[k] = index;
+      index = m.corner_fine[k];
+    }
+    for (uint32_t k = m.split_update_offsets[s]; k < m.split_update_offsets[s + 1]; ++k) {
+      const uint32_t w = m.update_vertex[k], last = m.last_update[w];
+      const float* floats = last == kEntry ? &m.vertex_floats[size_t(w) * stride] : &m.update_fine_floats[size_t(last) * stride];
+      std::memcpy(&m.update_coarse_floats[size_t(k) * stride], floats, stride * 4);
+      if (slots) {
+        const uint16_t* joints = last == kEntry ? &m.vertex_joints[size_t(w) * slots] : &m.update_fine_joints[size_t(last) * slots];
+        const float* weights = last == kEntry ? &m.vertex_weights[size_t(w) * slots] : &m.update_fine_weights[size_t(last) * slots];
+        std::memcpy(&m.update_coarse_joints[size_t(k) * slots], joints, slots * 2);
+        std::memcpy(&m.update_coarse_weights[size_t(k) * slots], weights, slots * 4);
+      }
+      m.last_update[w] = k;
+    }
+  }
   uint32_t counts[256];
   std::memcpy(counts, m.counts, sizeof(counts));
   if (view_of(m, first + count).validate_splits(first, first + count, counts) != Status::kOk)
@@ -363,6 +411,7 @@ ProgressiveMeshView PlodDecoder::view_of(const Mesh& m, uint32_t splits) const {
   v.split_count = splits;
   v.float_stride = i.float_stride;
   v.influence_count = i.influence_count;
+  v.joint_count = i.joint_count;
   v.material_offsets = m.material_offsets;
   v.base_triangle_counts = m.base_triangle_counts;
   v.base_indices = m.base_indices;

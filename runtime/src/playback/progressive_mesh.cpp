@@ -9,6 +9,18 @@
 namespace poselod {
 namespace {
 
+bool joints_ok(const uint16_t* joints, size_t count, uint32_t joint_count) {
+  for (size_t i = 0; i < count; ++i)
+    if (joints[i] >= joint_count) return false;
+  return true;
+}
+
+bool finite(const float* values, size_t count) {
+  for (size_t i = 0; i < count; ++i)
+    if (!std::isfinite(values[i])) return false;
+  return true;
+}
+
 bool csr_ok(span<const uint32_t> offsets, uint32_t splits, size_t entries) {
   if (offsets.size() != size_t(splits) + 1 || offsets[0] != 0 || offsets[splits] != entries) return false;
   for (uint32_t s = 0; s < splits; ++s)
@@ -41,6 +53,7 @@ Status ProgressiveMeshView::validate_base() const {
   const Status bad = Status::kCorruptData;
   if (material_count == 0 || material_count > 256) return bad;
   if (influence_count != 0 && influence_count != 4 && influence_count != 8) return bad;
+  if (influence_count != 0 && joint_count == 0) return bad;
   if (float_stride < 3 || float_stride > 256) return bad;
   if (base_vertex_count > vertex_count) return bad;
   if (material_offsets.size() != size_t(material_count) + 1 || material_offsets[0] != 0) return bad;
@@ -61,10 +74,10 @@ Status ProgressiveMeshView::validate_base() const {
   const uint64_t slots = uint64_t(vertex_count) * influence_count;
   if (vertex_joints.size() != slots || vertex_weights.size() != slots) return bad;
   // Vertex data of vertices not yet received is not checked here (validate_splits does).
-  for (size_t i = 0; i < size_t(base_vertex_count) * float_stride; ++i)
-    if (!std::isfinite(vertex_floats[i])) return bad;
-  for (size_t i = 0; i < size_t(base_vertex_count) * influence_count; ++i)
-    if (!std::isfinite(vertex_weights[i])) return bad;
+  if (!finite(vertex_floats.data(), size_t(base_vertex_count) * float_stride) ||
+      !finite(vertex_weights.data(), size_t(base_vertex_count) * influence_count) ||
+      !joints_ok(vertex_joints.data(), size_t(base_vertex_count) * influence_count, joint_count))
+    return bad;
 
   const uint32_t n = split_count;
   if (!csr_ok(split_vertex_offsets, n, vertex_parent.size())) return bad;
@@ -96,10 +109,10 @@ Status ProgressiveMeshView::validate_splits(uint32_t begin, uint32_t end, uint32
     for (uint32_t k = split_vertex_offsets[s]; k < split_vertex_offsets[s + 1]; ++k) {
       if (vertex_parent[k] >= before) return bad;
       const size_t v = size_t(base_vertex_count) + k;
-      for (uint32_t c = 0; c < float_stride; ++c)
-        if (!std::isfinite(vertex_floats[v * float_stride + c])) return bad;
-      for (uint32_t c = 0; c < influence_count; ++c)
-        if (!std::isfinite(vertex_weights[v * influence_count + c])) return bad;
+      if (!finite(&vertex_floats[v * float_stride], float_stride) ||
+          !finite(vertex_weights.data() + v * influence_count, influence_count) ||
+          !joints_ok(vertex_joints.data() + v * influence_count, influence_count, joint_count))
+        return bad;
     }
     for (uint32_t k = split_triangle_offsets[s]; k < split_triangle_offsets[s + 1]; ++k) {
       const uint32_t slot = added_triangle_slots[k];
@@ -119,10 +132,13 @@ Status ProgressiveMeshView::validate_splits(uint32_t begin, uint32_t end, uint32
     }
     for (uint32_t k = split_update_offsets[s]; k < split_update_offsets[s + 1]; ++k) {
       if (update_vertex[k] >= before) return bad;
-      for (uint32_t c = 0; c < float_stride; ++c)
-        if (!std::isfinite(update_coarse_floats[size_t(k) * float_stride + c]) ||
-            !std::isfinite(update_fine_floats[size_t(k) * float_stride + c]))
-          return bad;
+      const size_t f = size_t(k) * float_stride, j = size_t(k) * influence_count;
+      if (!finite(&update_coarse_floats[f], float_stride) || !finite(&update_fine_floats[f], float_stride) ||
+          !finite(update_coarse_weights.data() + j, influence_count) ||
+          !finite(update_fine_weights.data() + j, influence_count) ||
+          !joints_ok(update_coarse_joints.data() + j, influence_count, joint_count) ||
+          !joints_ok(update_fine_joints.data() + j, influence_count, joint_count))
+        return bad;
     }
   }
   return Status::kOk;

@@ -97,6 +97,10 @@ class PlodDecoder {
     std::vector<uint16_t> update_coarse_joints, update_fine_joints;
     std::vector<float> update_coarse_weights, update_fine_weights;
     std::vector<float> split_error;
+    // The finest level received so far, from which the coarse side of each new split's corners
+    // and vertex updates is rebuilt: its index buffer, and per vertex the last update that set
+    // its data (kEntry: the data it entered with).
+    std::vector<uint32_t> state_indices, last_update;
   };
 
   Status fail(Status s, std::string message);

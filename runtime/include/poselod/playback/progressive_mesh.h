@@ -38,6 +38,7 @@ struct ProgressiveMeshView {
   uint32_t split_count = 0;        // splits available (a stream being decoded may have fewer so far)
   uint32_t float_stride = 3;       // floats per vertex (xyz first)
   uint32_t influence_count = 0;    // 0, 4 or 8
+  uint32_t joint_count = 0;        // joints in the skin: every joint index is below it (>= 1 with influences)
 
   span<const uint32_t> material_offsets;      // material_count + 1, in triangles; last = triangle count
   span<const uint32_t> base_triangle_counts;  // material_count
@@ -72,7 +73,11 @@ struct ProgressiveMeshView {
 
   // Fails with kCorruptData if a size, offset or index is inconsistent or out of range, a CSR is
   // not non-decreasing, a split adds a triangle slot out of order or a vertex not at the end of
-  // the prefix, or an error is not finite and non-increasing.
+  // the prefix, a joint index is not below joint_count, a float or weight is not finite, or an
+  // error is not finite and non-increasing. It checks bounds, so playback never reads or writes
+  // out of bounds; that each corner_coarse and update_coarse_* equals the data the level before
+  // the split holds is the producer's guarantee (build_progressive_mesh and PlodDecoder, which
+  // reconstructs them, give it).
   Status validate() const;
 
   // The checks validate() makes on everything but the splits.
