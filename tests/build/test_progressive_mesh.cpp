@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <map>
 #include <random>
 #include <set>
@@ -215,6 +216,54 @@ TEST_CASE("Progressive playback: lookups, errors and geomorph targets", "[build]
   }
 }
 
+TEST_CASE("Geomorph start data is the coarse level: fine triangles collapse onto the coarse ones", "[build][progressive]") {
+  const ProceduralRig figure = make_figure(FigureOptions{20, 1});
+  const SkinningPoses poses = table_poses(figure, 8);
+  const Baked b = bake(figure.mesh, poses, Method::kPose, Placement::kOptimal, 0);
+  const ProgressiveMeshView view = b.data.view();
+  REQUIRE(!view.update_vertex.empty());  // survivors' data changes between levels
+  for (auto [coarse, fine] : {std::pair<uint32_t, uint32_t>{view.split_count / 3, view.split_count / 2},
+                              {0, view.split_count}, {40, 41}}) {
+    CAPTURE(coarse, fine);
+    Buffers fb(view), cb(view);
+    ProgressivePlayback p, q;
+    REQUIRE(p.reset(view, fb.view()) == Status::kOk);
+    REQUIRE(q.reset(view, cb.view()) == Status::kOk);
+    p.set_split_count(fine);
+    q.set_split_count(coarse);
+    const uint32_t n = p.vertex_count();
+    std::vector<uint32_t> target(n);
+    std::vector<float> floats(size_t(n) * view.float_stride), weights(size_t(n) * view.influence_count);
+    std::vector<uint16_t> joints(size_t(n) * view.influence_count);
+    p.geomorph(coarse, {target, floats, joints, weights});
+    // Each vertex starts at its target's data as the coarse level holds it.
+    for (uint32_t v = 0; v < n; ++v) {
+      REQUIRE(target[v] < q.vertex_count());
+      for (uint32_t c = 0; c < view.float_stride; ++c)
+        REQUIRE(floats[size_t(v) * view.float_stride + c] == cb.floats[size_t(target[v]) * view.float_stride + c]);
+      for (uint32_t c = 0; c < view.influence_count; ++c) {
+        REQUIRE(joints[size_t(v) * view.influence_count + c] == cb.joints[size_t(target[v]) * view.influence_count + c]);
+        REQUIRE(weights[size_t(v) * view.influence_count + c] == cb.weights[size_t(target[v]) * view.influence_count + c]);
+      }
+    }
+    // With the start data, the fine level's triangles that do not degenerate are exactly the
+    // coarse level's: the morph starts from the coarse mesh, no pop.
+    auto rotated = [](uint32_t a, uint32_t b2, uint32_t c) {
+      std::array<uint32_t, 3> t = {a, b2, c};
+      std::rotate(t.begin(), std::min_element(t.begin(), t.end()), t.end());
+      return t;
+    };
+    std::multiset<std::array<uint32_t, 3>> start, coarse_tris;
+    const std::vector<uint32_t> fi = live_indices(view, p, fb), ci = live_indices(view, q, cb);
+    for (size_t t = 0; t < fi.size(); t += 3) {
+      const uint32_t a = target[fi[t]], b2 = target[fi[t + 1]], c = target[fi[t + 2]];
+      if (a != b2 && b2 != c && a != c) start.insert(rotated(a, b2, c));
+    }
+    for (size_t t = 0; t < ci.size(); t += 3) coarse_tris.insert(rotated(ci[t], ci[t + 1], ci[t + 2]));
+    CHECK(start == coarse_tris);
+  }
+}
+
 TEST_CASE("ProgressiveMeshView::validate rejects inconsistent data", "[build][progressive]") {
   const ProceduralRig leg = make_leg();
   const SkinningPoses bind = SkinningPoses::make_bind_pose(2);
@@ -233,4 +282,9 @@ TEST_CASE("ProgressiveMeshView::validate rejects inconsistent data", "[build][pr
   CHECK(broken([](ProgressiveMeshData& d) { d.vertex_floats.pop_back(); }));
   CHECK(broken([](ProgressiveMeshData& d) { d.vertex_parent[0] = d.vertex_count; }));
   CHECK(broken([](ProgressiveMeshData& d) { d.material_count = 0; }));
+  REQUIRE(b.data.influence_count > 0);
+  CHECK(broken([](ProgressiveMeshData& d) { d.vertex_joints[1] = uint16_t(d.joint_count); }));
+  CHECK(broken([](ProgressiveMeshData& d) { d.vertex_joints.back() = uint16_t(d.joint_count + 3); }));
+  CHECK(broken([](ProgressiveMeshData& d) { d.joint_count = 0; }));
+  CHECK(broken([](ProgressiveMeshData& d) { d.vertex_weights.back() = NAN; }));
 }

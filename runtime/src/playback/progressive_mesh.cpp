@@ -303,4 +303,34 @@ void ProgressivePlayback::geomorph_targets(uint32_t coarse, span<uint32_t> out_t
   }
 }
 
+void ProgressivePlayback::geomorph(uint32_t coarse, const GeomorphBuffers& out) const {
+  if (coarse > splits_) coarse = splits_;
+  const uint32_t n = vertex_count();
+  if (out.target.size() < n) return;
+  geomorph_targets(coarse, out.target);
+  const ProgressiveMeshView& w = view_;
+  const uint32_t limit = w.base_vertex_count + w.split_vertex_offsets[coarse];
+  const size_t stride = w.float_stride, slots = w.influence_count;
+  const bool floats = out.floats.size() >= size_t(n) * stride;
+  const bool joints = slots > 0 && out.joints.size() >= size_t(n) * slots;
+  const bool weights = slots > 0 && out.weights.size() >= size_t(n) * slots;
+  // The data of every vertex at level `coarse`: as it entered, then the updates before `coarse`.
+  if (floats) std::memcpy(out.floats.data(), w.vertex_floats.data(), size_t(limit) * stride * 4);
+  if (joints) std::memcpy(out.joints.data(), w.vertex_joints.data(), size_t(limit) * slots * 2);
+  if (weights) std::memcpy(out.weights.data(), w.vertex_weights.data(), size_t(limit) * slots * 4);
+  for (uint32_t k = 0; k < w.split_update_offsets[coarse]; ++k) {
+    const size_t v = w.update_vertex[k];  // < the vertex count before its split <= limit
+    if (floats) std::memcpy(&out.floats[v * stride], &w.update_fine_floats[k * stride], stride * 4);
+    if (joints) std::memcpy(&out.joints[v * slots], &w.update_fine_joints[k * slots], slots * 2);
+    if (weights) std::memcpy(&out.weights[v * slots], &w.update_fine_weights[k * slots], slots * 4);
+  }
+  // Vertices the coarse level does not have start at their target's data.
+  for (uint32_t v = limit; v < n; ++v) {
+    const size_t t = out.target[v];
+    if (floats) std::memcpy(&out.floats[size_t(v) * stride], &out.floats[t * stride], stride * 4);
+    if (joints) std::memcpy(&out.joints[size_t(v) * slots], &out.joints[t * slots], slots * 2);
+    if (weights) std::memcpy(&out.weights[size_t(v) * slots], &out.weights[t * slots], slots * 4);
+  }
+}
+
 }  // namespace poselod

@@ -71,6 +71,11 @@ struct ProgressiveMeshView {
   uint32_t triangle_count() const { return material_offsets.empty() ? 0 : material_offsets[material_count]; }
   uint32_t base_triangle_count() const;
 
+  // Buffer sizes a playback needs (elements), known before any level is played.
+  size_t index_buffer_size() const { return size_t(triangle_count()) * 3; }
+  size_t float_buffer_size() const { return size_t(vertex_count) * float_stride; }
+  size_t influence_buffer_size() const { return size_t(vertex_count) * influence_count; }
+
   // Fails with kCorruptData if a size, offset or index is inconsistent or out of range, a CSR is
   // not non-decreasing, a split adds a triangle slot out of order or a vertex not at the end of
   // the prefix, a joint index is not below joint_count, a float or weight is not finite, or an
@@ -85,6 +90,15 @@ struct ProgressiveMeshView {
   // The per-split checks for splits [begin, end), given per material the triangle count before
   // `begin` (updated to the count after `end`). Lets a decoder check each new chunk in O(chunk).
   Status validate_splits(uint32_t begin, uint32_t end, uint32_t* material_counts) const;
+};
+
+// Caller-owned buffers a geomorph writes, each for the current level's vertex_count() vertices
+// (floats, joints and weights may be empty).
+struct GeomorphBuffers {
+  span<uint32_t> target;   // 1 per vertex
+  span<float> floats;      // float_stride per vertex
+  span<uint16_t> joints;   // influence_count per vertex
+  span<float> weights;     // influence_count per vertex
 };
 
 // Caller-owned buffers a playback writes.
@@ -123,6 +137,15 @@ class ProgressivePlayback {
   // into at level `coarse`, so an engine can blend position(v) -> position(out_target[v]).
   // `out_target` holds vertex_count() entries. Work proportional to the splits in between.
   void geomorph_targets(uint32_t coarse, span<uint32_t> out_target) const;
+
+  // Geomorph start data for a transition from level `coarse` to the current level: for every
+  // vertex v of the current level, target[v] as above and, in floats/joints/weights, the data
+  // that target vertex has at level `coarse` (with optimal placement a survivor's data differs
+  // between levels, so the target's current data would be wrong). Blend from these to the
+  // current vertex data over a few frames; for skinned meshes skin both ends with their own
+  // influences and blend the posed positions. Reads only the view, so it works whatever the
+  // playback buffers hold. Work: O(vertices * stride + vertex updates before `coarse`).
+  void geomorph(uint32_t coarse, const GeomorphBuffers& out) const;
 
  private:
   void apply_split(uint32_t s);
