@@ -73,7 +73,7 @@ TEST_CASE("bake --lods writes a glTF LOD chain linked with MSFT_lod", "[tools][b
     REQUIRE(ids.ArrayLen() == 4);
     const tinygltf::Value& cover = node.extras.Get("MSFT_screencoverage");
     REQUIRE(cover.ArrayLen() == 5);
-    double previous = 1.0;
+    double previous = 1000.0;
     const double ratios[] = {0.5, 0.25, 0.1, 0.03};
     size_t previous_triangles = full;
     for (int k = 0; k < 4; ++k) {
@@ -117,13 +117,22 @@ TEST_CASE("bake --lods writes a glTF LOD chain linked with MSFT_lod", "[tools][b
   const nlohmann::json r = nlohmann::json::parse(test::read_file(dir + "/r.json"));
   const nlohmann::json& lods = r["meshes"][0]["lods"];
   REQUIRE(lods.size() == 5);
+  int mesh_node = -1;
+  for (size_t n = 0; n < a.nodes.size(); ++n)
+    if (b.nodes[n].mesh == 0) mesh_node = int(n);
+  REQUIRE(mesh_node >= 0);
   for (size_t k = 1; k < 5; ++k) {
     CHECK(lods[k]["error"] >= lods[k - 1]["error"]);
     CHECK(lods[k]["triangles"] == mesh_triangles(b, b.nodes[a.nodes.size() + k - 1].mesh));
-    // coverage = min(1, 2 R px / (e H)), made non-increasing.
+    // The coverage from which level k-1 is drawn is 2 R px / (e_k H): the share of the viewport
+    // height the bounding sphere's diameter covers when level k's error is 1 pixel on a
+    // 1080-pixel viewport (made non-increasing).
     const double radius = r["meshes"][0]["bounding_radius"], e = lods[k]["error"];
-    const double c = std::min(1.0, 2.0 * radius * 1.0 / (e * 1080.0));
-    CHECK(double(lods[k]["screen_coverage"]) <= c + 1e-9);
+    const double c = 2.0 * radius * 1.0 / (e * 1080.0);
+    CHECK(double(lods[k - 1]["min_screen_coverage"]) <= c * (1 + 1e-9));
+    if (k == 1) CHECK(double(lods[0]["min_screen_coverage"]) == Approx(c));
+    CHECK(double(lods[k]["min_screen_coverage"]) ==
+          b.nodes[size_t(mesh_node)].extras.Get("MSFT_screencoverage").Get(int(k)).GetNumberAsDouble());
   }
 }
 

@@ -47,6 +47,9 @@ struct MeshReport {
   double radius = 0;
 };
 
+// Screen coverage written for a level that is never distinguishable from the full mesh.
+constexpr double kMaxCoverage = 1000.0;
+
 // Half the bind-pose bounding-box diagonal: the bounding sphere radius the LOD coverages use.
 double bounding_radius(const SkinnedMesh& m) {
   if (m.vertex_count() == 0) return 0;
@@ -159,15 +162,17 @@ int run_bake(const BakeOptions& options) {
       if (!measure_level_errors(chains[i], rep.skinned ? &skin_poses : nullptr, lo, &rep.levels, &error))
         return fail(options.input + ": mesh '" + rep.name + "': " + error);
       rep.radius = bounding_radius(src.geometry);
-      double previous = 1.0;
+      double previous = kMaxCoverage;
       for (LodReport& lod : rep.lods) {
         lod.error = error_for_splits(rep.levels, lod.splits);
         lod_meshes[i].push_back(level_mesh(chains[i], lod.splits));
         lod.triangles = uint32_t(lod_meshes[i].back().triangle_count());
-        // The share of the viewport height the bounding sphere covers when this level's error
-        // projects to lod_pixels: below it the level is good enough.
-        const double c = lod.error > 0 ? 2.0 * rep.radius * options.lod_pixels / (double(lod.error) * options.lod_viewport) : 1.0;
-        lod.coverage = std::min(previous, std::min(1.0, c));
+        // The share of the viewport height the bounding sphere's diameter covers when this
+        // level's error projects to lod_pixels: below it the level is good enough. Above 1 when
+        // the level is good enough even with the character larger than the screen.
+        const double c =
+            lod.error > 0 ? 2.0 * rep.radius * options.lod_pixels / (double(lod.error) * options.lod_viewport) : kMaxCoverage;
+        lod.coverage = std::min(previous, std::min(kMaxCoverage, c));
         previous = lod.coverage;
         coverages[i].push_back(lod.coverage);
       }
@@ -265,14 +270,20 @@ int run_bake(const BakeOptions& options) {
         meshes.back()["bounding_radius"] = r.radius;
       }
       if (!r.lods.empty()) {
+        // min_screen_coverage: the MSFT_screencoverage value of each level (the viewport-height
+        // share from which it is drawn; the next level takes over below it).
         nlohmann::json lods = nlohmann::json::array();
-        lods.push_back({{"level", 0}, {"triangles", r.stats.input_triangle_count}, {"error", 0.0}, {"screen_coverage", 1.0}});
+        const std::vector<double>& cover = coverages[size_t(&r - reports.data())];
+        lods.push_back({{"level", 0},
+                        {"triangles", r.stats.input_triangle_count},
+                        {"error", 0.0},
+                        {"min_screen_coverage", cover[0]}});
         for (size_t k = 0; k < r.lods.size(); ++k)
           lods.push_back({{"level", k + 1},
                           {"ratio", r.lods[k].ratio},
                           {"triangles", r.lods[k].triangles},
                           {"error", r.lods[k].error},
-                          {"screen_coverage", r.lods[k].coverage}});
+                          {"min_screen_coverage", cover[k + 1]}});
         meshes.back()["lods"] = lods;
       }
     }
@@ -298,8 +309,11 @@ int run_bake(const BakeOptions& options) {
   progress.message(summary);
   for (const MeshReport& r : reports)
     for (size_t k = 0; k < r.lods.size(); ++k) {
-      std::snprintf(summary, sizeof(summary), "  '%s' LOD%zu: %u triangles, pose-aware error %.4g, screen coverage %.4g",
-                    r.name.c_str(), k + 1, r.lods[k].triangles, double(r.lods[k].error), r.lods[k].coverage);
+      std::snprintf(summary, sizeof(summary),
+                    "  '%s' LOD%zu: %u triangles, pose-aware error %.4g, under %g px once the character is below %.3g "
+                    "of the viewport height",
+                    r.name.c_str(), k + 1, r.lods[k].triangles, double(r.lods[k].error), double(options.lod_pixels),
+                    r.lods[k].coverage);
       progress.message(summary);
     }
   if (!options.stream.empty()) {
