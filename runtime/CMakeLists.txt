@@ -46,3 +46,7 @@ else()
   target_link_libraries(poselod_build PRIVATE TBB::tbb)
 endif()
 set_target_properties(poselod_build PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# An engine-side example that links the playback library only.
+add_executable(play_stream examples/play_stream.cpp)
+target_link_libraries(play_stream PRIVATE poselod_playback poselod_warnings)

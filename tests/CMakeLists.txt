@@ -60,3 +60,8 @@ target_link_libraries(poselod_header_check PRIVATE poselod_base poselod_warnings
 add_test(NAME headers_compile_alone
   COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target poselod_header_check)
 add_subdirectory(fuzz)
+
+# The playback-only example plays a stream end to end.
+add_test(NAME example_play_stream COMMAND play_stream ${CMAKE_CURRENT_BINARY_DIR}/fuzz/seeds/two_legs.plod 4096)
+set_tests_properties(example_play_stream PROPERTIES FIXTURES_REQUIRED plod_seeds
+  PASS_REGULAR_EXPRESSION "refined to [0-9]+ of [0-9]+ splits.*distance +1.0: [0-9]+ splits")
