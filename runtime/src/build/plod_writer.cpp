@@ -220,13 +220,14 @@ Status write_plod(const std::vector<PlodSkinSource>& skins, const std::vector<Pl
     chunks.push_back({uint32_t(PlodChunk::kLevels), uint32_t(i), levels_payload(meshes[i].levels)});
     chunks.push_back({uint32_t(PlodChunk::kBase), uint32_t(i), base_payload(d)});
     uint32_t first = 0;
-    size_t bytes = 8;
+    size_t bytes = 8, target = std::min(options.first_chunk_bytes, options.chunk_bytes);
     for (uint32_t s = 0; s < d.split_count; ++s) {
       const size_t b = split_bytes(d, s);
-      if (s > first && bytes + b > options.chunk_bytes) {
+      if (s > first && bytes + b > target) {
         ranges[i].push_back({first, s - first});
         first = s;
         bytes = 8;
+        target = std::min<size_t>(target * 2, options.chunk_bytes);
       }
       bytes += b;
     }

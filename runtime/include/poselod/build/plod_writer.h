@@ -5,7 +5,7 @@
 // the format PlodDecoder reads incrementally.
 //
 // Inputs are borrowed for the call. The splits of each mesh are cut into SPLITS chunks of about
-// `chunk_bytes` payload bytes (at least one split each), interleaved across meshes so that every
+// `first_chunk_bytes`, doubling up to `chunk_bytes` payload bytes (at least one split each), interleaved across meshes so that every
 // mesh refines as the stream arrives. Output is deterministic: the same inputs give the same
 // bytes. Fails with kInvalidArgument, naming the problem in `out_message`, if a mesh does not
 // validate, refers to a skin that is not given, has a level table that is not ordered (splits
@@ -35,7 +35,9 @@ struct PlodMeshSource {
 };
 
 struct PlodWriteOptions {
-  uint32_t chunk_bytes = 64 * 1024;  // target payload of a SPLITS chunk
+  uint32_t chunk_bytes = 64 * 1024;       // target payload of a SPLITS chunk
+  uint32_t first_chunk_bytes = 4 * 1024;  // a mesh's first SPLITS chunks double from this up to chunk_bytes,
+                                          // so the first refinements arrive soon after the base
 };
 
 Status write_plod(const std::vector<PlodSkinSource>& skins, const std::vector<PlodMeshSource>& meshes,
