@@ -17,7 +17,8 @@ add_library(poselod_playback STATIC
   src/playback/crc32.cpp
   src/playback/lod_select.cpp
   src/playback/plod_decoder.cpp
-  src/playback/progressive_mesh.cpp)
+  src/playback/progressive_mesh.cpp
+  src/playback/progressive_mesh_storage.cpp)
 target_link_libraries(poselod_playback PUBLIC poselod_base PRIVATE poselod_warnings)
 set_target_properties(poselod_playback PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -46,7 +46,8 @@ else()
     ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_plod_decoder.cpp
     ${CMAKE_SOURCE_DIR}/runtime/src/playback/crc32.cpp
     ${CMAKE_SOURCE_DIR}/runtime/src/playback/plod_decoder.cpp
-    ${CMAKE_SOURCE_DIR}/runtime/src/playback/progressive_mesh.cpp)
+    ${CMAKE_SOURCE_DIR}/runtime/src/playback/progressive_mesh.cpp
+    ${CMAKE_SOURCE_DIR}/runtime/src/playback/progressive_mesh_storage.cpp)
   file(GLOB fuzz_headers CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/include/poselod/base/*.h
     ${CMAKE_SOURCE_DIR}/runtime/include/poselod/playback/*.h)
   add_custom_command(OUTPUT ${fuzzer}

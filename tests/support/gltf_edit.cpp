@@ -1,11 +1,38 @@
 // SPDX-License-Identifier: MIT
 #include "gltf_edit.h"
 
+#include <catch2/catch.hpp>
+
 #include <cmath>
 #include <cstring>
 
+#include "gltf/gltf_io.h"
+#include "procedural/procedural_gltf.h"
+#include "procedural/procedural_rig.h"
+
 namespace poselod {
 namespace test {
+
+std::string write_figure(const std::string& dir, size_t resolution) {
+  const std::string path = dir + "/figure.glb";
+  std::string error;
+  if (!write_rig_gltf(make_figure(FigureOptions{resolution, 2}), path, &error)) FAIL(error);
+  return path;
+}
+
+tinygltf::Model load_model(const std::string& path) {
+  tinygltf::Model m;
+  std::string error;
+  std::vector<std::string> warnings;
+  if (!load_gltf(path, &m, &error, &warnings)) FAIL(error);
+  return m;
+}
+
+size_t mesh_triangles(const tinygltf::Model& m, int mesh) {
+  size_t n = 0;
+  for (const auto& p : m.meshes[size_t(mesh)].primitives) n += m.accessors[size_t(p.indices)].count / 3;
+  return n;
+}
 
 int add_accessor(tinygltf::Model* m, const std::vector<float>& values, int type, int component_type, bool normalized) {
   const int nc = tinygltf::GetNumComponentsInType(uint32_t(type));

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
-// Editing tinygltf models in tests: add attribute accessors, expand indexed primitives, merge
-// two models into one file.
+// glTF in tests: write the procedural figure, load a file, add attribute accessors, expand
+// indexed primitives, merge two models into one file.
 
 #include <string>
 #include <vector>
@@ -11,6 +11,15 @@
 
 namespace poselod {
 namespace test {
+
+// Writes the procedural figure (make_figure, 2 smoothing iterations) to DIR/figure.glb; its path.
+std::string write_figure(const std::string& dir, size_t resolution);
+
+// Loads a glTF file (fails the test if it cannot be read).
+tinygltf::Model load_model(const std::string& path);
+
+// Triangles of one mesh's primitives (from their index accessors).
+size_t mesh_triangles(const tinygltf::Model& m, int mesh);
 
 // Appends `values` (count * components floats) as an accessor of the given component type
 // (integers are rounded; normalized types take values in [0, 1]) and returns its index.

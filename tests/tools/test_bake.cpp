@@ -8,26 +8,12 @@
 #include "gltf/gltf_import.h"
 #include "gltf/gltf_io.h"
 #include "procedural/procedural_gltf.h"
+#include "support/gltf_edit.h"
 #include "support/test_support.h"
 
 using namespace poselod;
 
 namespace {
-
-std::string figure_file(const std::string& dir, size_t resolution = 40) {
-  const std::string path = dir + "/figure.glb";
-  std::string error;
-  REQUIRE(write_rig_gltf(make_figure(FigureOptions{resolution, 2}), path, &error));
-  return path;
-}
-
-tinygltf::Model load(const std::string& path) {
-  tinygltf::Model m;
-  std::string error;
-  std::vector<std::string> warnings;
-  REQUIRE(load_gltf(path, &m, &error, &warnings));
-  return m;
-}
 
 size_t triangles(const tinygltf::Model& m) {
   size_t n = 0;
@@ -40,11 +26,11 @@ size_t triangles(const tinygltf::Model& m) {
 
 TEST_CASE("bake writes a skinned, animated glTF with the skeleton kept", "[tools][bake]") {
   const std::string dir = test::temp_dir("bake_basic");
-  const std::string in = figure_file(dir);
+  const std::string in = test::write_figure(dir, 40);
   std::string output;
   REQUIRE(test::run_poselod({"bake", in, "-o", dir + "/out.glb", "--ratio", "0.1", "--report", dir + "/r.json"},
                             &output) == 0);
-  const tinygltf::Model a = load(in), b = load(dir + "/out.glb");
+  const tinygltf::Model a = test::load_model(in), b = test::load_model(dir + "/out.glb");
   REQUIRE(a.nodes.size() == b.nodes.size());
   for (size_t i = 0; i < a.nodes.size(); ++i) {
     CHECK(a.nodes[i].name == b.nodes[i].name);
@@ -75,7 +61,7 @@ TEST_CASE("bake writes a skinned, animated glTF with the skeleton kept", "[tools
 
 TEST_CASE("bake output is byte-identical for 1 and 2 threads", "[tools][bake][determinism]") {
   const std::string dir = test::temp_dir("bake_threads");
-  const std::string in = figure_file(dir, 32);
+  const std::string in = test::write_figure(dir, 32);
   for (const char* method : {"pose", "dsd"}) {
     for (const char* placement : {"optimal", "subset"}) {
       CAPTURE(method, placement);
@@ -100,7 +86,7 @@ TEST_CASE("bake output is byte-identical for 1 and 2 threads", "[tools][bake][de
 
 TEST_CASE("bake reports falling short of the target without failing", "[tools][bake]") {
   const std::string dir = test::temp_dir("bake_short");
-  const std::string in = figure_file(dir, 24);
+  const std::string in = test::write_figure(dir, 24);
   std::string output;
   REQUIRE(test::run_poselod({"bake", in, "-o", dir + "/out.glb", "--ratio", "0.01", "--max-error", "0.0005",
                              "--report", dir + "/r.json"},
@@ -161,7 +147,7 @@ TEST_CASE("bake simplifies static meshes with the bind pose and keeps byte weigh
   CHECK(r["meshes"][0]["method"] == "dsd");
   CHECK(r["meshes"][1]["method"] == "static");
   CHECK(r["meshes"][1]["skinned"] == false);
-  const tinygltf::Model out = load(dir + "/out.glb");
+  const tinygltf::Model out = test::load_model(dir + "/out.glb");
   const tinygltf::Accessor& ow = out.accessors[size_t(out.meshes[0].primitives[0].attributes.at("WEIGHTS_0"))];
   REQUIRE(ow.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE);
   REQUIRE(ow.normalized);

@@ -13,51 +13,27 @@
 #include "poselod/playback/lod_select.h"
 #include "poselod/playback/plod_decoder.h"
 #include "procedural/procedural_gltf.h"
+#include "support/gltf_edit.h"
 #include "support/test_support.h"
 
 using namespace poselod;
 
-namespace {
-
-std::string figure_file(const std::string& dir, size_t resolution = 32) {
-  const std::string path = dir + "/figure.glb";
-  std::string error;
-  REQUIRE(write_rig_gltf(make_figure(FigureOptions{resolution, 2}), path, &error));
-  return path;
-}
-
-tinygltf::Model load(const std::string& path) {
-  tinygltf::Model m;
-  std::string error;
-  std::vector<std::string> warnings;
-  REQUIRE(load_gltf(path, &m, &error, &warnings));
-  return m;
-}
-
-size_t mesh_triangles(const tinygltf::Model& m, int mesh) {
-  size_t n = 0;
-  for (const auto& p : m.meshes[size_t(mesh)].primitives) n += m.accessors[size_t(p.indices)].count / 3;
-  return n;
-}
-
-}  // namespace
-
 TEST_CASE("bake --lods writes a glTF LOD chain linked with MSFT_lod", "[tools][bake][lods]") {
   const std::string dir = test::temp_dir("bake_lods");
-  const std::string in = figure_file(dir);
+  const std::string in = test::write_figure(dir, 32);
   std::string output;
   REQUIRE(test::run_poselod({"bake", in, "-o", dir + "/lods.glb", "--lods", "0.5,0.25,0.1,0.03", "--report",
                              dir + "/r.json", "--quiet"},
                             &output) == 0);
-  const tinygltf::Model a = load(in), b = load(dir + "/lods.glb");
+  const tinygltf::Model a = test::load_model(in), b = test::load_model(dir + "/lods.glb");
   REQUIRE(std::count(b.extensionsUsed.begin(), b.extensionsUsed.end(), "MSFT_lod") == 1);
   CHECK(std::count(b.extensionsRequired.begin(), b.extensionsRequired.end(), "MSFT_lod") == 0);
   // LOD0 is the input, unchanged: same nodes first, same mesh geometry.
   REQUIRE(b.nodes.size() == a.nodes.size() + 4);
   REQUIRE(b.meshes.size() == a.meshes.size() + 4);
   for (size_t n = 0; n < a.nodes.size(); ++n) CHECK(b.nodes[n].name == a.nodes[n].name);
-  const size_t full = mesh_triangles(a, 0);
-  CHECK(mesh_triangles(b, 0) == full);
+  const size_t full = test::mesh_triangles(a, 0);
+  CHECK(test::mesh_triangles(b, 0) == full);
   CHECK(b.accessors[size_t(b.meshes[0].primitives[0].attributes.at("POSITION"))].count ==
         a.accessors[size_t(a.meshes[0].primitives[0].attributes.at("POSITION"))].count);
 
@@ -85,7 +61,7 @@ TEST_CASE("bake --lods writes a glTF LOD chain linked with MSFT_lod", "[tools][b
       CHECK(lod.skin == node.skin);  // one skeleton and skin for every level
       CHECK(lod.mesh >= int(a.meshes.size()));
       CHECK(lod.children.empty());
-      const size_t t = mesh_triangles(b, lod.mesh);
+      const size_t t = test::mesh_triangles(b, lod.mesh);
       CHECK(t <= size_t(std::llround(ratios[k] * double(full))));
       CHECK(t >= size_t(0.9 * ratios[k] * double(full)));
       CHECK(t < previous_triangles);
@@ -123,7 +99,7 @@ TEST_CASE("bake --lods writes a glTF LOD chain linked with MSFT_lod", "[tools][b
   REQUIRE(mesh_node >= 0);
   for (size_t k = 1; k < 5; ++k) {
     CHECK(lods[k]["error"] >= lods[k - 1]["error"]);
-    CHECK(lods[k]["triangles"] == mesh_triangles(b, b.nodes[a.nodes.size() + k - 1].mesh));
+    CHECK(lods[k]["triangles"] == test::mesh_triangles(b, b.nodes[a.nodes.size() + k - 1].mesh));
     // The coverage from which level k-1 is drawn is 2 R px / (e_k H): the share of the viewport
     // height the bounding sphere's diameter covers when level k's error is 1 pixel on a
     // 1080-pixel viewport (made non-increasing).
@@ -138,7 +114,7 @@ TEST_CASE("bake --lods writes a glTF LOD chain linked with MSFT_lod", "[tools][b
 
 TEST_CASE("bake --stream writes a .plod that decodes to the bake's progressive mesh", "[tools][bake][stream]") {
   const std::string dir = test::temp_dir("bake_stream");
-  const std::string in = figure_file(dir);
+  const std::string in = test::write_figure(dir, 32);
   std::string output;
   for (const char* threads : {"1", "2"})
     REQUIRE(test::run_poselod({"bake", in, "-o", dir + "/t" + threads + ".glb", "--stream", dir + "/t" + threads + ".plod",
@@ -154,7 +130,7 @@ TEST_CASE("bake --stream writes a .plod that decodes to the bake's progressive m
   REQUIRE(d.feed(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()) == Status::kOk);
   REQUIRE(d.complete());
   CHECK(d.chunks_received() > 20);  // small chunks
-  const tinygltf::Model a = load(in);
+  const tinygltf::Model a = test::load_model(in);
   REQUIRE(d.skins().size() == a.skins.size());
   REQUIRE(d.skins()[0].joints.size() == a.skins[0].joints.size());
   for (size_t j = 0; j < a.skins[0].joints.size(); ++j)
@@ -163,7 +139,7 @@ TEST_CASE("bake --stream writes a .plod that decodes to the bake's progressive m
   const PlodMeshInfo& info = d.mesh_info(0);
   CHECK(info.name == a.meshes[0].name);
   CHECK(info.skin == 0);
-  CHECK(info.triangle_count == mesh_triangles(a, 0));
+  CHECK(info.triangle_count == test::mesh_triangles(a, 0));
   const ProgressiveMeshView v = d.view(0);
   REQUIRE(v.validate() == Status::kOk);
   CHECK(v.base_triangle_count() < 100);
@@ -202,7 +178,7 @@ TEST_CASE("bake --stream writes a .plod that decodes to the bake's progressive m
 
 TEST_CASE("inspect names what is wrong with a stream", "[tools][inspect]") {
   const std::string dir = test::temp_dir("inspect");
-  const std::string in = figure_file(dir, 24);
+  const std::string in = test::write_figure(dir, 24);
   std::string output;
   REQUIRE(test::run_poselod({"bake", in, "-o", dir + "/o.glb", "--stream", dir + "/s.plod", "--quiet"}, &output) == 0);
   const std::string bytes = test::read_file(dir + "/s.plod");
@@ -226,7 +202,7 @@ TEST_CASE("inspect names what is wrong with a stream", "[tools][inspect]") {
 
 TEST_CASE("bake --lods and --stream reject bad usage and write nothing on failure", "[tools][bake][bad-input]") {
   const std::string dir = test::temp_dir("bake_lods_bad");
-  const std::string in = figure_file(dir, 16);
+  const std::string in = test::write_figure(dir, 16);
   std::string output;
   CHECK(test::run_poselod({"bake", in, "-o", dir + "/o.glb", "--lods", "0.5,0.7"}, &output) == 2);
   CHECK(output.find("decreasing") != std::string::npos);

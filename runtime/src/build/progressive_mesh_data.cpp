@@ -8,42 +8,6 @@
 
 namespace poselod {
 
-ProgressiveMeshView ProgressiveMeshData::view() const {
-  ProgressiveMeshView v;
-  v.vertex_count = vertex_count;
-  v.base_vertex_count = base_vertex_count;
-  v.material_count = material_count;
-  v.split_count = split_count;
-  v.float_stride = float_stride;
-  v.influence_count = influence_count;
-  v.joint_count = joint_count;
-  v.material_offsets = material_offsets;
-  v.base_triangle_counts = base_triangle_counts;
-  v.base_indices = base_indices;
-  v.vertex_floats = vertex_floats;
-  v.vertex_joints = vertex_joints;
-  v.vertex_weights = vertex_weights;
-  v.split_vertex_offsets = split_vertex_offsets;
-  v.vertex_parent = vertex_parent;
-  v.split_triangle_offsets = split_triangle_offsets;
-  v.added_triangle_slots = added_triangle_slots;
-  v.added_triangle_indices = added_triangle_indices;
-  v.split_corner_offsets = split_corner_offsets;
-  v.corner_index = corner_index;
-  v.corner_coarse = corner_coarse;
-  v.corner_fine = corner_fine;
-  v.split_update_offsets = split_update_offsets;
-  v.update_vertex = update_vertex;
-  v.update_coarse_floats = update_coarse_floats;
-  v.update_fine_floats = update_fine_floats;
-  v.update_coarse_joints = update_coarse_joints;
-  v.update_fine_joints = update_fine_joints;
-  v.update_coarse_weights = update_coarse_weights;
-  v.update_fine_weights = update_fine_weights;
-  v.split_error = split_error;
-  return v;
-}
-
 ProgressiveMeshData build_progressive_mesh(const CollapseLog& log, const std::vector<VertexAttribute>& layout,
                                            uint32_t joint_count) {
   ProgressiveMeshData d;

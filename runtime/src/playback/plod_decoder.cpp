@@ -253,12 +253,12 @@ Status PlodDecoder::mesh_chunk(Mesh& m, const uint8_t* p, size_t n) {
       (i.influence_count > 0 && i.joint_count == 0) ||
       (i.skin >= 0 && i.joint_count > skins_[size_t(i.skin)].joints.size()))
     return fail(Status::kCorruptData, "mesh counts out of range");
-  m.material_offsets.resize(size_t(i.material_count) + 1);
-  if (!r.words(m.material_offsets.data(), m.material_offsets.size())) return fail(Status::kCorruptData, "bad material offsets");
-  if (m.material_offsets[0] != 0 || m.material_offsets[i.material_count] != i.triangle_count)
+  m.data.material_offsets.resize(size_t(i.material_count) + 1);
+  if (!r.words(m.data.material_offsets.data(), m.data.material_offsets.size())) return fail(Status::kCorruptData, "bad material offsets");
+  if (m.data.material_offsets[0] != 0 || m.data.material_offsets[i.material_count] != i.triangle_count)
     return fail(Status::kCorruptData, "bad material offsets");
   for (uint32_t k = 0; k < i.material_count; ++k)
-    if (m.material_offsets[k] > m.material_offsets[k + 1]) return fail(Status::kCorruptData, "bad material offsets");
+    if (m.data.material_offsets[k] > m.data.material_offsets[k + 1]) return fail(Status::kCorruptData, "bad material offsets");
   i.added_triangles = r.u32();
   i.corners = r.u32();
   i.updates = r.u32();
@@ -275,23 +275,31 @@ Status PlodDecoder::mesh_chunk(Mesh& m, const uint8_t* p, size_t n) {
   if (bytes > limit_ || used_ + bytes > limit_) return fail(Status::kOutOfMemory, "mesh '" + i.name + "' exceeds the memory limit");
   used_ += size_t(bytes);
   const size_t slots = i.influence_count;
-  m.vertex_floats.assign(size_t(i.vertex_count) * i.float_stride, 0.0f);
-  m.vertex_joints.assign(size_t(i.vertex_count) * slots, 0);
-  m.vertex_weights.assign(size_t(i.vertex_count) * slots, 0.0f);
-  for (auto* o : {&m.split_vertex_offsets, &m.split_triangle_offsets, &m.split_corner_offsets, &m.split_update_offsets})
+  m.data.vertex_floats.assign(size_t(i.vertex_count) * i.float_stride, 0.0f);
+  m.data.vertex_joints.assign(size_t(i.vertex_count) * slots, 0);
+  m.data.vertex_weights.assign(size_t(i.vertex_count) * slots, 0.0f);
+  for (auto* o : {&m.data.split_vertex_offsets, &m.data.split_triangle_offsets, &m.data.split_corner_offsets, &m.data.split_update_offsets})
     o->assign(size_t(i.split_count) + 1, 0);
-  m.vertex_parent.assign(size_t(added_vertices), 0);
-  m.added_triangle_slots.assign(i.added_triangles, 0);
-  m.added_triangle_indices.assign(size_t(i.added_triangles) * 3, 0);
-  for (auto* c : {&m.corner_index, &m.corner_coarse, &m.corner_fine}) c->assign(i.corners, 0);
-  m.update_vertex.assign(i.updates, 0);
-  for (auto* f : {&m.update_coarse_floats, &m.update_fine_floats}) f->assign(size_t(i.updates) * i.float_stride, 0.0f);
-  for (auto* j : {&m.update_coarse_joints, &m.update_fine_joints}) j->assign(size_t(i.updates) * slots, 0);
-  for (auto* w : {&m.update_coarse_weights, &m.update_fine_weights}) w->assign(size_t(i.updates) * slots, 0.0f);
-  m.split_error.assign(i.split_count, 0.0f);
-  m.base_triangle_counts.assign(i.material_count, 0);
+  m.data.vertex_parent.assign(size_t(added_vertices), 0);
+  m.data.added_triangle_slots.assign(i.added_triangles, 0);
+  m.data.added_triangle_indices.assign(size_t(i.added_triangles) * 3, 0);
+  for (auto* c : {&m.data.corner_index, &m.data.corner_coarse, &m.data.corner_fine}) c->assign(i.corners, 0);
+  m.data.update_vertex.assign(i.updates, 0);
+  for (auto* f : {&m.data.update_coarse_floats, &m.data.update_fine_floats}) f->assign(size_t(i.updates) * i.float_stride, 0.0f);
+  for (auto* j : {&m.data.update_coarse_joints, &m.data.update_fine_joints}) j->assign(size_t(i.updates) * slots, 0);
+  for (auto* w : {&m.data.update_coarse_weights, &m.data.update_fine_weights}) w->assign(size_t(i.updates) * slots, 0.0f);
+  m.data.split_error.assign(i.split_count, 0.0f);
+  m.data.base_triangle_counts.assign(i.material_count, 0);
   m.state_indices.assign(size_t(i.triangle_count) * 3, 0);
   m.last_update.assign(i.vertex_count, kEntry);
+  ProgressiveMeshStorage& d = m.data;
+  d.vertex_count = i.vertex_count;
+  d.base_vertex_count = i.base_vertex_count;
+  d.material_count = i.material_count;
+  d.split_count = i.split_count;
+  d.float_stride = i.float_stride;
+  d.influence_count = i.influence_count;
+  d.joint_count = i.joint_count;
   m.declared = true;
   return Status::kOk;
 }
@@ -300,27 +308,27 @@ Status PlodDecoder::base_chunk(Mesh& m, const uint8_t* p, size_t n) {
   if (!m.declared || m.base) return fail(Status::kCorruptData, "BASE chunk out of order");
   const PlodMeshInfo& i = m.info;
   Reader r{p, n};
-  if (!r.words(m.base_triangle_counts.data(), i.material_count)) return fail(Status::kCorruptData, "bad base");
+  if (!r.words(m.data.base_triangle_counts.data(), i.material_count)) return fail(Status::kCorruptData, "bad base");
   uint64_t triangles = 0;
   for (uint32_t k = 0; k < i.material_count; ++k) {
-    if (m.base_triangle_counts[k] > m.material_offsets[k + 1] - m.material_offsets[k])
+    if (m.data.base_triangle_counts[k] > m.data.material_offsets[k + 1] - m.data.material_offsets[k])
       return fail(Status::kCorruptData, "bad base triangle count");
-    triangles += m.base_triangle_counts[k];
+    triangles += m.data.base_triangle_counts[k];
   }
   if (triangles + i.added_triangles != i.triangle_count) return fail(Status::kCorruptData, "triangle totals disagree");
-  m.base_indices.assign(size_t(triangles) * 3, 0);
+  m.data.base_indices.assign(size_t(triangles) * 3, 0);
   const size_t slots = i.influence_count, bv = i.base_vertex_count;
-  if (!r.words(m.base_indices.data(), m.base_indices.size()) || !r.words(m.vertex_floats.data(), uint64_t(bv) * i.float_stride) ||
-      !r.halves(m.vertex_joints.data(), uint64_t(bv) * slots) || !r.words(m.vertex_weights.data(), uint64_t(bv) * slots))
+  if (!r.words(m.data.base_indices.data(), m.data.base_indices.size()) || !r.words(m.data.vertex_floats.data(), uint64_t(bv) * i.float_stride) ||
+      !r.halves(m.data.vertex_joints.data(), uint64_t(bv) * slots) || !r.words(m.data.vertex_weights.data(), uint64_t(bv) * slots))
     return fail(Status::kCorruptData, "base chunk too short");
   if (r.pos != n) return fail(Status::kCorruptData, "BASE chunk longer than its base mesh");
-  if (view_of(m, 0).validate_base() != Status::kOk) return fail(Status::kCorruptData, "base mesh does not validate");
+  if (m.data.view(0).validate_base() != Status::kOk) return fail(Status::kCorruptData, "base mesh does not validate");
   size_t src = 0;
   for (uint32_t k = 0; k < i.material_count; ++k) {
-    m.counts[k] = m.base_triangle_counts[k];
-    std::memcpy(m.state_indices.data() + size_t(m.material_offsets[k]) * 3, m.base_indices.data() + src,
-                size_t(m.base_triangle_counts[k]) * 12);
-    src += size_t(m.base_triangle_counts[k]) * 3;
+    m.counts[k] = m.data.base_triangle_counts[k];
+    std::memcpy(m.state_indices.data() + size_t(m.data.material_offsets[k]) * 3, m.data.base_indices.data() + src,
+                size_t(m.data.base_triangle_counts[k]) * 12);
+    src += size_t(m.data.base_triangle_counts[k]) * 3;
   }
   m.base = true;
   return Status::kOk;
@@ -335,66 +343,66 @@ Status PlodDecoder::splits_chunk(Mesh& m, const uint8_t* p, size_t n) {
     return fail(Status::kCorruptData, "SPLITS chunk out of order");
   if (!r.need(size_t(count) * 16)) return fail(Status::kCorruptData, "SPLITS chunk too short");
   // Per-split counts become the CSR offsets (checked against the declared totals).
-  uint64_t v = m.split_vertex_offsets[first], t = m.split_triangle_offsets[first], c = m.split_corner_offsets[first],
-           u = m.split_update_offsets[first];
+  uint64_t v = m.data.split_vertex_offsets[first], t = m.data.split_triangle_offsets[first], c = m.data.split_corner_offsets[first],
+           u = m.data.split_update_offsets[first];
   const uint64_t v0 = v, t0 = t, c0 = c, u0 = u;
   for (uint32_t s = 0; s < count; ++s) {
     v += r.u32();
     t += r.u32();
     c += r.u32();
     u += r.u32();
-    if (v > m.vertex_parent.size() || t > i.added_triangles || c > i.corners || u > i.updates)
+    if (v > m.data.vertex_parent.size() || t > i.added_triangles || c > i.corners || u > i.updates)
       return fail(Status::kCorruptData, "SPLITS chunk adds more than the mesh declares");
-    m.split_vertex_offsets[first + s + 1] = uint32_t(v);
-    m.split_triangle_offsets[first + s + 1] = uint32_t(t);
-    m.split_corner_offsets[first + s + 1] = uint32_t(c);
-    m.split_update_offsets[first + s + 1] = uint32_t(u);
+    m.data.split_vertex_offsets[first + s + 1] = uint32_t(v);
+    m.data.split_triangle_offsets[first + s + 1] = uint32_t(t);
+    m.data.split_corner_offsets[first + s + 1] = uint32_t(c);
+    m.data.split_update_offsets[first + s + 1] = uint32_t(u);
   }
   const size_t stride = i.float_stride, slots = i.influence_count, bv = i.base_vertex_count;
   const uint64_t nv = v - v0, nt = t - t0, nc = c - c0, nu = u - u0;
-  bool ok = r.words(m.vertex_parent.data() + v0, nv) && r.words(m.vertex_floats.data() + (bv + v0) * stride, nv * stride) &&
-            r.halves(m.vertex_joints.data() + (bv + v0) * slots, nv * slots) &&
-            r.words(m.vertex_weights.data() + (bv + v0) * slots, nv * slots) &&
-            r.words(m.added_triangle_slots.data() + t0, nt) && r.words(m.added_triangle_indices.data() + t0 * 3, nt * 3) &&
-            r.words(m.corner_index.data() + c0, nc) && r.words(m.corner_fine.data() + c0, nc) &&
-            r.words(m.update_vertex.data() + u0, nu) && r.words(m.update_fine_floats.data() + u0 * stride, nu * stride) &&
-            r.halves(m.update_fine_joints.data() + u0 * slots, nu * slots) &&
-            r.words(m.update_fine_weights.data() + u0 * slots, nu * slots) && r.words(m.split_error.data() + first, count);
+  bool ok = r.words(m.data.vertex_parent.data() + v0, nv) && r.words(m.data.vertex_floats.data() + (bv + v0) * stride, nv * stride) &&
+            r.halves(m.data.vertex_joints.data() + (bv + v0) * slots, nv * slots) &&
+            r.words(m.data.vertex_weights.data() + (bv + v0) * slots, nv * slots) &&
+            r.words(m.data.added_triangle_slots.data() + t0, nt) && r.words(m.data.added_triangle_indices.data() + t0 * 3, nt * 3) &&
+            r.words(m.data.corner_index.data() + c0, nc) && r.words(m.data.corner_fine.data() + c0, nc) &&
+            r.words(m.data.update_vertex.data() + u0, nu) && r.words(m.data.update_fine_floats.data() + u0 * stride, nu * stride) &&
+            r.halves(m.data.update_fine_joints.data() + u0 * slots, nu * slots) &&
+            r.words(m.data.update_fine_weights.data() + u0 * slots, nu * slots) && r.words(m.data.split_error.data() + first, count);
   if (!ok) return fail(Status::kCorruptData, "SPLITS chunk too short");
   if (r.pos != n) return fail(Status::kCorruptData, "SPLITS chunk longer than its splits");
   // Rebuild the coarse side of corners and updates by applying the splits, in playback's order,
   // to the finest level so far (indices bounds-checked here; validate_splits checks the rest).
   for (uint64_t k = t0; k < t; ++k)
-    if (m.added_triangle_slots[k] >= i.triangle_count) return fail(Status::kCorruptData, "triangle slot out of range");
+    if (m.data.added_triangle_slots[k] >= i.triangle_count) return fail(Status::kCorruptData, "triangle slot out of range");
   for (uint64_t k = c0; k < c; ++k)
-    if (m.corner_index[k] >= uint64_t(i.triangle_count) * 3) return fail(Status::kCorruptData, "corner out of range");
+    if (m.data.corner_index[k] >= uint64_t(i.triangle_count) * 3) return fail(Status::kCorruptData, "corner out of range");
   for (uint64_t k = u0; k < u; ++k)
-    if (m.update_vertex[k] >= i.vertex_count) return fail(Status::kCorruptData, "updated vertex out of range");
+    if (m.data.update_vertex[k] >= i.vertex_count) return fail(Status::kCorruptData, "updated vertex out of range");
   for (uint32_t s = first; s < first + count; ++s) {
-    for (uint32_t k = m.split_triangle_offsets[s]; k < m.split_triangle_offsets[s + 1]; ++k)
-      std::memcpy(m.state_indices.data() + size_t(m.added_triangle_slots[k]) * 3, m.added_triangle_indices.data() + size_t(k) * 3,
+    for (uint32_t k = m.data.split_triangle_offsets[s]; k < m.data.split_triangle_offsets[s + 1]; ++k)
+      std::memcpy(m.state_indices.data() + size_t(m.data.added_triangle_slots[k]) * 3, m.data.added_triangle_indices.data() + size_t(k) * 3,
                   12);
-    for (uint32_t k = m.split_corner_offsets[s]; k < m.split_corner_offsets[s + 1]; ++k) {
-      uint32_t& index = m.state_indices[m.corner_index[k]];
-      m.corner_coarse[k] = index;
-      index = m.corner_fine[k];
+    for (uint32_t k = m.data.split_corner_offsets[s]; k < m.data.split_corner_offsets[s + 1]; ++k) {
+      uint32_t& index = m.state_indices[m.data.corner_index[k]];
+      m.data.corner_coarse[k] = index;
+      index = m.data.corner_fine[k];
     }
-    for (uint32_t k = m.split_update_offsets[s]; k < m.split_update_offsets[s + 1]; ++k) {
-      const uint32_t w = m.update_vertex[k], last = m.last_update[w];
-      const float* floats = last == kEntry ? &m.vertex_floats[size_t(w) * stride] : &m.update_fine_floats[size_t(last) * stride];
-      std::memcpy(&m.update_coarse_floats[size_t(k) * stride], floats, stride * 4);
+    for (uint32_t k = m.data.split_update_offsets[s]; k < m.data.split_update_offsets[s + 1]; ++k) {
+      const uint32_t w = m.data.update_vertex[k], last = m.last_update[w];
+      const float* floats = last == kEntry ? &m.data.vertex_floats[size_t(w) * stride] : &m.data.update_fine_floats[size_t(last) * stride];
+      std::memcpy(&m.data.update_coarse_floats[size_t(k) * stride], floats, stride * 4);
       if (slots) {
-        const uint16_t* joints = last == kEntry ? &m.vertex_joints[size_t(w) * slots] : &m.update_fine_joints[size_t(last) * slots];
-        const float* weights = last == kEntry ? &m.vertex_weights[size_t(w) * slots] : &m.update_fine_weights[size_t(last) * slots];
-        std::memcpy(&m.update_coarse_joints[size_t(k) * slots], joints, slots * 2);
-        std::memcpy(&m.update_coarse_weights[size_t(k) * slots], weights, slots * 4);
+        const uint16_t* joints = last == kEntry ? &m.data.vertex_joints[size_t(w) * slots] : &m.data.update_fine_joints[size_t(last) * slots];
+        const float* weights = last == kEntry ? &m.data.vertex_weights[size_t(w) * slots] : &m.data.update_fine_weights[size_t(last) * slots];
+        std::memcpy(&m.data.update_coarse_joints[size_t(k) * slots], joints, slots * 2);
+        std::memcpy(&m.data.update_coarse_weights[size_t(k) * slots], weights, slots * 4);
       }
       m.last_update[w] = k;
     }
   }
   uint32_t counts[256];
   std::memcpy(counts, m.counts, sizeof(counts));
-  if (view_of(m, first + count).validate_splits(first, first + count, counts) != Status::kOk)
+  if (m.data.view(first + count).validate_splits(first, first + count, counts) != Status::kOk)
     return fail(Status::kCorruptData, "splits " + std::to_string(first) + ".." + std::to_string(first + count) +
                                           " of mesh '" + i.name + "' do not validate");
   std::memcpy(m.counts, counts, sizeof(counts));
@@ -402,49 +410,9 @@ Status PlodDecoder::splits_chunk(Mesh& m, const uint8_t* p, size_t n) {
   return Status::kOk;
 }
 
-ProgressiveMeshView PlodDecoder::view_of(const Mesh& m, uint32_t splits) const {
-  ProgressiveMeshView v;
-  const PlodMeshInfo& i = m.info;
-  v.vertex_count = i.vertex_count;
-  v.base_vertex_count = i.base_vertex_count;
-  v.material_count = i.material_count;
-  v.split_count = splits;
-  v.float_stride = i.float_stride;
-  v.influence_count = i.influence_count;
-  v.joint_count = i.joint_count;
-  v.material_offsets = m.material_offsets;
-  v.base_triangle_counts = m.base_triangle_counts;
-  v.base_indices = m.base_indices;
-  v.vertex_floats = m.vertex_floats;
-  v.vertex_joints = m.vertex_joints;
-  v.vertex_weights = m.vertex_weights;
-  const size_t nv = m.split_vertex_offsets[splits], nt = m.split_triangle_offsets[splits];
-  const size_t nc = m.split_corner_offsets[splits], nu = m.split_update_offsets[splits];
-  const size_t stride = i.float_stride, slots = i.influence_count;
-  v.split_vertex_offsets = span<const uint32_t>(m.split_vertex_offsets.data(), size_t(splits) + 1);
-  v.vertex_parent = span<const uint32_t>(m.vertex_parent.data(), nv);
-  v.split_triangle_offsets = span<const uint32_t>(m.split_triangle_offsets.data(), size_t(splits) + 1);
-  v.added_triangle_slots = span<const uint32_t>(m.added_triangle_slots.data(), nt);
-  v.added_triangle_indices = span<const uint32_t>(m.added_triangle_indices.data(), nt * 3);
-  v.split_corner_offsets = span<const uint32_t>(m.split_corner_offsets.data(), size_t(splits) + 1);
-  v.corner_index = span<const uint32_t>(m.corner_index.data(), nc);
-  v.corner_coarse = span<const uint32_t>(m.corner_coarse.data(), nc);
-  v.corner_fine = span<const uint32_t>(m.corner_fine.data(), nc);
-  v.split_update_offsets = span<const uint32_t>(m.split_update_offsets.data(), size_t(splits) + 1);
-  v.update_vertex = span<const uint32_t>(m.update_vertex.data(), nu);
-  v.update_coarse_floats = span<const float>(m.update_coarse_floats.data(), nu * stride);
-  v.update_fine_floats = span<const float>(m.update_fine_floats.data(), nu * stride);
-  v.update_coarse_joints = span<const uint16_t>(m.update_coarse_joints.data(), nu * slots);
-  v.update_fine_joints = span<const uint16_t>(m.update_fine_joints.data(), nu * slots);
-  v.update_coarse_weights = span<const float>(m.update_coarse_weights.data(), nu * slots);
-  v.update_fine_weights = span<const float>(m.update_fine_weights.data(), nu * slots);
-  v.split_error = span<const float>(m.split_error.data(), splits);
-  return v;
-}
-
 ProgressiveMeshView PlodDecoder::view(uint32_t mesh) const {
   if (mesh >= meshes_.size() || !meshes_[mesh].base) return ProgressiveMeshView();
-  return view_of(meshes_[mesh], meshes_[mesh].splits);
+  return meshes_[mesh].data.view(meshes_[mesh].splits);
 }
 
 }  // namespace poselod

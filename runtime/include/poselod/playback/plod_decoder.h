@@ -21,6 +21,7 @@
 #include "poselod/base/status.h"
 #include "poselod/playback/lod_select.h"
 #include "poselod/playback/progressive_mesh.h"
+#include "poselod/playback/progressive_mesh_storage.h"
 
 namespace poselod {
 
@@ -85,18 +86,7 @@ class PlodDecoder {
     bool declared = false, base = false, levels = false;
     uint32_t splits = 0;
     uint32_t counts[256] = {};
-    std::vector<uint32_t> material_offsets, base_triangle_counts, base_indices;
-    std::vector<float> vertex_floats;
-    std::vector<uint16_t> vertex_joints;
-    std::vector<float> vertex_weights;
-    std::vector<uint32_t> split_vertex_offsets, vertex_parent;
-    std::vector<uint32_t> split_triangle_offsets, added_triangle_slots, added_triangle_indices;
-    std::vector<uint32_t> split_corner_offsets, corner_index, corner_coarse, corner_fine;
-    std::vector<uint32_t> split_update_offsets, update_vertex;
-    std::vector<float> update_coarse_floats, update_fine_floats;
-    std::vector<uint16_t> update_coarse_joints, update_fine_joints;
-    std::vector<float> update_coarse_weights, update_fine_weights;
-    std::vector<float> split_error;
+    ProgressiveMeshStorage data;  // arrays at full size from the MESH chunk; filled as chunks arrive
     // The finest level received so far, from which the coarse side of each new split's corners
     // and vertex updates is rebuilt: its index buffer, and per vertex the last update that set
     // its data (kEntry: the data it entered with).
@@ -109,7 +99,6 @@ class PlodDecoder {
   Status mesh_chunk(Mesh& m, const uint8_t* p, size_t n);
   Status base_chunk(Mesh& m, const uint8_t* p, size_t n);
   Status splits_chunk(Mesh& m, const uint8_t* p, size_t n);
-  ProgressiveMeshView view_of(const Mesh& m, uint32_t splits) const;
 
   size_t limit_, used_ = 0;
   Phase phase_ = kHeader;
