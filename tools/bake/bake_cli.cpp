@@ -52,7 +52,7 @@ const char* kBakeHelp =
     "                         with MSFT_screencoverage from the measured errors; --ratio is unused\n"
     "  --lod-pixels P         screen error (pixels) the coverage values allow      [1]\n"
     "  --lod-viewport H       viewport height (pixels) they assume                 [1080]\n"
-    "  --level-errors N       levels measured for the error table (log-uniform)    [20]\n"
+    "  --level-errors N       levels measured for the error table (log-uniform)    [24]\n"
     "  --level-error-poses N  sampled poses the error table is measured in        [8]\n"
     "  --stream-chunk BYTES   target size of a refinement chunk                    [65536]\n"
     "run:\n"

@@ -41,7 +41,7 @@ struct BakeOptions {
   std::vector<double> lods;         // write OUTPUT as a glTF LOD chain with these ratios (decreasing)
   float lod_pixels = 1.0f;          // screen error the MSFT_screencoverage values allow
   float lod_viewport = 1080.0f;     // viewport height (pixels) those values assume
-  uint32_t level_error_levels = 20; // levels measured for the error table
+  uint32_t level_error_levels = 24; // levels measured for the error table
   uint32_t level_error_poses = 8;   // of the sampled poses, used to measure them
   uint32_t stream_chunk_bytes = 64 * 1024;
   int threads = 0;              // 0: all hardware threads

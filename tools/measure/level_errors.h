@@ -24,7 +24,7 @@
 namespace poselod {
 
 struct LevelErrorOptions {
-  uint32_t levels = 20;      // log-uniform levels measured between base and full
+  uint32_t levels = 24;      // log-uniform levels measured between base and full
   uint32_t poses = 8;        // of the given poses: this many, evenly spaced (all if fewer)
   size_t samples = 3000;     // area samples per surface, level and pose
   uint64_t seed = 1;
