@@ -42,12 +42,9 @@ if(fuzz_skip)
 else()
   message(STATUS "poselod fuzzing: built with ${POSELOD_FUZZ_CLANGXX}")
   set(fuzzer ${CMAKE_BINARY_DIR}/bin/fuzz_plod_decoder)
-  set(fuzz_sources
-    ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_plod_decoder.cpp
-    ${CMAKE_SOURCE_DIR}/runtime/src/playback/crc32.cpp
-    ${CMAKE_SOURCE_DIR}/runtime/src/playback/plod_decoder.cpp
-    ${CMAKE_SOURCE_DIR}/runtime/src/playback/progressive_mesh.cpp
-    ${CMAKE_SOURCE_DIR}/runtime/src/playback/progressive_mesh_storage.cpp)
+  # The whole playback library, built again with the fuzzer's instrumentation.
+  file(GLOB playback_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/src/playback/*.cpp)
+  set(fuzz_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_plod_decoder.cpp ${playback_sources})
   file(GLOB fuzz_headers CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/include/poselod/base/*.h
     ${CMAKE_SOURCE_DIR}/runtime/include/poselod/playback/*.h)
   add_custom_command(OUTPUT ${fuzzer}

@@ -34,7 +34,6 @@ struct LodReport {
   double ratio = 0;
   uint32_t splits = 0, triangles = 0;
   float error = 0;
-  double coverage = 0;
 };
 
 struct MeshReport {
@@ -42,7 +41,6 @@ struct MeshReport {
   bool skinned = false;
   SimplifyStats stats;
   size_t target = 0;
-  std::vector<LevelError> levels;
   std::vector<LodReport> lods;
   double radius = 0;
 };
@@ -101,7 +99,8 @@ int run_bake(const BakeOptions& options) {
   const bool progressive = !options.stream.empty() || !options.lods.empty();
   std::vector<ProgressiveMeshData> chains(progressive ? scene.meshes.size() : 0);
   std::vector<std::vector<SkinnedMesh>> lod_meshes(scene.meshes.size());
-  std::vector<std::vector<double>> coverages(scene.meshes.size());
+  std::vector<std::vector<LevelError>> tables(scene.meshes.size());  // measured level errors, per mesh
+  std::vector<std::vector<double>> coverages(scene.meshes.size());   // MSFT_screencoverage, per mesh
   std::vector<MeshReport> reports;
   double seconds_quadrics = 0, seconds_collapse = 0, seconds_levels = 0;
   for (size_t i = 0; i < scene.meshes.size(); ++i) {
@@ -155,26 +154,25 @@ int run_bake(const BakeOptions& options) {
       for (double r : options.lods) {
         LodReport lod;
         lod.ratio = r;
-        lod.splits = splits_for_triangle_count(chains[i], size_t(std::llround(r * double(nt))));
+        lod.splits = chains[i].view().splits_for_triangles(uint32_t(std::llround(r * double(nt))));
         rep.lods.push_back(lod);
         lo.extra_splits.push_back(lod.splits);
       }
-      if (!measure_level_errors(chains[i], rep.skinned ? &skin_poses : nullptr, lo, &rep.levels, &error))
+      if (!measure_level_errors(chains[i], rep.skinned ? &skin_poses : nullptr, lo, &tables[i], &error))
         return fail(options.input + ": mesh '" + rep.name + "': " + error);
       rep.radius = bounding_radius(src.geometry);
       double previous = kMaxCoverage;
       for (LodReport& lod : rep.lods) {
-        lod.error = error_for_splits(rep.levels, lod.splits);
+        lod.error = error_for_splits(tables[i], lod.splits);
         lod_meshes[i].push_back(level_mesh(chains[i], lod.splits));
         lod.triangles = uint32_t(lod_meshes[i].back().triangle_count());
-        // The share of the viewport height the bounding sphere's diameter covers when this
-        // level's error projects to lod_pixels: below it the level is good enough. Above 1 when
-        // the level is good enough even with the character larger than the screen.
-        const double c =
-            lod.error > 0 ? 2.0 * rep.radius * options.lod_pixels / (double(lod.error) * options.lod_viewport) : kMaxCoverage;
-        lod.coverage = std::min(previous, std::min(kMaxCoverage, c));
-        previous = lod.coverage;
-        coverages[i].push_back(lod.coverage);
+        // The finer level is drawn down to the coverage at which this one's error projects to
+        // lod_pixels (above 1: good enough even with the character larger than the screen).
+        const double c = lod.error > 0
+                             ? coverage_for_error(rep.radius, lod.error, options.lod_viewport, options.lod_pixels)
+                             : kMaxCoverage;
+        previous = std::min(previous, std::min(kMaxCoverage, c));
+        coverages[i].push_back(previous);
       }
       if (!rep.lods.empty()) coverages[i].push_back(0.0);
       seconds_levels += seconds(t_levels, Clock::now());
@@ -206,11 +204,7 @@ int run_bake(const BakeOptions& options) {
   if (!serialize_gltf(out, options.output, &bytes, &error) || !files.stage(options.output, bytes, &error)) return fail(error);
   size_t stream_bytes = 0;
   if (!options.stream.empty()) {
-    if (!encode_stream(model, scene, chains, [&] {
-          std::vector<std::vector<LevelError>> t;
-          for (const MeshReport& r : reports) t.push_back(r.levels);
-          return t;
-        }(), options.stream_chunk_bytes, &bytes, &error))
+    if (!encode_stream(model, scene, chains, tables, options.stream_chunk_bytes, &bytes, &error))
       return fail(options.input + ": " + error);
     stream_bytes = bytes.size();
     if (!files.stage(options.stream, bytes, &error)) return fail(error);
@@ -250,7 +244,8 @@ int run_bake(const BakeOptions& options) {
                     {"write", seconds(t_simplified, t_written)},
                     {"total", seconds(t_start, t_written)}};
     nlohmann::json meshes = nlohmann::json::array();
-    for (const MeshReport& r : reports) {
+    for (size_t i = 0; i < reports.size(); ++i) {
+      const MeshReport& r = reports[i];
       meshes.push_back({{"name", r.name},
                         {"skinned", r.skinned},
                         {"method", to_string(r.skinned ? options.method : Method::kStatic)},
@@ -263,9 +258,9 @@ int run_bake(const BakeOptions& options) {
                         {"locked_points", r.stats.locked_point_count},
                         {"max_error", r.stats.max_error},
                         {"seconds", {{"quadrics", r.stats.seconds_quadrics}, {"collapse", r.stats.seconds_collapse}}}});
-      if (!r.levels.empty()) {
+      if (!tables[i].empty()) {
         nlohmann::json levels = nlohmann::json::array();
-        for (const LevelError& e : r.levels) levels.push_back({{"splits", e.splits}, {"triangles", e.triangles}, {"error", e.error}});
+        for (const LevelError& e : tables[i]) levels.push_back({{"splits", e.splits}, {"triangles", e.triangles}, {"error", e.error}});
         meshes.back()["levels"] = levels;
         meshes.back()["bounding_radius"] = r.radius;
       }
@@ -273,7 +268,7 @@ int run_bake(const BakeOptions& options) {
         // min_screen_coverage: the MSFT_screencoverage value of each level (the viewport-height
         // share from which it is drawn; the next level takes over below it).
         nlohmann::json lods = nlohmann::json::array();
-        const std::vector<double>& cover = coverages[size_t(&r - reports.data())];
+        const std::vector<double>& cover = coverages[i];
         lods.push_back({{"level", 0},
                         {"triangles", r.stats.input_triangle_count},
                         {"error", 0.0},
@@ -307,13 +302,14 @@ int run_bake(const BakeOptions& options) {
                   options.output.c_str(), total_triangles, options.lods.size(), seconds(t_start, t_written));
   }
   progress.message(summary);
-  for (const MeshReport& r : reports)
-    for (size_t k = 0; k < r.lods.size(); ++k) {
+  for (size_t i = 0; i < reports.size(); ++i)
+    for (size_t k = 0; k < reports[i].lods.size(); ++k) {
+      const MeshReport& r = reports[i];
       std::snprintf(summary, sizeof(summary),
                     "  '%s' LOD%zu: %u triangles, pose-aware error %.4g, under %g px once the character is below %.3g "
                     "of the viewport height",
                     r.name.c_str(), k + 1, r.lods[k].triangles, double(r.lods[k].error), double(options.lod_pixels),
-                    r.lods[k].coverage);
+                    coverages[i][k]);
       progress.message(summary);
     }
   if (!options.stream.empty()) {

@@ -9,30 +9,20 @@
 namespace poselod {
 namespace {
 
-uint32_t triangles_at(const ProgressiveMeshData& d, uint32_t splits) {
-  uint32_t base = 0;
-  for (uint32_t c : d.base_triangle_counts) base += c;
-  return base + d.split_triangle_offsets[splits];
-}
-
 // Linear blend skinning of a level's positions into one pose.
 std::vector<float> skin_level(const SkinnedMesh& m, const SkinningPoses* poses, size_t pose) {
   const size_t nv = m.vertex_count();
   std::vector<float> out(nv * 3);
   for (size_t v = 0; v < nv; ++v) {
     const double p[3] = {m.x[v], m.y[v], m.z[v]};
-    double q[3] = {0, 0, 0};
-    if (!poses || m.influence_count == 0) {
-      q[0] = p[0], q[1] = p[1], q[2] = p[2];
-    } else {
-      for (uint32_t s = 0; s < m.influence_count; ++s) {
-        const double w = m.weights[s][v];
-        if (w == 0) continue;
-        const float* k = poses->matrix(pose, m.joints[s][v]);
-        for (int r = 0; r < 3; ++r) q[r] += w * (k[r * 4] * p[0] + k[r * 4 + 1] * p[1] + k[r * 4 + 2] * p[2] + k[r * 4 + 3]);
-      }
+    double k[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+    if (poses && m.influence_count > 0) {
+      uint16_t joints[kMaxInfluences];
+      float weights[kMaxInfluences];
+      for (uint32_t s = 0; s < m.influence_count; ++s) joints[s] = m.joints[s][v], weights[s] = m.weights[s][v];
+      poses->blend(pose, joints, weights, m.influence_count, k);
     }
-    for (int r = 0; r < 3; ++r) out[v * 3 + size_t(r)] = float(q[r]);
+    for (int r = 0; r < 3; ++r) out[v * 3 + size_t(r)] = float(k[r * 4] * p[0] + k[r * 4 + 1] * p[1] + k[r * 4 + 2] * p[2] + k[r * 4 + 3]);
   }
   return out;
 }
@@ -75,25 +65,13 @@ double diagonal(const std::vector<float>& positions) {
 
 }  // namespace
 
-uint32_t splits_for_triangle_count(const ProgressiveMeshData& data, size_t triangles) {
-  uint32_t lo = 0, hi = data.split_count;  // answer in [lo, hi]
-  if (triangles_at(data, 0) > triangles) return 0;
-  while (lo < hi) {
-    const uint32_t mid = lo + (hi - lo + 1) / 2;
-    if (triangles_at(data, mid) <= triangles)
-      lo = mid;
-    else
-      hi = mid - 1;
-  }
-  return lo;
-}
-
 std::vector<uint32_t> log_uniform_levels(const ProgressiveMeshData& data, uint32_t count) {
+  const ProgressiveMeshView view = data.view();
   std::vector<uint32_t> out = {0, data.split_count};
-  const double t0 = std::max(1u, triangles_at(data, 0)), t1 = std::max(1u, triangles_at(data, data.split_count));
+  const double t0 = std::max(1u, view.triangles_at(0)), t1 = std::max(1u, view.triangles_at(data.split_count));
   for (uint32_t i = 1; i + 1 < count; ++i) {
     const double t = t0 * std::pow(t1 / t0, double(i) / double(count - 1));
-    out.push_back(splits_for_triangle_count(data, size_t(std::llround(t))));
+    out.push_back(view.splits_for_triangles(uint32_t(std::llround(t))));
   }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
@@ -142,8 +120,9 @@ bool measure_level_errors(const ProgressiveMeshData& data, const SkinningPoses* 
   }
   // Monotone: from the full mesh down, a coarser level keeps at least the error of finer ones.
   for (size_t l = levels.size() - 1; l-- > 0;) worst[l] = std::max(worst[l], worst[l + 1]);
+  const ProgressiveMeshView view = data.view();
   for (size_t l = 0; l < levels.size(); ++l)
-    out->push_back({levels[l], triangles_at(data, levels[l]), levels[l] == data.split_count ? 0.0f : float(worst[l])});
+    out->push_back({levels[l], view.triangles_at(levels[l]), levels[l] == data.split_count ? 0.0f : float(worst[l])});
   return true;
 }
 

@@ -42,7 +42,4 @@ bool measure_level_errors(const ProgressiveMeshData& data, const SkinningPoses* 
 // split_count included, ascending, unique).
 std::vector<uint32_t> log_uniform_levels(const ProgressiveMeshData& data, uint32_t count);
 
-// Most splits whose level has at most `triangles` triangles.
-uint32_t splits_for_triangle_count(const ProgressiveMeshData& data, size_t triangles);
-
 }  // namespace poselod

@@ -144,11 +144,8 @@ CollapseEngine::CollapseEngine(EngineSetup setup) : s_(std::move(setup)) {
 
 void CollapseEngine::skin_check(const InfluenceSet& infl, const double w[3], float* out) const {
   for (size_t k = 0; k < check_count_; ++k) {
-    double m[12] = {};
-    for (uint32_t i = 0; i < infl.count; ++i) {
-      const float* K = s_.check_poses->matrix(k, infl.joint[i]);
-      for (int e = 0; e < 12; ++e) m[e] += double(infl.weight[i]) * K[e];
-    }
+    double m[12];
+    s_.check_poses->blend(k, infl.joint, infl.weight, infl.count, m);
     for (int r = 0; r < 3; ++r) out[k * 3 + r] = float(m[r * 4] * w[0] + m[r * 4 + 1] * w[1] + m[r * 4 + 2] * w[2] + m[r * 4 + 3]);
   }
 }
@@ -299,11 +296,8 @@ double CollapseEngine::cost_at(uint32_t u, uint32_t v, const double w[3], double
   double err = 0, weight = 0;
   for (size_t i = 0; i < s_.quadric_slices; ++i) {
     const Quadric q = sum_quadrics(qu + i * kQuadricCoeffCount, qv + i * kQuadricCoeffCount);
-    double m[12] = {};
-    for (uint32_t k = 0; k < infl.count; ++k) {
-      const float* K = s_.dsd_poses->matrix(i, infl.joint[k]);
-      for (int e = 0; e < 12; ++e) m[e] += double(infl.weight[k]) * K[e];
-    }
+    double m[12];
+    s_.dsd_poses->blend(i, infl.joint, infl.weight, infl.count, m);
     const double px = m[0] * w[0] + m[1] * w[1] + m[2] * w[2] + m[3];
     const double py = m[4] * w[0] + m[5] * w[1] + m[6] * w[2] + m[7];
     const double pz = m[8] * w[0] + m[9] * w[1] + m[10] * w[2] + m[11];
@@ -343,12 +337,10 @@ void CollapseEngine::evaluate(Candidate& c, bool optimal) const {
       for (size_t i = 0; i < s_.quadric_slices; ++i) {
         const Quadric qi =
             sum_quadrics(&q_[size_t(u) * stride + i * kQuadricCoeffCount], &q_[size_t(v) * stride + i * kQuadricCoeffCount]);
+        double k[12];
+        s_.dsd_poses->blend(i, mid.joint, mid.weight, mid.count, k);
         Affine3 m;
-        std::memset(m.m, 0, sizeof(m.m));
-        for (uint32_t k = 0; k < mid.count; ++k) {
-          const float* K = s_.dsd_poses->matrix(i, mid.joint[k]);
-          for (int e = 0; e < 12; ++e) m.m[e / 4][e % 4] += double(mid.weight[k]) * K[e];
-        }
+        for (int e = 0; e < 12; ++e) m.m[e / 4][e % 4] = k[e];
         q += qi.transformed(m).scaled(s_.dsd_poses->weights[i]);
       }
     }

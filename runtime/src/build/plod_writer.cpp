@@ -167,12 +167,8 @@ Status check_mesh(const PlodMeshSource& m, size_t mesh, size_t skin_count, std::
   if (stride != d.float_stride) return invalid(out_message, what + "layout does not match the float stride");
   if (d.material_count < 1 || d.material_count > 256) return invalid(out_message, what + "material count not in 1..256");
   if (d.view().validate() != Status::kOk) return invalid(out_message, what + "progressive mesh does not validate");
-  for (size_t i = 0; i < m.levels.size(); ++i) {
-    const LevelError& e = m.levels[i];
-    const bool order = i == 0 || (e.splits > m.levels[i - 1].splits && e.error <= m.levels[i - 1].error);
-    if (e.splits > d.split_count || !std::isfinite(e.error) || e.error < 0 || !order || m.levels.size() > 65536)
-      return invalid(out_message, what + "level table not ordered (splits increasing, error non-increasing)");
-  }
+  if (!valid_level_table(m.levels, d.split_count, d.material_offsets[d.material_count]))
+    return invalid(out_message, what + "level table not ordered (splits increasing, error non-increasing)");
   return Status::kOk;
 }
 

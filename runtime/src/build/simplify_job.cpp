@@ -154,13 +154,13 @@ Status SimplifyJob::run(std::string* out_message) const {
       for (size_t slice = 0; slice < slices_n; ++slice) {
         double pos[3] = {xn[p], yn[p], zn[p]};
         if (slices_n > 1) {
-          double m[12] = {};
-          for (uint32_t k = 0; k < welded.influence_count; ++k) {
-            const float w = welded.weights[k][p];
-            if (w == 0) continue;
-            const float* K = quadric_poses.matrix(slice, welded.joints[k][p]);
-            for (int e = 0; e < 12; ++e) m[e] += double(w) * K[e];
-          }
+          uint16_t joints[kMaxInfluences];
+          float weights[kMaxInfluences];
+          uint32_t n = 0;
+          for (uint32_t k = 0; k < welded.influence_count; ++k)
+            if (welded.weights[k][p] != 0) joints[n] = welded.joints[k][p], weights[n++] = welded.weights[k][p];
+          double m[12];
+          quadric_poses.blend(slice, joints, weights, n, m);
           for (int r = 0; r < 3; ++r) pos[r] = m[r * 4] * xn[p] + m[r * 4 + 1] * yn[p] + m[r * 4 + 2] * zn[p] + m[r * 4 + 3];
         }
         float* q = &setup.quadrics[(p * slices_n + slice) * kQuadricCoeffCount];

@@ -11,6 +11,14 @@ void SkinningPoses::set_matrix(size_t pose, size_t joint, const Affine3& k) {
     for (int c = 0; c < 4; ++c) out[r * 4 + c] = float(k.m[r][c]);
 }
 
+void SkinningPoses::blend(size_t pose, const uint16_t* joints, const float* w, uint32_t count, double out[12]) const {
+  for (int e = 0; e < 12; ++e) out[e] = 0;
+  for (uint32_t i = 0; i < count; ++i) {
+    const float* k = matrix(pose, joints[i]);
+    for (int e = 0; e < 12; ++e) out[e] += double(w[i]) * k[e];
+  }
+}
+
 SkinningPoses SkinningPoses::make_bind_pose(size_t joint_count) {
   SkinningPoses poses;
   poses.pose_count = 1;

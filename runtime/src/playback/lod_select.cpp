@@ -5,6 +5,20 @@
 
 namespace poselod {
 
+bool valid_level_table(span<const LevelError> levels, uint32_t split_count, uint32_t triangle_count) {
+  if (levels.size() > 65536) return false;
+  for (size_t i = 0; i < levels.size(); ++i) {
+    const LevelError& e = levels[i];
+    if (e.splits > split_count || e.triangles > triangle_count || !std::isfinite(e.error) || e.error < 0) return false;
+    if (i > 0 && (e.splits <= levels[i - 1].splits || e.error > levels[i - 1].error)) return false;
+  }
+  return true;
+}
+
+double coverage_for_error(double radius, double error, float viewport_height, float pixel_threshold) {
+  return 2.0 * radius * double(pixel_threshold) / (error * double(viewport_height));
+}
+
 float allowed_error(float distance, const LodCamera& camera, float pixel_threshold) {
   const float d = distance > 1e-6f ? distance : 1e-6f;
   return pixel_threshold * 2.0f * d * std::tan(0.5f * camera.vertical_fov) / camera.viewport_height;

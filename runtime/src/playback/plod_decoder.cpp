@@ -90,13 +90,9 @@ Status PlodDecoder::feed(const uint8_t* data, size_t size) {
   if (phase_ == kFailed) return status_;
   while (size > 0) {
     if (phase_ == kDone) return fail(Status::kCorruptData, "bytes after the END chunk");
-    uint8_t* dst = phase_ == kPayload ? staging_.data() : nullptr;
-    if (phase_ != kPayload) {
-      if (staging_.size() < 48) staging_.resize(48);
-      dst = staging_.data();
-    }
+    if (staging_.empty()) staging_.resize(48);  // the header; resized to the largest chunk by header()
     const size_t take = need_ - have_ < size ? need_ - have_ : size;
-    std::memcpy(dst + have_, data, take);
+    std::memcpy(staging_.data() + have_, data, take);
     have_ += take;
     consumed_ += take;
     data += take;
@@ -141,7 +137,6 @@ Status PlodDecoder::header() {
   staging_.assign(std::max<size_t>(align4(max_chunk_), 48), 0);
   used_ += staging_.size();
   meshes_.assign(meshes, Mesh());
-  skins_.reserve(skins);
   skins_.resize(skins);
   phase_ = kChunkHeader;
   have_ = 0;
@@ -195,15 +190,13 @@ Status PlodDecoder::chunk() {
       const uint32_t count = r.u32();
       if (!r.ok || count > 65536 || !r.need(size_t(count) * 12)) return fail(Status::kCorruptData, "bad level table");
       m.info.levels.resize(count);
-      for (uint32_t i = 0; i < count; ++i) {
-        LevelError& e = m.info.levels[i];
+      for (LevelError& e : m.info.levels) {
         e.splits = r.u32();
         e.triangles = r.u32();
         e.error = r.f32();
-        const bool order = i == 0 || (e.splits > m.info.levels[i - 1].splits && e.error <= m.info.levels[i - 1].error);
-        if (e.splits > m.info.split_count || e.triangles > m.info.triangle_count || !std::isfinite(e.error) || e.error < 0 || !order)
-          return fail(Status::kCorruptData, "bad level table entry");
       }
+      if (!valid_level_table(m.info.levels, m.info.split_count, m.info.triangle_count))
+        return fail(Status::kCorruptData, "bad level table entry");
       if (r.pos != n) return fail(Status::kCorruptData, "LEVELS chunk longer than its table");
       m.levels = true;
       return Status::kOk;

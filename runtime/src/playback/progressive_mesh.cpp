@@ -41,6 +41,19 @@ uint32_t material_of(span<const uint32_t> offsets, uint32_t material_count, uint
   return lo;
 }
 
+// Largest s with offsets[s] <= value, for a non-decreasing CSR offset array starting at 0.
+uint32_t last_at_most(span<const uint32_t> offsets, uint32_t value) {
+  uint32_t lo = 0, hi = uint32_t(offsets.size()) - 1;
+  while (lo < hi) {
+    const uint32_t mid = lo + (hi - lo + 1) / 2;
+    if (offsets[mid] <= value)
+      lo = mid;
+    else
+      hi = mid - 1;
+  }
+  return lo;
+}
+
 }  // namespace
 
 uint32_t ProgressiveMeshView::base_triangle_count() const {
@@ -237,51 +250,27 @@ uint32_t ProgressivePlayback::material_triangle_count(uint32_t material) const {
   return material < view_.material_count ? material_counts_[material] : 0;
 }
 
-uint32_t ProgressivePlayback::triangles_at(uint32_t split_count) const {
-  if (split_count > view_.split_count) split_count = view_.split_count;
-  return view_.base_triangle_count() + view_.split_triangle_offsets[split_count];
+uint32_t ProgressiveMeshView::triangles_at(uint32_t splits) const {
+  return base_triangle_count() + split_triangle_offsets[splits < split_count ? splits : split_count];
 }
 
-float ProgressivePlayback::error_at(uint32_t split_count) const {
-  return split_count < view_.split_count ? view_.split_error[split_count] : 0.0f;
+float ProgressiveMeshView::error_at(uint32_t splits) const { return splits < split_count ? split_error[splits] : 0.0f; }
+
+uint32_t ProgressiveMeshView::splits_for_triangles(uint32_t triangle_count) const {
+  const uint32_t base = base_triangle_count();
+  return triangle_count <= base ? 0 : last_at_most(split_triangle_offsets, triangle_count - base);
 }
 
-uint32_t ProgressivePlayback::splits_for_triangles(uint32_t triangle_count) const {
-  const uint32_t base = view_.base_triangle_count();
-  if (triangle_count <= base) return 0;
-  const uint32_t added = triangle_count - base;
-  // Largest s with split_triangle_offsets[s] <= added.
-  uint32_t lo = 0, hi = view_.split_count;
-  while (lo < hi) {
-    const uint32_t mid = lo + (hi - lo + 1) / 2;
-    if (view_.split_triangle_offsets[mid] <= added)
-      lo = mid;
-    else
-      hi = mid - 1;
-  }
-  return lo;
+uint32_t ProgressiveMeshView::splits_for_vertices(uint32_t vertices) const {
+  return vertices <= base_vertex_count ? 0 : last_at_most(split_vertex_offsets, vertices - base_vertex_count);
 }
 
-uint32_t ProgressivePlayback::splits_for_vertices(uint32_t vertex_count) const {
-  if (vertex_count <= view_.base_vertex_count) return 0;
-  const uint32_t added = vertex_count - view_.base_vertex_count;
-  uint32_t lo = 0, hi = view_.split_count;
-  while (lo < hi) {
-    const uint32_t mid = lo + (hi - lo + 1) / 2;
-    if (view_.split_vertex_offsets[mid] <= added)
-      lo = mid;
-    else
-      hi = mid - 1;
-  }
-  return lo;
-}
-
-uint32_t ProgressivePlayback::splits_for_error(float error) const {
+uint32_t ProgressiveMeshView::splits_for_error(float error) const {
   // Fewest splits s whose level error (split_error[s], 0 at full detail) is <= error.
-  uint32_t lo = 0, hi = view_.split_count;
+  uint32_t lo = 0, hi = split_count;
   while (lo < hi) {
     const uint32_t mid = lo + (hi - lo) / 2;
-    if (view_.split_error[mid] <= error)
+    if (split_error[mid] <= error)
       hi = mid;
     else
       lo = mid + 1;

@@ -27,6 +27,10 @@ struct SkinningPoses {
   float* matrix(size_t pose, size_t joint) { return &matrices[(pose * joint_count + joint) * 12]; }
   void set_matrix(size_t pose, size_t joint, const Affine3& k);
 
+  // The blended skinning matrix sum_i weights[i] * K_{joints[i]}(pose) (3x4 row-major), summed
+  // in double in the order given; `count` influences.
+  void blend(size_t pose, const uint16_t* joints, const float* weights, uint32_t count, double out[12]) const;
+
   // One pose with identity matrices for `joint_count` joints (at least one), weight 1.
   static SkinningPoses make_bind_pose(size_t joint_count);
 

@@ -31,6 +31,16 @@ struct LodCamera {
   float viewport_height = 1080.0f;  // pixels
 };
 
+// True if the table can drive selection: at most 65536 entries, splits increasing and at most
+// `split_count`, triangles at most `triangle_count`, errors finite, >= 0 and non-increasing.
+bool valid_level_table(span<const LevelError> levels, uint32_t split_count, uint32_t triangle_count);
+
+// The share of the viewport height that a bounding sphere of `radius` covers (its diameter over
+// the visible height) at the distance where `error` projects to `pixel_threshold` pixels:
+// 2 * radius * pixel_threshold / (error * viewport_height). Below it the level is good enough.
+// The same projection as allowed_error; independent of the field of view.
+double coverage_for_error(double radius, double error, float viewport_height, float pixel_threshold);
+
 // Largest model-space error that stays within `pixel_threshold` at `distance` (to the nearest
 // point of the bounding sphere; clamped to a small positive value).
 float allowed_error(float distance, const LodCamera& camera, float pixel_threshold);

@@ -71,6 +71,13 @@ struct ProgressiveMeshView {
   uint32_t triangle_count() const { return material_offsets.empty() ? 0 : material_offsets[material_count]; }
   uint32_t base_triangle_count() const;
 
+  // Level lookups (binary searches, O(log splits)); split counts are clamped to split_count.
+  uint32_t splits_for_triangles(uint32_t triangle_count) const;  // most splits with <= that many
+  uint32_t splits_for_vertices(uint32_t vertices) const;         // most splits with <= that many
+  uint32_t splits_for_error(float error) const;                  // fewest splits with error <= it
+  uint32_t triangles_at(uint32_t splits) const;
+  float error_at(uint32_t splits) const;  // 0 at full detail
+
   // Buffer sizes a playback needs (elements), known before any level is played.
   size_t index_buffer_size() const { return size_t(triangle_count()) * 3; }
   size_t float_buffer_size() const { return size_t(vertex_count) * float_stride; }
@@ -125,12 +132,12 @@ class ProgressivePlayback {
   // Triangles of material m at the current level: draw indices [offset*3, offset*3 + count*3).
   uint32_t material_triangle_count(uint32_t material) const;
 
-  // Level lookups (binary searches, O(log splits)).
-  uint32_t splits_for_triangles(uint32_t triangle_count) const;  // most splits with <= that many
-  uint32_t splits_for_vertices(uint32_t vertex_count) const;     // most splits with <= that many
-  uint32_t splits_for_error(float error) const;                  // fewest splits with error <= it
-  uint32_t triangles_at(uint32_t split_count) const;
-  float error_at(uint32_t split_count) const;  // 0 at full detail
+  // The view's level lookups (ProgressiveMeshView), for the view being played.
+  uint32_t splits_for_triangles(uint32_t triangle_count) const { return view_.splits_for_triangles(triangle_count); }
+  uint32_t splits_for_vertices(uint32_t vertex_count) const { return view_.splits_for_vertices(vertex_count); }
+  uint32_t splits_for_error(float error) const { return view_.splits_for_error(error); }
+  uint32_t triangles_at(uint32_t split_count) const { return view_.triangles_at(split_count); }
+  float error_at(uint32_t split_count) const { return view_.error_at(split_count); }
 
   // Geomorph targets for a transition from level `coarse` (fewer splits) to the current level:
   // for every vertex v of the current level, out_target[v] is the index of the vertex it merges
