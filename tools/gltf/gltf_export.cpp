@@ -46,13 +46,13 @@ int weight_type_max(int component_type) {
 }
 
 // Per-face normals (or tangents, from TEXCOORD_0 when there is one) of a flat-shaded slot:
-// `corner_face[i]` is the triangle of output vertex i (three per triangle, in order).
-void flat_frames(const SkinnedMesh& mesh, const std::vector<uint32_t>& corner_face, const std::vector<uint32_t>& order,
+// `order` lists the output vertices' mesh vertices, three per triangle, in triangle order.
+void flat_frames(const SkinnedMesh& mesh, const std::vector<uint32_t>& order,
                  bool normals, uint32_t nc, std::vector<float>* values) {
   const VertexAttribute* uv = nullptr;
   for (const VertexAttribute& a : mesh.attributes)
     if (a.name == "TEXCOORD_0" && a.component_count >= 2) uv = &a;
-  for (size_t i = 0; i + 2 < order.size() + 0 && i < corner_face.size(); i += 3) {
+  for (size_t i = 0; i + 2 < order.size(); i += 3) {
     const uint32_t v[3] = {order[i], order[i + 1], order[i + 2]};
     const double e1[3] = {double(mesh.x[v[1]]) - mesh.x[v[0]], double(mesh.y[v[1]]) - mesh.y[v[0]],
                           double(mesh.z[v[1]]) - mesh.z[v[0]]};
@@ -102,14 +102,12 @@ bool write_mesh(const tinygltf::Model& input, const MeshSource& source, const Sk
     // The slot's vertices in their order in the mesh (the input's order, maybe cache-optimized);
     // a flat-shaded slot gets three vertices per triangle again, in triangle order.
     std::vector<uint32_t> remap(mesh.vertex_count(), ~0u), order, indices;
-    std::vector<uint32_t> corner_face;  // flat shading: the triangle each output vertex belongs to
     if (slot.flat_shaded) {
       for (size_t t = 0; t < nt; ++t)
         if (mesh.materials[t] == si)
           for (int k = 0; k < 3; ++k) {
             indices.push_back(uint32_t(order.size()));
             order.push_back(mesh.indices[t * 3 + size_t(k)]);
-            corner_face.push_back(uint32_t(t));
           }
     } else {
       for (size_t t = 0; t < nt; ++t)
@@ -167,7 +165,7 @@ bool write_mesh(const tinygltf::Model& input, const MeshSource& source, const Sk
       for (size_t i = 0; i < nv; ++i)
         for (uint32_t c = 0; c < nc; ++c) values[i * nc + c] = a.values[size_t(order[i]) * a.component_count + c];
       if (slot.flat_shaded && !is_target && (a.kind == AttributeKind::kNormal || a.kind == AttributeKind::kTangent))
-        flat_frames(mesh, corner_face, order, a.kind == AttributeKind::kNormal, nc, &values);
+        flat_frames(mesh, order, a.kind == AttributeKind::kNormal, nc, &values);
       const int type = format->type;
       int component = TINYGLTF_COMPONENT_TYPE_FLOAT;
       bool normalized = false;
