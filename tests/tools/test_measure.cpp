@@ -3,6 +3,7 @@
 
 #include <tbb/task_arena.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -37,6 +38,13 @@ tinygltf::Model leg_model(size_t rings = 20, size_t segments = 12) {
   return m;
 }
 
+// A small leg in its bind pose.
+PosedGeometry bind_leg() {
+  TestPose bind;
+  bind.bind = true;
+  return pose_scene(import(leg_model(8, 6)), bind);
+}
+
 Measurement measure(const ImportedScene& ref, const ImportedScene& cand, const TestPoseOptions& po, size_t samples = 4000) {
   std::vector<TestPose> poses;
   std::string error;
@@ -53,11 +61,7 @@ Measurement measure(const ImportedScene& ref, const ImportedScene& cand, const T
 }  // namespace
 
 TEST_CASE("SurfaceIndex distances agree with brute force", "[tools][measure]") {
-  const tinygltf::Model model = leg_model(8, 6);
-  const ImportedScene scene = import(model);
-  TestPose bind;
-  bind.bind = true;
-  const PosedGeometry g = pose_scene(scene, bind);
+  const PosedGeometry g = bind_leg();
   SurfaceIndex index;
   std::string error;
   REQUIRE(index.build(g.positions, g.indices, &error));
@@ -78,6 +82,35 @@ TEST_CASE("SurfaceIndex distances agree with brute force", "[tools][measure]") {
     }
     CHECK(index.distance(p) == Approx(std::sqrt(best)).margin(1e-7));
   }
+}
+
+TEST_CASE("SurfaceIndex max_distance is the exact maximum above its floor", "[tools][measure]") {
+  const PosedGeometry g = bind_leg();
+  SurfaceIndex index;
+  std::string error;
+  REQUIRE(index.build(g.positions, g.indices, &error));
+  // Points near the surface (the vertices pushed out a little) and a few far away.
+  std::vector<float> points;
+  uint64_t state = 5;
+  auto rnd = [&]() {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return float(double(state >> 11) / 9007199254740992.0);
+  };
+  for (size_t v = 0; v < g.positions.size() / 3; ++v)
+    for (int c = 0; c < 3; ++c) points.push_back(g.positions[v * 3 + size_t(c)] + 0.01f * (rnd() - 0.5f));
+  for (int i = 0; i < 40; ++i) points.insert(points.end(), {rnd() - 0.5f, 2.0f * rnd() - 0.5f, rnd() - 0.5f});
+  std::vector<double> d(points.size() / 3);
+  for (size_t i = 0; i < d.size(); ++i) d[i] = index.distance(&points[i * 3]);
+  const double exact = *std::max_element(d.begin(), d.end());
+  std::vector<double> sorted = d;
+  std::sort(sorted.begin(), sorted.end());
+  REQUIRE(sorted[sorted.size() / 2] < 0.01);  // most points lie near the surface
+  // Floors below, inside and above the distribution: max(floor, exact max), bit for bit.
+  for (double floor : {0.0, sorted[sorted.size() / 2], sorted[sorted.size() - 3], exact, 2 * exact}) {
+    const double m = index.max_distance(points.data(), d.size(), floor);
+    CHECK(m == std::max(floor, exact));
+  }
+  CHECK(index.max_distance(points.data(), 0, 0.25) == 0.25);
 }
 
 TEST_CASE("Identical files measure zero in every pose", "[tools][measure]") {

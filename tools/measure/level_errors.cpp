@@ -44,14 +44,6 @@ std::vector<float> probe_points(const std::vector<float>& positions, const std::
   return points;
 }
 
-double max_distance(const std::vector<float>& points, const SurfaceIndex& index) {
-  std::vector<float> d(points.size() / 3);
-  index.distances(points.data(), d.size(), d.data());
-  double m = 0;
-  for (float x : d) m = std::max(m, double(x));
-  return m;
-}
-
 double diagonal(const std::vector<float>& positions) {
   float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   for (size_t i = 0; i < positions.size(); ++i) {
@@ -98,24 +90,31 @@ bool measure_level_errors(const ProgressiveMeshData& data, const SkinningPoses* 
   }
   std::vector<SkinnedMesh> meshes;
   for (uint32_t s : levels) meshes.push_back(s == data.split_count ? SkinnedMesh() : level_mesh(data, s));
+  // worst[l]: the largest distance of level l over the poses so far. A level is measured only
+  // against the floor it has to beat: the table keeps max over finer levels and poses anyway (the
+  // monotone pass below), so a distance at or below that floor cannot change it. Levels go from
+  // fine to coarse so the floor grows as it is needed.
   std::vector<double> worst(levels.size(), 0.0);
   for (size_t p : pose_ids) {
     const std::vector<float> ref = skin_level(full, poses, p);
     SurfaceIndex ref_index;
     if (!ref_index.build(ref, full.indices, error)) return false;
     const std::vector<float> ref_points = probe_points(ref, full.indices, options.samples, options.seed + p);
-    for (size_t l = 0; l < levels.size(); ++l) {
+    double floor = 0;  // max of worst[] over the finer levels
+    for (size_t l = levels.size(); l-- > 0;) {
       if (levels[l] == data.split_count) continue;
+      floor = std::max(floor, worst[l]);
       if (meshes[l].triangle_count() == 0) {  // nothing left: as far off as the whole mesh is wide
         worst[l] = std::max(worst[l], diagonal(ref));
-        continue;
+      } else {
+        const std::vector<float> pos = skin_level(meshes[l], poses, p);
+        SurfaceIndex index;
+        if (!index.build(pos, meshes[l].indices, error)) return false;
+        const std::vector<float> points = probe_points(pos, meshes[l].indices, options.samples, options.seed + p + 7919);
+        const double h = ref_index.max_distance(points.data(), points.size() / 3, floor);
+        worst[l] = std::max(worst[l], index.max_distance(ref_points.data(), ref_points.size() / 3, h));
       }
-      const std::vector<float> pos = skin_level(meshes[l], poses, p);
-      SurfaceIndex index;
-      if (!index.build(pos, meshes[l].indices, error)) return false;
-      const std::vector<float> points = probe_points(pos, meshes[l].indices, options.samples, options.seed + p + 7919);
-      const double h = std::max(max_distance(points, ref_index), max_distance(ref_points, index));
-      worst[l] = std::max(worst[l], h);
+      floor = std::max(floor, worst[l]);
     }
   }
   // Monotone: from the full mesh down, a coarser level keeps at least the error of finer ones.

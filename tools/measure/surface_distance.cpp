@@ -77,6 +77,30 @@ bool closest_callback(RTCPointQueryFunctionArguments* args) {
   return false;
 }
 
+// Ends the query at the first triangle within `bound` of the point.
+struct WithinState {
+  const float* positions;
+  const uint32_t* indices;
+  double p[3];
+  double bound_sq;
+  bool found;
+};
+
+bool within_callback(RTCPointQueryFunctionArguments* args) {
+  auto* q = static_cast<WithinState*>(args->userPtr);
+  if (q->found) return false;
+  const uint32_t* t = q->indices + size_t(args->primID) * 3;
+  double v[3][3];
+  for (int k = 0; k < 3; ++k)
+    for (int i = 0; i < 3; ++i) v[k][i] = q->positions[size_t(t[k]) * 3 + size_t(i)];
+  if (point_triangle_sq(q->p, v[0], v[1], v[2]) <= q->bound_sq) {
+    q->found = true;
+    args->query->radius = 0.0f;  // nothing else needs visiting
+    return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 struct SurfaceIndex::Impl {
@@ -111,7 +135,7 @@ bool SurfaceIndex::build(const std::vector<float>& positions, const std::vector<
   impl_->indices = indices;
   if (impl_->scene) rtcReleaseScene(impl_->scene);
   impl_->scene = rtcNewScene(device);
-  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_HIGH);
+  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_MEDIUM);
   RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   float* vb = static_cast<float*>(
       rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nv));
@@ -147,6 +171,41 @@ double SurfaceIndex::distance(const float point[3]) const {
   rtcInitPointQueryContext(&context);
   rtcPointQuery(impl_->scene, &query, &context, &closest_callback, &state);
   return std::sqrt(state.best_sq);
+}
+
+double SurfaceIndex::max_distance(const float* points, size_t count, double floor) const {
+  if (count == 0) return floor;
+  // Seed: a few exact distances (each a lower bound of the maximum).
+  constexpr size_t kSeeds = 64;
+  const size_t seeds = std::min(count, kSeeds);
+  double bound = floor;
+  for (size_t k = 0; k < seeds; ++k) bound = std::max(bound, distance(points + (k * count / seeds) * 3));
+  // Each block's largest distance above `bound`; blocks are combined by max (order-free).
+  constexpr size_t kBlock = 256;
+  const size_t blocks = (count + kBlock - 1) / kBlock;
+  std::vector<double> block_max(blocks, bound);
+  const float radius = float(bound) * (1.0f + 1e-6f) + 1e-30f;  // the float sphere covers the double bound
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks, 1), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t b = r.begin(); b != r.end(); ++b) {
+      double m = bound;
+      for (size_t i = b * kBlock, end = std::min(count, i + kBlock); i < end; ++i) {
+        const float* p = points + i * 3;
+        WithinState state{impl_->positions.data(), impl_->indices.data(), {p[0], p[1], p[2]}, bound * bound, false};
+        RTCPointQuery query;
+        query.x = p[0];
+        query.y = p[1];
+        query.z = p[2];
+        query.radius = radius;
+        query.time = 0.0f;
+        RTCPointQueryContext context;
+        rtcInitPointQueryContext(&context);
+        rtcPointQuery(impl_->scene, &query, &context, &within_callback, &state);
+        if (!state.found) m = std::max(m, distance(p));
+      }
+      block_max[b] = m;
+    }
+  });
+  return *std::max_element(block_max.begin(), block_max.end());
 }
 
 void SurfaceIndex::distances(const float* points, size_t count, float* out) const {

@@ -31,6 +31,14 @@ class SurfaceIndex {
   void distances(const float* points, size_t count, float* out) const;
   double distance(const float point[3]) const;
 
+  // max(floor, the largest distance from the `count` points to the surface), exact. Only points
+  // farther than the running bound get an exact closest-point query; the others just need one
+  // triangle within the bound (a query whose radius is the bound, ended at the first hit), which
+  // is what makes a Hausdorff distance cheap when most points lie near the surface. The bound
+  // starts at max(floor, the exact distances of a few evenly strided points). Deterministic for
+  // any thread count: the result does not depend on the order in which points are visited.
+  double max_distance(const float* points, size_t count, double floor) const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
