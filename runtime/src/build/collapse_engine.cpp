@@ -22,19 +22,6 @@ constexpr uint8_t kLevelFree = 0;     // interior point with a single wedge
 constexpr uint8_t kLevelFeature = 1;  // border or seam point: moves only along its feature
 constexpr uint8_t kLevelLocked = 2;   // never moves
 
-bool heap_less(const float ca, uint32_t aa, uint32_t ab, const float cb, uint32_t ba, uint32_t bb) {
-  if (ca != cb) return ca < cb;
-  if (aa != ba) return aa < ba;
-  return ab < bb;
-}
-
-struct HeapGreater {
-  template <class E>
-  bool operator()(const E& x, const E& y) const {
-    return heap_less(y.cost, y.a, y.b, x.cost, x.a, x.b);
-  }
-};
-
 void cross(const double a[3], const double b[3], const double c[3], double n[3]) {
   const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
   const double e2[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
@@ -512,15 +499,18 @@ bool CollapseEngine::valid(const Candidate& c, WedgeMap* map) {
   return geometry_ok(c, blended(c));
 }
 
-void CollapseEngine::push_edge(uint32_t a, uint32_t b) {
+void CollapseEngine::push_edge(uint32_t a, uint32_t b, bool bulk) {
   Candidate opts[3];
   const int n = options_for_edge(a, b, opts);
   if (n == 0) return;
   double best = opts[0].cost;
   for (int i = 1; i < n; ++i) best = std::min(best, opts[i].cost);
   const uint32_t lo = std::min(a, b), hi = std::max(a, b);
-  heap_.push_back({float(best), lo, hi, stamp_[lo], stamp_[hi]});
-  std::push_heap(heap_.begin(), heap_.end(), HeapGreater());
+  const EdgeEntry e{float(best), lo, hi, stamp_[lo] + stamp_[hi]};
+  if (bulk)
+    heap_.append(e);
+  else
+    heap_.push(e);
 }
 
 void CollapseEngine::build_heap() {
@@ -536,7 +526,9 @@ void CollapseEngine::build_heap() {
   }
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  for (uint64_t e : edges) push_edge(uint32_t(e >> 32), uint32_t(e & 0xffffffffu));
+  heap_.reserve(edges.size() * 2);
+  for (uint64_t e : edges) push_edge(uint32_t(e >> 32), uint32_t(e & 0xffffffffu), true);
+  heap_.heapify();
 }
 
 void CollapseEngine::adjacency_push(uint32_t p, uint32_t t) {
@@ -750,10 +742,8 @@ void CollapseEngine::run(ProgressFn progress, void* progress_user) {
       build_heap();
       if (heap_.empty()) break;
     }
-    std::pop_heap(heap_.begin(), heap_.end(), HeapGreater());
-    const HeapEntry e = heap_.back();
-    heap_.pop_back();
-    if (!alive_[e.a] || !alive_[e.b] || stamp_[e.a] != e.stamp_a || stamp_[e.b] != e.stamp_b) continue;
+    const EdgeEntry e = heap_.pop();
+    if (!alive_[e.a] || !alive_[e.b] || stamp_[e.a] + stamp_[e.b] != e.stamp) continue;
 
     Candidate opts[3];
     const int n = options_for_edge(e.a, e.b, opts);
@@ -773,8 +763,7 @@ void CollapseEngine::run(ProgressFn progress, void* progress_user) {
     if (chosen < 0) continue;
     const Candidate& c = opts[chosen];
     if (float(c.cost) > e.cost) {  // the cheaper option became invalid: requeue at the real cost
-      heap_.push_back({float(c.cost), e.a, e.b, e.stamp_a, e.stamp_b});
-      std::push_heap(heap_.begin(), heap_.end(), HeapGreater());
+      heap_.push({float(c.cost), e.a, e.b, e.stamp});
       continue;
     }
     if (c.cost > max_cost) {
@@ -794,7 +783,7 @@ void CollapseEngine::run(ProgressFn progress, void* progress_user) {
       }
     std::sort(nbr.begin(), nbr.end());
     nbr.erase(std::unique(nbr.begin(), nbr.end()), nbr.end());
-    for (uint32_t q : nbr) push_edge(v, q);
+    for (uint32_t q : nbr) push_edge(v, q, false);
 
     if (progress) {
       const size_t done = start - alive_triangle_count_;

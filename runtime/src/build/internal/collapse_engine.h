@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "internal/edge_heap.h"
 #include "poselod/build/collapse_log.h"
 #include "poselod/build/influences.h"
 #include "poselod/build/simplify_job.h"
@@ -57,10 +58,6 @@ class CollapseEngine {
     double t = 1;       // interpolation parameter towards `keep`
     bool moves = false; // the kept point takes a new position
   };
-  struct HeapEntry {
-    float cost;
-    uint32_t a, b, stamp_a, stamp_b;
-  };
   struct WedgeMap {
     uint32_t count = 0;
     uint32_t from[8], to[8];
@@ -78,7 +75,8 @@ class CollapseEngine {
   bool valid(const Candidate& c, WedgeMap* map);
   bool link_condition(uint32_t u, uint32_t v);
   bool geometry_ok(const Candidate& c, const InfluenceSet& infl);
-  void push_edge(uint32_t a, uint32_t b);
+  // Evaluates edge a-b and queues it (bulk: append only, the caller heapifies).
+  void push_edge(uint32_t a, uint32_t b, bool bulk);
   // Mutation.
   void apply(const Candidate& c, const WedgeMap& map);
   void adjacency_push(uint32_t p, uint32_t t);
@@ -115,7 +113,7 @@ class CollapseEngine {
   mutable std::vector<uint32_t> mark_;
   mutable uint32_t mark_generation_ = 0;
 
-  std::vector<HeapEntry> heap_;
+  EdgeHeap heap_;
   std::vector<CollapseRecord> records_;
   double max_error_ = 0;
 };
