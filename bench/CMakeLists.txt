@@ -10,3 +10,9 @@ target_link_libraries(bench_quality PRIVATE poselod_commands meshoptimizer::mesh
 
 add_executable(bench_playback bench_playback.cpp)
 target_link_libraries(bench_playback PRIVATE poselod_build poselod_procedural TBB::tbb poselod_warnings)
+
+# Bake cost against meshopt_simplify at rising sizes (bench/RESULTS.md, "Performance").
+add_executable(bench_scale bench_scale.cpp)
+target_link_libraries(bench_scale PRIVATE poselod_commands meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json
+                      TBB::tbb poselod_warnings)
+target_compile_definitions(bench_scale PRIVATE POSELOD_BUILD_TYPE="${CMAKE_BUILD_TYPE}")

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
 // Times the bake phases on the procedural figure: pose sampling, quadrics and collapse, for the
-// pose, static and dsd methods. Warm-up run, then the median (and min, max) of N runs.
+// pose, static and dsd methods. Warm-up run, then the median (and min, max) of N runs. With
+// progressive=1 the collapses go on to the base mesh with the collapse log and the progressive
+// mesh built from it (what --stream and --lods bake); the collapse time then includes the log.
 //
-//   bench_bake [resolution=96] [runs=5] [poses=32] [threads=0]
+//   bench_bake [resolution=96] [runs=5] [poses=32] [threads=0] [methods=pose,static,dsd] [progressive=0]
 #include <tbb/global_control.h>
 
 #include <algorithm>
@@ -10,25 +12,22 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <string>
 #include <vector>
 
+#include "bench_common.h"
 #include "poselod/build/pose_sampler.h"
+#include "poselod/build/progressive_mesh_data.h"
 #include "poselod/build/rig_tables.h"
 #include "poselod/build/simplify_job.h"
 #include "procedural/procedural_rig.h"
 
 using namespace poselod;
+using bench::Timing;
+using bench::summarize;
+using bench::cpu_model;
 
 namespace {
-
-struct Timing {
-  double median, min, max;
-};
-
-Timing summarize(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return {v[v.size() / 2], v.front(), v.back()};
-}
 
 }  // namespace
 
@@ -37,6 +36,8 @@ int main(int argc, char** argv) {
   const int runs = argc > 2 ? std::atoi(argv[2]) : 5;
   const size_t pose_count = argc > 3 ? size_t(std::atoi(argv[3])) : 32;
   const int threads = argc > 4 ? std::atoi(argv[4]) : 0;
+  const std::string methods = argc > 5 ? argv[5] : "pose,static,dsd";
+  const bool progressive = argc > 6 && std::atoi(argv[6]) != 0;
   std::unique_ptr<tbb::global_control> limit;
   if (threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
 
@@ -65,13 +66,16 @@ int main(int argc, char** argv) {
               ts.median * 1e3, ts.min * 1e3, ts.max * 1e3);
 
   for (Method method : {Method::kPose, Method::kStatic, Method::kDsd}) {
+    if (methods.find(to_string(method)) == std::string::npos) continue;
     for (Placement placement : {Placement::kOptimal, Placement::kSubset}) {
       std::vector<double> quadrics, collapse;
       size_t out_tris = 0;
       for (int r = 0; r <= runs; ++r) {
         SkinnedMesh out;
         SimplifyStats stats;
+        ProgressiveMeshData chain;
         SimplifyJob job;
+        if (progressive) job.out_progressive = &chain;
         job.mesh = &figure.mesh;
         job.poses = &poses;
         job.options.method = method;
@@ -80,10 +84,10 @@ int main(int argc, char** argv) {
         job.out_mesh = &out;
         job.out_stats = &stats;
         if (job.run() != Status::kOk) return 1;
-        out_tris = out.triangle_count();
+        out_tris = progressive ? chain.view().triangles_at(0) : out.triangle_count();  // base when progressive
         if (r == 0) continue;  // warm-up
         quadrics.push_back(stats.seconds_quadrics);
-        collapse.push_back(stats.seconds_collapse);
+        collapse.push_back(stats.seconds_collapse + stats.seconds_progressive);
       }
       const Timing q = summarize(quadrics), c = summarize(collapse);
       const double vp = double(figure.mesh.vertex_count()) * double(method == Method::kStatic ? 1 : pose_count);

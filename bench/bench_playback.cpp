@@ -29,6 +29,7 @@
 #include <thread>
 #include <vector>
 
+#include "bench_common.h"
 #include "poselod/build/pose_sampler.h"
 #include "poselod/build/progressive_mesh_data.h"
 #include "poselod/build/rig_tables.h"
@@ -38,35 +39,16 @@
 #include "procedural/procedural_rig.h"
 
 using namespace poselod;
+using bench::Timing;
+using bench::summarize;
+using bench::cpu_model;
+using bench::Clock;
+using bench::seconds;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-struct Timing {
-  double median, min, max;
-};
-
-Timing summarize(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return {v[v.size() / 2], v.front(), v.back()};
-}
-
-double seconds(Clock::time_point t0, Clock::time_point t1) { return std::chrono::duration<double>(t1 - t0).count(); }
-
 // Called through a volatile pointer so the copies cannot be merged or dropped.
 void* (*volatile copy_bytes)(void*, const void*, size_t) = std::memcpy;
-
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.compare(0, 10, "model name") == 0) {
-      const size_t colon = line.find(':');
-      return colon == std::string::npos ? line : line.substr(line.find_first_not_of(" \t", colon + 1));
-    }
-  return "unknown";
-}
 
 uint64_t mix(uint64_t h, uint64_t v) { return (h ^ v) * 0x100000001b3ull; }
 

@@ -51,7 +51,7 @@ TEST_CASE("bake writes a skinned, animated glTF with the skeleton kept", "[tools
   CHECK(r["poses"]["count"] == 32);
   CHECK(r["triangles"]["before"] == triangles(a));
   CHECK(r["triangles"]["after"] == triangles(b));
-  for (const char* phase : {"load", "pose_sampling", "quadrics", "collapse", "write"}) CHECK(r["seconds"][phase] >= 0);
+  for (const char* phase : {"load", "pose_sampling", "weld", "quadrics", "collapse", "progressive", "level_errors", "stream_encode", "write"}) CHECK(r["seconds"][phase] >= 0);
   CHECK(r["meshes"][0]["reached_target"] == true);
   CHECK(output.find("poses:") != std::string::npos);  // progress on stderr
   // --quiet prints nothing on success.

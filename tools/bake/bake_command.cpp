@@ -102,7 +102,7 @@ int run_bake(const BakeOptions& options) {
   std::vector<std::vector<LevelError>> tables(scene.meshes.size());  // measured level errors, per mesh
   std::vector<std::vector<double>> coverages(scene.meshes.size());   // MSFT_screencoverage, per mesh
   std::vector<MeshReport> reports;
-  double seconds_quadrics = 0, seconds_collapse = 0, seconds_levels = 0;
+  double seconds_weld = 0, seconds_quadrics = 0, seconds_collapse = 0, seconds_progressive = 0, seconds_levels = 0;
   for (size_t i = 0; i < scene.meshes.size(); ++i) {
     const MeshSource& src = scene.meshes[i];
     MeshReport rep;
@@ -142,8 +142,10 @@ int run_bake(const BakeOptions& options) {
     progress.set_context(context);
     std::string message;
     if (job.run(&message) != Status::kOk) return fail(options.input + ": mesh '" + rep.name + "': " + message);
+    seconds_weld += rep.stats.seconds_weld;
     seconds_quadrics += rep.stats.seconds_quadrics;
     seconds_collapse += rep.stats.seconds_collapse;
+    seconds_progressive += rep.stats.seconds_progressive;
     if (progressive) {
       // The measured error table (and the LOD levels, measured exactly).
       const auto t_levels = Clock::now();
@@ -203,9 +205,12 @@ int run_bake(const BakeOptions& options) {
   std::string bytes;
   if (!serialize_gltf(out, options.output, &bytes, &error) || !files.stage(options.output, bytes, &error)) return fail(error);
   size_t stream_bytes = 0;
+  double seconds_encode = 0;
   if (!options.stream.empty()) {
+    const auto t_encode = Clock::now();
     if (!encode_stream(model, scene, chains, tables, options.stream_chunk_bytes, &bytes, &error))
       return fail(options.input + ": " + error);
+    seconds_encode = seconds(t_encode, Clock::now());
     stream_bytes = bytes.size();
     if (!files.stage(options.stream, bytes, &error)) return fail(error);
   }
@@ -238,10 +243,13 @@ int run_bake(const BakeOptions& options) {
     j["vertices"] = {{"before", in_vertices}, {"after", out_vertices}};
     j["seconds"] = {{"load", seconds(t_start, t_loaded)},
                     {"pose_sampling", seconds(t_loaded, t_posed)},
+                    {"weld", seconds_weld},
                     {"quadrics", seconds_quadrics},
                     {"collapse", seconds_collapse},
+                    {"progressive", seconds_progressive},
                     {"level_errors", seconds_levels},
-                    {"write", seconds(t_simplified, t_written)},
+                    {"stream_encode", seconds_encode},
+                    {"write", seconds(t_simplified, t_written) - seconds_encode},
                     {"total", seconds(t_start, t_written)}};
     nlohmann::json meshes = nlohmann::json::array();
     for (size_t i = 0; i < reports.size(); ++i) {

@@ -81,6 +81,8 @@ Status SimplifyJob::run(std::string* out_message) const {
   const Method method = skinned ? options.method : Method::kStatic;
 
   const WeldedMesh welded = weld_mesh(*mesh);
+  const double seconds_weld = seconds_since(t0);
+  const auto t_quadrics = std::chrono::steady_clock::now();
   const size_t np = welded.point_count, padded = padded_count(np);
 
   // Normalization: bounding box centre, half the largest extent.
@@ -133,7 +135,7 @@ Status SimplifyJob::run(std::string* out_message) const {
     if (Status s = job.run(); s != Status::kOk) return internal::invalid(out_message, "quadric accumulation failed");
   }
   if (progress) progress(progress_user, "quadrics", 1.0);
-  const double seconds_quadrics = seconds_since(t0);
+  const double seconds_quadrics = seconds_since(t_quadrics);
 
   // Point-major layout for the collapse loop: [point][slice][11].
   const size_t slices = quadrics.size();
@@ -191,6 +193,8 @@ Status SimplifyJob::run(std::string* out_message) const {
   }
   internal::CollapseEngine engine(std::move(setup));
   engine.run(progress, progress_user);
+  double seconds_collapse = seconds_since(t1);
+  const auto t2 = std::chrono::steady_clock::now();
   size_t collapse_count = engine.records().size();
   double max_error = engine.max_error();
   if (out_progressive) {
@@ -210,7 +214,8 @@ Status SimplifyJob::run(std::string* out_message) const {
   } else {
     engine.write_mesh(out_mesh);
   }
-  const double seconds_collapse = seconds_since(t1);
+  const double seconds_progressive = out_progressive ? seconds_since(t2) : 0.0;
+  if (!out_progressive) seconds_collapse = seconds_since(t1);  // writing the mesh out
 
   if (out_records) {
     *out_records = engine.records();
@@ -228,8 +233,10 @@ Status SimplifyJob::run(std::string* out_message) const {
     st.collapse_count = collapse_count;
     st.pose_count = method == Method::kStatic ? 1 : quadric_poses.pose_count;
     st.max_error = max_error;
+    st.seconds_weld = seconds_weld;
     st.seconds_quadrics = seconds_quadrics;
     st.seconds_collapse = seconds_collapse;
+    st.seconds_progressive = seconds_progressive;
     st.reached_target = out_mesh->triangle_count() <= options.target_triangle_count;
     *out_stats = st;
   }

@@ -77,7 +77,9 @@ struct SimplifyStats {
   size_t collapse_count = 0;
   size_t pose_count = 0;
   double max_error = 0;           // largest collapse error performed, model units
-  double seconds_quadrics = 0, seconds_collapse = 0;
+  // Phase times: welding, pose-integrated quadrics, the collapse loop (to the target, or to the
+  // base with out_progressive), and building the progressive mesh from the collapse log.
+  double seconds_weld = 0, seconds_quadrics = 0, seconds_collapse = 0, seconds_progressive = 0;
   bool reached_target = false;    // false: stopped by topology, validity or max_error
 };
 

@@ -1,0 +1,430 @@
+// SPDX-License-Identifier: MIT
+// Bake cost against meshoptimizer, side by side in one run, on the same files and targets:
+//
+//  1. Inputs: the procedural figure written as .glb at rising resolution (--sizes, triangle
+//     counts), and the shared models when their folder exists (--models).
+//  2. Per input, each in its own child process (so each has its own peak memory):
+//     - meshopt: load the .glb, weld it as the bake does, and time meshopt_simplify to 10% of
+//       the welded triangles (Debian libmeshoptimizer), positions only, no error limit;
+//     - poselod optimal / subset: the whole `poselod bake IN --ratio 0.1 --method pose --poses P
+//       --stream OUT.plod` (run_bake, the command's own code), i.e. load, pose sampling, weld,
+//       quadrics, collapse down to the base mesh with the log, progressive mesh, level-error
+//       table, stream encode and the glTF write, with the per-phase times from its JSON report.
+//     Warm-up, then the median (min, max) of --runs runs. Peak memory is the child's VmHWM (reset
+//     through /proc/self/clear_refs when the child starts), so it includes the loaded file.
+//  3. The quadric phase alone on the figure (--quadric-size): 1, 8, 32, 128 poses x 1 and 2
+//     threads, with poses x points per second.
+//
+// The ratio lines compare the bake without load and write (what meshopt_simplify's time covers
+// is the simplification alone) and the whole command.
+//
+//   bench_scale [--sizes 50000,200000,800000,3000000] [--runs 5] [--poses 32] [--threads 0]
+//               [--models ../shared/models] [--dir /tmp/poselod-bench] [--quadric-size 200000]
+#include <malloc.h>
+#include <meshoptimizer.h>
+#include <sys/wait.h>
+#include <tbb/global_control.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "bench_common.h"
+#include "bake/bake_command.h"
+#include "gltf/gltf_import.h"
+#include "gltf/gltf_io.h"
+#include "poselod/build/pose_sampler.h"
+#include "poselod/build/quadric_accumulate_job.h"
+#include "poselod/build/rig_tables.h"
+#include "poselod/build/welded_mesh.h"
+#include "procedural/procedural_gltf.h"
+#include "procedural/procedural_rig.h"
+
+#ifndef POSELOD_BUILD_TYPE
+#define POSELOD_BUILD_TYPE "unknown"
+#endif
+
+using namespace poselod;
+using bench::Timing;
+using bench::summarize;
+using bench::cpu_model;
+using bench::Clock;
+using bench::seconds;
+
+namespace {
+
+// kB from a /proc/self/status line ("VmHWM", "VmRSS").
+double status_kb(const char* key) {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  const size_t n = std::strlen(key);
+  while (std::getline(in, line))
+    if (line.compare(0, n, key) == 0 && line.size() > n && line[n] == ':') return std::atof(line.c_str() + n + 1);
+  return 0;
+}
+
+void reset_peak() {
+  std::ofstream("/proc/self/clear_refs") << "5";
+}
+
+// Runs `task` in a child process and returns what it printed to its pipe (one JSON object).
+nlohmann::json in_child(const std::function<nlohmann::json()>& task) {
+  int fds[2];
+  if (pipe(fds) != 0) {
+    std::perror("pipe");
+    std::exit(1);
+  }
+  std::fflush(stdout);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fds[0]);
+    reset_peak();
+    nlohmann::json j;
+    try {
+      j = task();
+    } catch (const std::exception& e) {
+      j = {{"error", e.what()}};
+    }
+    const std::string s = j.dump();
+    const char* p = s.data();
+    size_t left = s.size();
+    while (left > 0) {
+      const ssize_t w = write(fds[1], p, left);
+      if (w <= 0) break;
+      p += w;
+      left -= size_t(w);
+    }
+    close(fds[1]);
+    std::fflush(stdout);
+    _exit(0);
+  }
+  close(fds[1]);
+  std::string out;
+  char buf[4096];
+  for (ssize_t r; (r = read(fds[0], buf, sizeof(buf))) > 0;) out.append(buf, size_t(r));
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || out.empty())
+    return {{"error", "child process failed (status " + std::to_string(status) + ")"}};
+  return nlohmann::json::parse(out);
+}
+
+struct Input {
+  std::string name, path;
+  size_t triangles = 0;
+};
+
+// The figure whose triangle count is closest to `target` (about 4.96 * resolution^2), as .glb.
+nlohmann::json write_figure(size_t target, const std::string& path) {
+  const size_t guess = size_t(std::llround(std::sqrt(double(target) / 4.96)));
+  ProceduralRig rig = make_figure(FigureOptions{std::max<size_t>(guess, 16), 3});
+  std::string error;
+  if (!write_rig_gltf(rig, path, &error)) return {{"error", error}};
+  return {{"triangles", rig.mesh.triangle_count()}, {"resolution", guess}};
+}
+
+bool load_scene(const std::string& path, ImportedScene* scene, std::string* error) {
+  tinygltf::Model model;
+  std::vector<std::string> warnings;
+  if (!load_gltf(path, &model, error, &warnings)) return false;
+  return import_scene(model, scene, error);
+}
+
+nlohmann::json task_meshopt(const Input& in, int runs) {
+  const auto t0 = Clock::now();
+  ImportedScene scene;
+  std::string error;
+  if (!load_scene(in.path, &scene, &error)) return {{"error", error}};
+  const double load = seconds(t0, Clock::now());
+  // Every mesh welded as the bake welds it; meshoptimizer gets the points and point triangles.
+  struct Prepared {
+    std::vector<float> positions;
+    std::vector<uint32_t> indices;
+    size_t points;
+  };
+  std::vector<Prepared> meshes;
+  size_t welded_triangles = 0;
+  for (const MeshSource& m : scene.meshes) {
+    const WeldedMesh w = weld_mesh(m.geometry);
+    Prepared p;
+    p.points = w.point_count;
+    for (size_t i = 0; i < w.point_count; ++i) p.positions.insert(p.positions.end(), {w.x[i], w.y[i], w.z[i]});
+    p.indices = w.triangle_points;
+    welded_triangles += w.triangle_count();
+    meshes.push_back(std::move(p));
+  }
+  const double loaded_kb = status_kb("VmRSS");
+  reset_peak();
+  std::vector<double> t;
+  size_t out_triangles = 0;
+  std::vector<uint32_t> result;
+  for (int r = 0; r <= runs; ++r) {
+    const auto a = Clock::now();
+    out_triangles = 0;
+    for (const Prepared& p : meshes) {
+      result.resize(p.indices.size());
+      const size_t target = size_t(std::llround(0.1 * double(p.indices.size() / 3))) * 3;
+      float err = 0;
+      const size_t n = meshopt_simplify(result.data(), p.indices.data(), p.indices.size(), p.positions.data(), p.points,
+                                        3 * sizeof(float), target, 1e9f, 0, &err);
+      out_triangles += n / 3;
+    }
+    if (r > 0) t.push_back(seconds(a, Clock::now()));
+  }
+  const Timing s = summarize(t);
+  return {{"load", load},
+          {"median", s.median},
+          {"min", s.min},
+          {"max", s.max},
+          {"triangles_in", welded_triangles},
+          {"triangles_out", out_triangles},
+          {"peak_kb", status_kb("VmHWM")},
+          {"loaded_kb", loaded_kb}};
+}
+
+nlohmann::json task_poselod(const Input& in, Placement placement, int runs, size_t poses, int threads,
+                            const std::string& dir) {
+  BakeOptions o;
+  o.input = in.path;
+  o.output = dir + "/" + in.name + "_bake.glb";
+  o.stream = dir + "/" + in.name + "_bake.plod";
+  o.report = dir + "/" + in.name + "_bake.json";
+  o.ratio = 0.1;
+  o.method = Method::kPose;
+  o.placement = placement;
+  o.poses.pose_count = poses;
+  o.threads = threads;
+  o.quiet = true;
+  std::vector<nlohmann::json> reports;
+  std::vector<double> wall;
+  for (int r = 0; r <= runs; ++r) {
+    const auto a = Clock::now();
+    if (run_bake(o) != 0) return {{"error", "bake failed"}};
+    const double w = seconds(a, Clock::now());
+    std::ifstream f(o.report);
+    nlohmann::json j = nlohmann::json::parse(f);
+    if (r > 0) {
+      reports.push_back(j);
+      wall.push_back(w);
+    }
+  }
+  nlohmann::json out;
+  const char* phases[] = {"load",        "pose_sampling", "weld",          "quadrics", "collapse",
+                          "progressive", "level_errors",  "stream_encode", "write",    "total"};
+  for (const char* ph : phases) {
+    std::vector<double> v;
+    for (const nlohmann::json& j : reports) v.push_back(j["seconds"][ph].get<double>());
+    const Timing s = summarize(v);
+    out["phases"][ph] = {{"median", s.median}, {"min", s.min}, {"max", s.max}};
+  }
+  // The bake without load and write, per run (then the median of those sums).
+  std::vector<double> core;
+  for (const nlohmann::json& j : reports) {
+    const nlohmann::json& s = j["seconds"];
+    core.push_back(s["total"].get<double>() - s["load"].get<double>() - s["write"].get<double>());
+  }
+  const Timing c = summarize(core), w = summarize(wall);
+  out["core"] = {{"median", c.median}, {"min", c.min}, {"max", c.max}};
+  out["wall"] = {{"median", w.median}, {"min", w.min}, {"max", w.max}};
+  const nlohmann::json& last = reports.back();
+  out["triangles_in"] = last["triangles"]["before"];
+  out["triangles_out"] = last["triangles"]["after"];
+  size_t collapses = 0;
+  for (const nlohmann::json& m : last["meshes"]) collapses += m["levels"].back()["splits"].get<size_t>();
+  out["collapses"] = collapses;
+  out["points"] = 0;
+  for (const nlohmann::json& m : last["meshes"]) out["points"] = out["points"].get<size_t>() + m["points"].get<size_t>();
+  out["stream_bytes"] = last["stream"]["bytes"];
+  out["peak_kb"] = status_kb("VmHWM");
+  return out;
+}
+
+nlohmann::json task_load_only(const Input& in) {
+  ImportedScene scene;
+  std::string error;
+  if (!load_scene(in.path, &scene, &error)) return {{"error", error}};
+  return {{"peak_kb", status_kb("VmHWM")}};
+}
+
+// The quadric phase alone: poses x threads.
+nlohmann::json task_quadrics(size_t target, int runs) {
+  const size_t guess = size_t(std::llround(std::sqrt(double(target) / 4.96)));
+  const ProceduralRig figure = make_figure(FigureOptions{std::max<size_t>(guess, 16), 3});
+  const PoseModel model = humanoid_pose_model(figure.skeleton);
+  const WeldedMesh welded = weld_mesh(figure.mesh);
+  nlohmann::json rows = nlohmann::json::array();
+  for (size_t pose_count : {size_t(1), size_t(8), size_t(32), size_t(128)}) {
+    for (int threads : {1, 2}) {
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+      PoseSet set;
+      PoseSamplerJob sampler;
+      sampler.skeleton = &figure.skeleton;
+      sampler.model = &model;
+      sampler.model_pose_count = pose_count;
+      sampler.out = &set;
+      if (sampler.run() != Status::kOk) return {{"error", "pose sampling failed"}};
+      const SkinningPoses poses = skinning_poses(figure.skeleton, 0, set);
+      std::vector<double> t;
+      std::vector<QuadricStreams> out;
+      for (int r = 0; r <= runs; ++r) {
+        QuadricAccumulateJob job = QuadricAccumulateJob::from_welded(welded);
+        job.fold_weight = 1.0f;
+        job.poses = &poses;
+        job.out = &out;
+        const auto a = Clock::now();
+        if (job.run() != Status::kOk) return {{"error", "quadric job failed"}};
+        if (r > 0) t.push_back(seconds(a, Clock::now()));
+      }
+      const Timing s = summarize(t);
+      rows.push_back({{"poses", pose_count}, {"threads", threads}, {"median", s.median}, {"min", s.min}, {"max", s.max}});
+    }
+  }
+  return {{"triangles", welded.triangle_count()}, {"points", welded.point_count}, {"rows", rows}};
+}
+
+std::vector<size_t> parse_sizes(const std::string& s) {
+  std::vector<size_t> out;
+  std::stringstream ss(s);
+  for (std::string item; std::getline(ss, item, ',');) out.push_back(size_t(std::atoll(item.c_str())));
+  return out;
+}
+
+std::string human(size_t n) {
+  char b[32];
+  if (n >= 1000000)
+    std::snprintf(b, sizeof(b), "%.1fM", double(n) / 1e6);
+  else
+    std::snprintf(b, sizeof(b), "%zuK", (n + 500) / 1000);
+  return b;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<size_t> sizes = {50000, 200000, 800000, 3000000};
+  int runs = 5;
+  size_t poses = 32, quadric_size = 200000;
+  int threads = 0;
+  std::string models = "../shared/models", dir = "/tmp/poselod-bench";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "%s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--sizes") sizes = parse_sizes(next());
+    else if (a == "--runs") runs = std::atoi(next().c_str());
+    else if (a == "--poses") poses = size_t(std::atoll(next().c_str()));
+    else if (a == "--threads") threads = std::atoi(next().c_str());
+    else if (a == "--models") models = next();
+    else if (a == "--dir") dir = next();
+    else if (a == "--quadric-size") quadric_size = size_t(std::atoll(next().c_str()));
+    else {
+      std::fprintf(stderr, "unknown option %s\n", a.c_str());
+      return 2;
+    }
+  }
+  if (std::system(("mkdir -p '" + dir + "'").c_str()) != 0) return 1;
+  std::printf("machine: %s, %u hardware threads; build %s; meshoptimizer %d.%d; poselod threads %s; %d runs "
+              "after a warm-up; %zu poses\n",
+              cpu_model().c_str(), std::thread::hardware_concurrency(), POSELOD_BUILD_TYPE,
+              MESHOPTIMIZER_VERSION / 1000, MESHOPTIMIZER_VERSION % 1000 / 10,
+              threads > 0 ? std::to_string(threads).c_str() : "all", runs, poses);
+
+  std::vector<Input> inputs;
+  for (const char* m : {"Soldier", "Xbot", "Ely", "FoxClassic"}) {
+    const std::string path = models + "/" + m + ".glb";
+    if (std::ifstream(path).good()) inputs.push_back({m, path, 0});
+  }
+  if (inputs.empty()) std::printf("(shared models not found in %s: procedural figures only)\n", models.c_str());
+  for (size_t n : sizes) {
+    Input in{"figure_" + human(n), dir + "/figure_" + human(n) + ".glb", 0};
+    const nlohmann::json j = in_child([&] { return write_figure(n, in.path); });
+    if (j.contains("error")) {
+      std::fprintf(stderr, "%s: %s\n", in.name.c_str(), j["error"].get<std::string>().c_str());
+      return 1;
+    }
+    inputs.push_back(in);
+  }
+
+  std::printf("\n| input | triangles | meshopt_simplify 10%% s | poselod optimal bake s | x mo | subset bake s | x mo | "
+              "optimal command s | x mo | peak MB mo / optimal / subset / load | x mo | bytes/tri mo / optimal |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::vector<std::string> phase_lines;
+  for (const Input& in : inputs) {
+    const nlohmann::json mo = in_child([&] { return task_meshopt(in, runs); });
+    const nlohmann::json po = in_child([&] { return task_poselod(in, Placement::kOptimal, runs, poses, threads, dir); });
+    const nlohmann::json ps = in_child([&] { return task_poselod(in, Placement::kSubset, runs, poses, threads, dir); });
+    const nlohmann::json lo = in_child([&] { return task_load_only(in); });
+    for (const nlohmann::json* j : {&mo, &po, &ps, &lo})
+      if (j->contains("error")) {
+        std::fprintf(stderr, "%s: %s\n", in.name.c_str(), (*j)["error"].get<std::string>().c_str());
+        return 1;
+      }
+    const double m = mo["median"], bo = po["core"]["median"], bs = ps["core"]["median"], wo = po["wall"]["median"];
+    const double mk = mo["peak_kb"], ok = po["peak_kb"], sk = ps["peak_kb"], lk = lo["peak_kb"];
+    const double tris = mo["triangles_in"];
+    std::printf("| %s | %.0f | %.3f (%.3f-%.3f) | %.3f (%.3f-%.3f) | %.1f | %.3f (%.3f-%.3f) | %.1f | %.3f | %.1f | "
+                "%.0f / %.0f / %.0f / %.0f | %.2f | %.0f / %.0f |\n",
+                in.name.c_str(), tris, m, mo["min"].get<double>(), mo["max"].get<double>(), bo,
+                po["core"]["min"].get<double>(), po["core"]["max"].get<double>(), bo / m, bs,
+                ps["core"]["min"].get<double>(), ps["core"]["max"].get<double>(), bs / m, wo, wo / m, mk / 1024,
+                ok / 1024, sk / 1024, lk / 1024, ok / mk, (mk - double(mo["loaded_kb"])) * 1024 / tris,
+                (ok - lk) * 1024 / tris);
+    for (const nlohmann::json* j : {&po, &ps}) {
+      std::string line = in.name + (j == &po ? " optimal" : " subset") + ":";
+      char b[160];
+      for (auto it = (*j)["phases"].begin(); it != (*j)["phases"].end(); ++it) {
+        std::snprintf(b, sizeof(b), " %s %.3f", it.key().c_str(), it.value()["median"].get<double>());
+        line += b;
+      }
+      const double col = (*j)["phases"]["collapse"]["median"];
+      std::snprintf(b, sizeof(b), "; %zu collapses (%.0f k/s); stream %zu bytes; %zu -> %zu triangles at 10%%",
+                    (*j)["collapses"].get<size_t>(), double((*j)["collapses"].get<size_t>()) / col * 1e-3,
+                    (*j)["stream_bytes"].get<size_t>(), (*j)["triangles_in"].get<size_t>(),
+                    (*j)["triangles_out"].get<size_t>());
+      line += b;
+      phase_lines.push_back(line);
+    }
+    phase_lines.push_back(in.name + " meshopt: load " + std::to_string(mo["load"].get<double>()) + " s, " +
+                          std::to_string(mo["triangles_in"].get<size_t>()) + " -> " +
+                          std::to_string(mo["triangles_out"].get<size_t>()) + " triangles");
+    std::fflush(stdout);
+  }
+  std::printf("\nPhases (median seconds):\n");
+  for (const std::string& l : phase_lines) std::printf("- %s\n", l.c_str());
+
+  if (quadric_size > 0) {
+    const nlohmann::json q = in_child([&] { return task_quadrics(quadric_size, runs); });
+    if (q.contains("error")) {
+      std::fprintf(stderr, "quadrics: %s\n", q["error"].get<std::string>().c_str());
+      return 1;
+    }
+    const double points = q["points"];
+    std::printf("\nQuadric phase alone, figure %s triangles, %.0f points:\n\n", human(q["triangles"].get<size_t>()).c_str(), points);
+    std::printf("| poses | threads | median s (min-max) | M poses x points / s | s per pose |\n|---|---|---|---|---|\n");
+    for (const nlohmann::json& r : q["rows"]) {
+      const double med = r["median"], p = r["poses"];
+      std::printf("| %.0f | %d | %.4f (%.4f-%.4f) | %.1f | %.5f |\n", p, r["threads"].get<int>(), med,
+                  r["min"].get<double>(), r["max"].get<double>(), p * points / med * 1e-6, med / p);
+    }
+  }
+  return 0;
+}
