@@ -207,34 +207,45 @@ size_t CollapseEngine::locked_point_count() const {
   return n;
 }
 
-int CollapseEngine::edge_triangles(uint32_t a, uint32_t b, uint32_t* out) const {
-  int n = 0;
-  const uint32_t begin = adj_offset_[a], end = begin + adj_count_[a];
+void CollapseEngine::scan_edge(uint32_t u, uint32_t v, EdgeScan* out) const {
+  out->count = 0;
+  out->wedge_count = 0;
+  out->many_wedges = false;
+  const uint32_t begin = adj_offset_[u], end = begin + adj_count_[u];
   for (uint32_t k = begin; k < end; ++k) {
     const uint32_t t = pool_[k];
     const uint32_t* tp = &tri_p_[size_t(t) * 3];
-    if (tp[0] == b || tp[1] == b || tp[2] == b) {
-      if (n < 3) out[n] = t;
-      ++n;
+    if (tp[0] == v || tp[1] == v || tp[2] == v) {
+      if (out->count < 3) out->tri[out->count] = t;
+      ++out->count;
     }
+    const int c = tp[0] == u ? 0 : tp[1] == u ? 1 : 2;
+    const uint32_t w = tri_w_[size_t(t) * 3 + size_t(c)];
+    bool seen = false;
+    for (uint32_t i = 0; i < out->wedge_count; ++i) seen |= out->wedges[i] == w;
+    if (seen) continue;
+    if (out->wedge_count < EdgeScan::kMaxWedges)
+      out->wedges[out->wedge_count++] = w;
+    else
+      out->many_wedges = true;
   }
-  return n;
 }
 
 // Half-edge u -> v: u's wedges must each map to exactly one of v's wedges through the
 // triangles on the edge (seams and material boundaries then move along themselves only).
-bool CollapseEngine::can_move(uint32_t u, uint32_t v, bool border_edge, WedgeMap* map) const {
+// `scan` is scan_edge(u, v).
+bool CollapseEngine::can_move(uint32_t u, uint32_t v, bool border_edge, const EdgeScan& scan, WedgeMap* map) const {
   if (level_[u] == kLevelLocked) return false;
   if (border_[u] && !border_edge) return false;
-  WedgeMap m;
-  uint32_t et[3];
-  const int ne = edge_triangles(u, v, et);
+  const int ne = int(scan.count);
   if (ne < 1 || ne > 2) return false;
+  WedgeMap m;
   for (int i = 0; i < ne; ++i) {
+    const uint32_t t = scan.tri[i];
     uint32_t wu = ~0u, wv = ~0u;
     for (int c = 0; c < 3; ++c) {
-      if (tri_p_[et[i] * 3 + c] == u) wu = tri_w_[et[i] * 3 + c];
-      if (tri_p_[et[i] * 3 + c] == v) wv = tri_w_[et[i] * 3 + c];
+      if (tri_p_[t * 3 + c] == u) wu = tri_w_[t * 3 + c];
+      if (tri_p_[t * 3 + c] == v) wv = tri_w_[t * 3 + c];
     }
     bool found = false;
     for (uint32_t k = 0; k < m.count; ++k) {
@@ -249,16 +260,12 @@ bool CollapseEngine::can_move(uint32_t u, uint32_t v, bool border_edge, WedgeMap
       ++m.count;
     }
   }
-  const uint32_t begin = adj_offset_[u], end = begin + adj_count_[u];
-  for (uint32_t k = begin; k < end; ++k) {
-    const uint32_t t = pool_[k];
-    for (int c = 0; c < 3; ++c) {
-      if (tri_p_[t * 3 + c] != u) continue;
-      const uint32_t wu = tri_w_[t * 3 + c];
-      bool found = false;
-      for (uint32_t i = 0; i < m.count; ++i) found |= m.from[i] == wu;
-      if (!found) return false;  // a wedge of u that no edge triangle carries over
-    }
+  // Every wedge of u must be carried over by an edge triangle (at most two can be).
+  if (scan.many_wedges) return false;
+  for (uint32_t i = 0; i < scan.wedge_count; ++i) {
+    bool found = false;
+    for (uint32_t k = 0; k < m.count; ++k) found |= m.from[k] == scan.wedges[i];
+    if (!found) return false;
   }
   if (map) *map = m;
   return true;
@@ -269,15 +276,11 @@ InfluenceSet CollapseEngine::blended(const Candidate& c) const {
   return blend_influences(infl_[c.remove], infl_[c.keep], c.t, s_.options.influence_cap);
 }
 
-double CollapseEngine::cost_at(uint32_t u, uint32_t v, const double w[3], double t) const {
+double CollapseEngine::dsd_cost(uint32_t u, uint32_t v, const double w[3], double t) const {
   const size_t stride = s_.quadric_slices * kQuadricCoeffCount;
   const float* qu = &q_[size_t(u) * stride];
   const float* qv = &q_[size_t(v) * stride];
-  if (s_.options.method != Method::kDsd || s_.quadric_slices == 1) {
-    const Quadric q = sum_quadrics(qu, qv);
-    return std::max(0.0, q.error(w[0], w[1], w[2])) / std::max(q.w, 1e-30);
-  }
-  // DSD: each pose's quadric at the new point skinned into that pose.
+  // Each pose's quadric at the new point skinned into that pose.
   const InfluenceSet infl =
       t >= 1.0 ? infl_[v] : blend_influences(infl_[u], infl_[v], t, s_.options.influence_cap);
   double err = 0, weight = 0;
@@ -302,11 +305,21 @@ void CollapseEngine::evaluate(Candidate& c, bool optimal) const {
     const double d1 = distance(pu, w), d2 = distance(pv, w);
     return d1 + d2 > 0 ? d1 / (d1 + d2) : 1.0;
   };
+  // One pose-independent (or bind-pose) quadric: summed once, evaluated at every candidate.
+  const bool single = s_.options.method != Method::kDsd || s_.quadric_slices == 1;
+  Quadric sum;
+  if (single) {
+    const size_t stride = s_.quadric_slices * kQuadricCoeffCount;
+    sum = sum_quadrics(&q_[size_t(u) * stride], &q_[size_t(v) * stride]);
+  }
+  auto cost = [&](const double w[3], double t) {
+    return single ? std::max(0.0, sum.error(w[0], w[1], w[2])) / std::max(sum.w, 1e-30) : dsd_cost(u, v, w, t);
+  };
   if (!optimal) {
     std::memcpy(c.pos, pv, sizeof(pv));
     c.t = 1.0;
     c.moves = false;
-    c.cost = cost_at(u, v, c.pos, 1.0);
+    c.cost = cost(c.pos, 1.0);
     return;
   }
   // Candidate positions: the quadric minimizer (when well conditioned and near the edge), both
@@ -316,8 +329,8 @@ void CollapseEngine::evaluate(Candidate& c, bool optimal) const {
   {
     const size_t stride = s_.quadric_slices * kQuadricCoeffCount;
     Quadric q;
-    if (s_.options.method != Method::kDsd || s_.quadric_slices == 1) {
-      q = sum_quadrics(&q_[size_t(u) * stride], &q_[size_t(v) * stride]);
+    if (single) {
+      q = sum;
     } else {
       // DSD: pull each pose's quadric back through the midpoint's skinning to solve.
       const InfluenceSet mid = blend_influences(infl_[u], infl_[v], 0.5, s_.options.influence_cap);
@@ -344,9 +357,9 @@ void CollapseEngine::evaluate(Candidate& c, bool optimal) const {
   double best = HUGE_VAL;
   for (int i = 0; i < n; ++i) {
     const double t = t_of(cands[i]);
-    const double cost = cost_at(u, v, cands[i], t);
-    if (cost < best) {
-      best = cost;
+    const double ci = cost(cands[i], t);
+    if (ci < best) {
+      best = ci;
       std::memcpy(c.pos, cands[i], sizeof(c.pos));
       c.t = t;
     }
@@ -359,12 +372,14 @@ void CollapseEngine::evaluate(Candidate& c, bool optimal) const {
 int CollapseEngine::options_for_edge(uint32_t a, uint32_t b, Candidate* out) const {
   if (a == b || !alive_[a] || !alive_[b]) return 0;
   if (level_[a] == kLevelLocked && level_[b] == kLevelLocked) return 0;
-  uint32_t et[3];
-  const int ne = edge_triangles(a, b, et);
+  EdgeScan sa, sb;
+  scan_edge(a, b, &sa);
+  const int ne = int(sa.count);
   if (ne < 1 || ne > 2) return 0;
+  scan_edge(b, a, &sb);
   const bool border_edge = ne == 1;
-  const bool ab = can_move(a, b, border_edge, nullptr);
-  const bool ba = can_move(b, a, border_edge, nullptr);
+  const bool ab = can_move(a, b, border_edge, sa, nullptr);
+  const bool ba = can_move(b, a, border_edge, sb, nullptr);
   int n = 0;
   const bool optimal = s_.options.placement == Placement::kOptimal;
   if (optimal && ab && ba && level_[a] == level_[b]) {
@@ -392,7 +407,7 @@ int CollapseEngine::options_for_edge(uint32_t a, uint32_t b, Candidate* out) con
   return n;
 }
 
-bool CollapseEngine::link_condition(uint32_t u, uint32_t v) {
+bool CollapseEngine::link_condition(uint32_t u, uint32_t v, const EdgeScan& scan) {
   if (mark_generation_ > 0xfffffff0u) {
     std::fill(mark_.begin(), mark_.end(), 0u);
     mark_generation_ = 0;
@@ -412,8 +427,8 @@ bool CollapseEngine::link_condition(uint32_t u, uint32_t v) {
         ++common;
       }
     }
-  uint32_t et[3];
-  const int ne = edge_triangles(u, v, et);
+  const int ne = int(scan.count);
+  const uint32_t* et = scan.tri;
   if (common != ne) return false;
   if (ne == 2) {
     // Tetrahedron-like pockets: both u and v have a triangle on the two opposite points.
@@ -491,11 +506,12 @@ bool CollapseEngine::geometry_ok(const Candidate& c, const InfluenceSet& infl) {
 }
 
 bool CollapseEngine::valid(const Candidate& c, WedgeMap* map) {
-  uint32_t et[3];
-  const int ne = edge_triangles(c.remove, c.keep, et);
+  EdgeScan scan;
+  scan_edge(c.remove, c.keep, &scan);
+  const int ne = int(scan.count);
   if (ne < 1 || ne > 2) return false;
-  if (!can_move(c.remove, c.keep, ne == 1, map)) return false;
-  if (!link_condition(c.remove, c.keep)) return false;
+  if (!can_move(c.remove, c.keep, ne == 1, scan, map)) return false;
+  if (!link_condition(c.remove, c.keep, scan)) return false;
   return geometry_ok(c, blended(c));
 }
 
@@ -570,13 +586,15 @@ void CollapseEngine::apply(const Candidate& c, const WedgeMap& map) {
   CollapseLog* log = s_.log;
   const uint32_t stride = float_stride_, slots = s_.mesh->influence_count;
   // For the log: every wedge the collapse can remove or change, with its data before.
-  std::vector<uint32_t> touched;
-  std::vector<float> before_floats;
-  std::vector<uint16_t> before_joints;
-  std::vector<float> before_weights;
+  ApplyScratch& sc = scratch_;
+  std::vector<uint32_t>& touched = sc.touched;
+  std::vector<float>& before_floats = sc.before_floats;
+  std::vector<uint16_t>& before_joints = sc.before_joints;
+  std::vector<float>& before_weights = sc.before_weights;
+  touched.clear();
   if (log) {
     for (uint32_t i = 0; i < map.count; ++i) touched.push_back(map.from[i]);
-    std::vector<uint32_t> kept;
+    std::vector<uint32_t>& kept = sc.kept;
     wedges_of(v, &kept);
     touched.insert(touched.end(), kept.begin(), kept.end());
     for (uint32_t k = adj_offset_[u], e = k + adj_count_[u]; k < e; ++k) {
@@ -635,7 +653,8 @@ void CollapseEngine::apply(const Candidate& c, const WedgeMap& map) {
   for (size_t k = 0; k < q_stride; ++k) q_[size_t(v) * q_stride + k] += q_[size_t(u) * q_stride + k];
 
   // Triangles around u: the two on the edge vanish, the rest move to v with mapped wedges.
-  std::vector<uint32_t> list(pool_.begin() + adj_offset_[u], pool_.begin() + adj_offset_[u] + adj_count_[u]);
+  std::vector<uint32_t>& list = sc.list;
+  list.assign(pool_.begin() + adj_offset_[u], pool_.begin() + adj_offset_[u] + adj_count_[u]);
   for (uint32_t t : list) {
     uint32_t* tp = &tri_p_[size_t(t) * 3];
     uint32_t* tw = &tri_w_[size_t(t) * 3];
@@ -678,10 +697,13 @@ void CollapseEngine::apply(const Candidate& c, const WedgeMap& map) {
   if (log) {
     // Touched wedges that no triangle uses any more left the mesh (the removed point's, and any
     // other wedge whose last triangles vanished); the others may have changed (optimal placement).
-    std::vector<uint32_t> live;
-    std::vector<float> now(stride);
-    std::vector<uint16_t> now_joints(slots);
-    std::vector<float> now_weights(slots);
+    std::vector<uint32_t>& live = sc.live;
+    std::vector<float>& now = sc.now;
+    std::vector<uint16_t>& now_joints = sc.now_joints;
+    std::vector<float>& now_weights = sc.now_weights;
+    now.resize(stride);
+    now_joints.resize(slots);
+    now_weights.resize(slots);
     for (size_t i = 0; i < touched.size(); ++i) {
       const uint32_t wedge = touched[i], point = s_.welded->point_of_vertex[wedge];
       wedges_of(point, &live);

@@ -66,14 +66,25 @@ class CollapseEngine {
   // Setup.
   void classify_points();
   void build_heap();
+  // One pass over u's triangles for edge u-v: the triangles on the edge (in u's list order) and
+  // u's distinct wedges.
+  struct EdgeScan {
+    static constexpr uint32_t kMaxWedges = 8;
+    uint32_t count = 0;  // triangles on the edge (may exceed 3; the first 3 are kept)
+    uint32_t tri[3] = {0, 0, 0};
+    uint32_t wedge_count = 0;
+    uint32_t wedges[kMaxWedges] = {};
+    bool many_wedges = false;  // more than kMaxWedges distinct wedges
+  };
   // Candidates.
-  int edge_triangles(uint32_t a, uint32_t b, uint32_t* out) const;
-  bool can_move(uint32_t u, uint32_t v, bool border_edge, WedgeMap* map) const;
+  void scan_edge(uint32_t u, uint32_t v, EdgeScan* out) const;
+  bool can_move(uint32_t u, uint32_t v, bool border_edge, const EdgeScan& scan, WedgeMap* map) const;
   int options_for_edge(uint32_t a, uint32_t b, Candidate* out) const;
   void evaluate(Candidate& c, bool optimal) const;
-  double cost_at(uint32_t u, uint32_t v, const double w[3], double t) const;
+  // DSD cost of moving u and v to w (t: interpolation parameter towards v, for the influences).
+  double dsd_cost(uint32_t u, uint32_t v, const double w[3], double t) const;
   bool valid(const Candidate& c, WedgeMap* map);
-  bool link_condition(uint32_t u, uint32_t v);
+  bool link_condition(uint32_t u, uint32_t v, const EdgeScan& scan);
   bool geometry_ok(const Candidate& c, const InfluenceSet& infl);
   // Evaluates edge a-b and queues it (bulk: append only, the caller heapifies).
   void push_edge(uint32_t a, uint32_t b, bool bulk);
@@ -88,7 +99,15 @@ class CollapseEngine {
   void wedges_of(uint32_t p, std::vector<uint32_t>* out) const;
   void skin_check(const InfluenceSet& infl, const double w[3], float* out) const;
 
+  // apply()'s working lists, kept between collapses so they do not allocate each time.
+  struct ApplyScratch {
+    std::vector<uint32_t> touched, kept, list, live;
+    std::vector<float> before_floats, before_weights, now, now_weights;
+    std::vector<uint16_t> before_joints, now_joints;
+  };
+
   EngineSetup s_;
+  ApplyScratch scratch_;
   size_t point_count_ = 0;
   uint32_t slot_count_ = 0;  // influence slots of the input (0, 4 or 8)
   std::vector<double> x_, y_, z_;
