@@ -114,10 +114,16 @@ TEST_CASE("LOD selection: the batch form equals the one-instance form", "[lod]")
 TEST_CASE("LOD selection: the batch form equals the one-instance form bit for bit over many distances", "[lod]") {
   // Log-uniform distances hit interpolated split counts at every rounding boundary; the batch must
   // compute the allowed error exactly as allowed_error does. Tables with flat stretches, one and
-  // no entry.
+  // no entry, many entries close together (several to a bucket of the batch's lookup), errors
+  // over too many octaves for that lookup (the binary search then), and a table of zeros.
   const std::vector<LevelError> full = table();
   const std::vector<LevelError> one{{7, 100, 0.1f}};
   const std::vector<LevelError> none;
+  std::vector<LevelError> dense, wide, zeros;
+  for (uint32_t i = 0; i < 3000; ++i) dense.push_back({i * 3, i * 6 + 10, 0.02f * (1.0f - float(i) / 2999.0f)});
+  for (uint32_t i = 0; i < 40; ++i) wide.push_back({i * 100, i * 200 + 10, 
+                      i == 39 ? 0.0f : float(1e30 * std::pow(1e-60, double(i) / 38.0))});
+  for (uint32_t i = 0; i < 5; ++i) zeros.push_back({i, i + 1, 0.0f});
   const LodCamera camera{1.0f, 1080.0f};
   std::mt19937 rng(5);
   const size_t n = 200000;
@@ -128,8 +134,9 @@ TEST_CASE("LOD selection: the batch form equals the one-instance form bit for bi
     current[i] = rng() % 9001;
   }
   distances[0] = 0.0f;
-  for (const std::vector<LevelError>* t : {&full, &one, &none}) {
-    for (float threshold : {1.0f, 0.7f}) {
+  for (const std::vector<LevelError>* t : std::initializer_list<const std::vector<LevelError>*>{&full, &one, &none, &dense, &wide, &zeros}) {
+    REQUIRE(valid_level_table(*t, 1u << 30, 1u << 30));
+    for (float threshold : {1.0f, 0.7f, 0.0f, -0.0f, -1.0f}) {
       select_splits_batch(*t, camera, threshold, 0.1f, distances, current, out);
       size_t differ = 0;
       for (size_t i = 0; i < n; ++i)

@@ -33,7 +33,7 @@ bool csr_ok(span<const uint32_t> offsets, span<const uint32_t> list, size_t rows
   return true;
 }
 
-// Skinning matrices of points [begin, end) into `m` (12 streams of kPointBlock floats).
+// Skinning matrices of points [begin, end) into `m` (12 streams, end - begin floats each).
 void blend_block(const QuadricAccumulateJob& job, const float* K, size_t begin, size_t end, float* const* m) {
   const size_t n = end - begin;
   const uint16_t* js[kMaxInfluences];
@@ -121,6 +121,7 @@ Status QuadricAccumulateJob::run() const {
   for (QuadricStreams& q : *out) q.resize(padded);
 
   std::vector<float> px(padded), py(padded), pz(padded);
+  std::vector<float> mats(12 * padded);  // this pose's blended matrices, 12 streams
   const size_t fold_count = fold_weight > 0 ? fold_edges.size() / 2 : 0;
   QuadricStreams faces, borders, folds;
   faces.resize(triangle_count);
@@ -134,9 +135,8 @@ Status QuadricAccumulateJob::run() const {
 
     // 1. Skin the points of this pose.
     internal::parallel_for_blocks(padded, internal::kPointBlock, [&](size_t begin, size_t end) {
-      float mbuf[12][internal::kPointBlock];
       float* m[12];
-      for (int e = 0; e < 12; ++e) m[e] = mbuf[e];
+      for (int e = 0; e < 12; ++e) m[e] = mats.data() + size_t(e) * padded + begin;
       blend_block(*this, K, begin, end, m);
       internal::apply_matrices(end - begin, m, x.data() + begin, y.data() + begin, z.data() + begin,
                                px.data() + begin, py.data() + begin, pz.data() + begin);
@@ -176,10 +176,8 @@ Status QuadricAccumulateJob::run() const {
           for (size_t i = 0; i < n; ++i) dst.c[c][begin + i] = q[c][i];
         return;
       }
-      float mbuf[12][internal::kPointBlock];
-      float* m[12];
-      for (int e = 0; e < 12; ++e) m[e] = mbuf[e];
-      blend_block(*this, K, begin, end, m);
+      const float* m[12];
+      for (int e = 0; e < 12; ++e) m[e] = mats.data() + size_t(e) * padded + begin;
       internal::pullback_accumulate(n, q, m, rho, dst, begin);
     });
   }

@@ -13,6 +13,16 @@
 #define POSELOD_RESTRICT
 #endif
 
+// Before a loop whose iterations are independent (each writes only its own elements): lets the
+// compiler vectorize it without run-time alias checks, which it gives up on past a few streams.
+#if defined(__clang__)
+#define POSELOD_INDEPENDENT_ITERATIONS _Pragma("clang loop vectorize(assume_safety)")
+#elif defined(__GNUC__)
+#define POSELOD_INDEPENDENT_ITERATIONS _Pragma("GCC ivdep")
+#else
+#define POSELOD_INDEPENDENT_ITERATIONS
+#endif
+
 namespace poselod {
 
 // Floats per 64-byte cache line: the widest vector the build may use (AVX-512).

@@ -30,21 +30,26 @@ inline void store_plane(QuadricPtrs out, size_t i, float a, float b, float c, fl
 }
 
 // Blended skinning matrix M_v = sum_s w_s K[j_s] of points [0, n) into 12 SoA streams `m`
-// (row-major 3x4 entries). `K` holds 12 floats per joint. kSlots is 4 or 8.
+// (row-major 3x4 entries). `K` holds 12 floats per joint. kSlots is 4 or 8. Point by point, so
+// each joint's 12 floats are read contiguously (the 12-wide sums vectorize without gathers);
+// the slots are summed in order, as a per-stream loop would.
 template <int kSlots>
 inline void blend_matrices(size_t n, const uint16_t* const* joints, const float* const* weights, const float* K,
                            float* const* m) {
-  for (int e = 0; e < 12; ++e) {
-    float* POSELOD_RESTRICT out = m[e];
-    for (size_t i = 0; i < n; ++i) out[i] = 0.0f;
-  }
+  const uint16_t* js[kSlots];
+  const float* ws[kSlots];
   for (int s = 0; s < kSlots; ++s) {
-    const uint16_t* POSELOD_RESTRICT js = joints[s];
-    const float* POSELOD_RESTRICT ws = weights[s];
-    for (int e = 0; e < 12; ++e) {
-      float* POSELOD_RESTRICT out = m[e];
-      for (size_t i = 0; i < n; ++i) out[i] += ws[i] * K[size_t(js[i]) * 12 + size_t(e)];
+    js[s] = joints[s];
+    ws[s] = weights[s];
+  }
+  for (size_t i = 0; i < n; ++i) {
+    float acc[12] = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
+    for (int s = 0; s < kSlots; ++s) {
+      const float w = ws[s][i];
+      const float* POSELOD_RESTRICT k = K + size_t(js[s][i]) * 12;
+      for (int e = 0; e < 12; ++e) acc[e] += w * k[e];
     }
+    for (int e = 0; e < 12; ++e) m[e][i] = acc[e];
   }
 }
 
@@ -153,13 +158,29 @@ inline void gather_row(size_t i, const uint32_t* POSELOD_RESTRICT offsets, const
 // out += rho * M^T Q M for n points, all streams SoA (block-local q and m, global out at `base`).
 inline void pullback_accumulate(size_t n, const float* const* q, const float* const* m, float rho, QuadricPtrs out,
                                 size_t base) {
+  // Every stream in its own restrict pointer, so the loop vectorizes across points.
+  const float *POSELOD_RESTRICT qa00 = q[kA00], *POSELOD_RESTRICT qa11 = q[kA11], *POSELOD_RESTRICT qa22 = q[kA22];
+  const float *POSELOD_RESTRICT qa01 = q[kA01], *POSELOD_RESTRICT qa02 = q[kA02], *POSELOD_RESTRICT qa12 = q[kA12];
+  const float *POSELOD_RESTRICT qb0 = q[kB0], *POSELOD_RESTRICT qb1 = q[kB1], *POSELOD_RESTRICT qb2 = q[kB2];
+  const float *POSELOD_RESTRICT qc = q[kC], *POSELOD_RESTRICT qw = q[kW];
+  const float *POSELOD_RESTRICT m0 = m[0], *POSELOD_RESTRICT m1 = m[1], *POSELOD_RESTRICT m2 = m[2];
+  const float *POSELOD_RESTRICT m3 = m[3], *POSELOD_RESTRICT m4 = m[4], *POSELOD_RESTRICT m5 = m[5];
+  const float *POSELOD_RESTRICT m6 = m[6], *POSELOD_RESTRICT m7 = m[7], *POSELOD_RESTRICT m8 = m[8];
+  const float *POSELOD_RESTRICT m9 = m[9], *POSELOD_RESTRICT m10 = m[10], *POSELOD_RESTRICT m11 = m[11];
+  float *POSELOD_RESTRICT o00 = out.c[kA00] + base, *POSELOD_RESTRICT o11 = out.c[kA11] + base;
+  float *POSELOD_RESTRICT o22 = out.c[kA22] + base, *POSELOD_RESTRICT o01 = out.c[kA01] + base;
+  float *POSELOD_RESTRICT o02 = out.c[kA02] + base, *POSELOD_RESTRICT o12 = out.c[kA12] + base;
+  float *POSELOD_RESTRICT ob0 = out.c[kB0] + base, *POSELOD_RESTRICT ob1 = out.c[kB1] + base;
+  float *POSELOD_RESTRICT ob2 = out.c[kB2] + base, *POSELOD_RESTRICT oc = out.c[kC] + base;
+  float *POSELOD_RESTRICT ow = out.c[kW] + base;
+  POSELOD_INDEPENDENT_ITERATIONS
   for (size_t i = 0; i < n; ++i) {
-    const float A00 = q[kA00][i], A11 = q[kA11][i], A22 = q[kA22][i];
-    const float A01 = q[kA01][i], A02 = q[kA02][i], A12 = q[kA12][i];
-    const float B0 = q[kB0][i], B1 = q[kB1][i], B2 = q[kB2][i], C = q[kC][i], W = q[kW][i];
-    const float r00 = m[0][i], r01 = m[1][i], r02 = m[2][i], t0 = m[3][i];
-    const float r10 = m[4][i], r11 = m[5][i], r12 = m[6][i], t1 = m[7][i];
-    const float r20 = m[8][i], r21 = m[9][i], r22 = m[10][i], t2 = m[11][i];
+    const float A00 = qa00[i], A11 = qa11[i], A22 = qa22[i];
+    const float A01 = qa01[i], A02 = qa02[i], A12 = qa12[i];
+    const float B0 = qb0[i], B1 = qb1[i], B2 = qb2[i], C = qc[i], W = qw[i];
+    const float r00 = m0[i], r01 = m1[i], r02 = m2[i], t0 = m3[i];
+    const float r10 = m4[i], r11 = m5[i], r12 = m6[i], t1 = m7[i];
+    const float r20 = m8[i], r21 = m9[i], r22 = m10[i], t2 = m11[i];
     // AR = A * R
     const float ar00 = A00 * r00 + A01 * r10 + A02 * r20, ar01 = A00 * r01 + A01 * r11 + A02 * r21,
                 ar02 = A00 * r02 + A01 * r12 + A02 * r22;
@@ -182,11 +203,10 @@ inline void pullback_accumulate(size_t n, const float* const* q, const float* co
     const float nb1 = r01 * g0 + r11 * g1 + r21 * g2;
     const float nb2 = r02 * g0 + r12 * g1 + r22 * g2;
     const float nc = t0 * at0 + t1 * at1 + t2 * at2 + 2.0f * (B0 * t0 + B1 * t1 + B2 * t2) + C;
-    const size_t o = base + i;
-    out.c[kA00][o] += rho * s00; out.c[kA11][o] += rho * s11; out.c[kA22][o] += rho * s22;
-    out.c[kA01][o] += rho * s01; out.c[kA02][o] += rho * s02; out.c[kA12][o] += rho * s12;
-    out.c[kB0][o] += rho * nb0;  out.c[kB1][o] += rho * nb1;  out.c[kB2][o] += rho * nb2;
-    out.c[kC][o] += rho * nc;    out.c[kW][o] += rho * W;
+    o00[i] += rho * s00; o11[i] += rho * s11; o22[i] += rho * s22;
+    o01[i] += rho * s01; o02[i] += rho * s02; o12[i] += rho * s12;
+    ob0[i] += rho * nb0; ob1[i] += rho * nb1; ob2[i] += rho * nb2;
+    oc[i] += rho * nc;   ow[i] += rho * W;
   }
 }
 
