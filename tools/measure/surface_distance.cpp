@@ -60,6 +60,7 @@ struct QueryState {
   const uint32_t* indices;
   double p[3];
   double best_sq;
+  uint32_t best_prim;
 };
 
 bool closest_callback(RTCPointQueryFunctionArguments* args) {
@@ -71,6 +72,7 @@ bool closest_callback(RTCPointQueryFunctionArguments* args) {
   const double d = point_triangle_sq(q->p, v[0], v[1], v[2]);
   if (d < q->best_sq) {
     q->best_sq = d;
+    q->best_prim = args->primID;
     args->query->radius = float(std::sqrt(d)) * 1.000001f + 1e-30f;  // shrink the search sphere
     return true;
   }
@@ -84,17 +86,23 @@ struct WithinState {
   double p[3];
   double bound_sq;
   bool found;
+  uint32_t prim;  // the triangle within the bound, when found
 };
+
+// Squared distance from p to triangle `t` of an indexed float mesh.
+double triangle_sq(const double p[3], const float* positions, const uint32_t* indices, uint32_t t) {
+  double v[3][3];
+  for (int k = 0; k < 3; ++k)
+    for (int i = 0; i < 3; ++i) v[k][i] = positions[size_t(indices[size_t(t) * 3 + size_t(k)]) * 3 + size_t(i)];
+  return point_triangle_sq(p, v[0], v[1], v[2]);
+}
 
 bool within_callback(RTCPointQueryFunctionArguments* args) {
   auto* q = static_cast<WithinState*>(args->userPtr);
   if (q->found) return false;
-  const uint32_t* t = q->indices + size_t(args->primID) * 3;
-  double v[3][3];
-  for (int k = 0; k < 3; ++k)
-    for (int i = 0; i < 3; ++i) v[k][i] = q->positions[size_t(t[k]) * 3 + size_t(i)];
-  if (point_triangle_sq(q->p, v[0], v[1], v[2]) <= q->bound_sq) {
+  if (triangle_sq(q->p, q->positions, q->indices, args->primID) <= q->bound_sq) {
     q->found = true;
+    q->prim = args->primID;
     args->query->radius = 0.0f;  // nothing else needs visiting
     return true;
   }
@@ -159,8 +167,10 @@ bool SurfaceIndex::build(const std::vector<float>& positions, const std::vector<
   return true;
 }
 
-double SurfaceIndex::distance(const float point[3]) const {
-  QueryState state{impl_->positions.data(), impl_->indices.data(), {point[0], point[1], point[2]}, HUGE_VAL};
+double SurfaceIndex::distance(const float point[3]) const { return closest(point, nullptr); }
+
+double SurfaceIndex::closest(const float point[3], uint32_t* triangle) const {
+  QueryState state{impl_->positions.data(), impl_->indices.data(), {point[0], point[1], point[2]}, HUGE_VAL, 0};
   RTCPointQuery query;
   query.x = point[0];
   query.y = point[1];
@@ -170,6 +180,7 @@ double SurfaceIndex::distance(const float point[3]) const {
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
   rtcPointQuery(impl_->scene, &query, &context, &closest_callback, &state);
+  if (triangle) *triangle = state.best_prim;
   return std::sqrt(state.best_sq);
 }
 
@@ -186,11 +197,19 @@ double SurfaceIndex::max_distance(const float* points, size_t count, double floo
   std::vector<double> block_max(blocks, bound);
   const float radius = float(bound) * (1.0f + 1e-6f) + 1e-30f;  // the float sphere covers the double bound
   tbb::parallel_for(tbb::blocked_range<size_t>(0, blocks, 1), [&](const tbb::blocked_range<size_t>& r) {
+    const float* pos = impl_->positions.data();
+    const uint32_t* idx = impl_->indices.data();
     for (size_t b = r.begin(); b != r.end(); ++b) {
       double m = bound;
+      // The triangle that settled the previous point: consecutive points tend to lie close
+      // together, so it often settles this one too without a query. Only a shortcut to the same
+      // yes-or-no answer, so results do not depend on it.
+      uint32_t hint = ~0u;
       for (size_t i = b * kBlock, end = std::min(count, i + kBlock); i < end; ++i) {
         const float* p = points + i * 3;
-        WithinState state{impl_->positions.data(), impl_->indices.data(), {p[0], p[1], p[2]}, bound * bound, false};
+        const double pd[3] = {p[0], p[1], p[2]};
+        if (hint != ~0u && triangle_sq(pd, pos, idx, hint) <= bound * bound) continue;
+        WithinState state{pos, idx, {pd[0], pd[1], pd[2]}, bound * bound, false, 0};
         RTCPointQuery query;
         query.x = p[0];
         query.y = p[1];
@@ -200,7 +219,11 @@ double SurfaceIndex::max_distance(const float* points, size_t count, double floo
         RTCPointQueryContext context;
         rtcInitPointQueryContext(&context);
         rtcPointQuery(impl_->scene, &query, &context, &within_callback, &state);
-        if (!state.found) m = std::max(m, distance(p));
+        if (state.found) {
+          hint = state.prim;
+        } else {
+          m = std::max(m, closest(p, &hint));
+        }
       }
       block_max[b] = m;
     }

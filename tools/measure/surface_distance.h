@@ -30,6 +30,8 @@ class SurfaceIndex {
   // Distance from each of `count` points (xyz) to the closest point of the surface.
   void distances(const float* points, size_t count, float* out) const;
   double distance(const float point[3]) const;
+  // distance(), and the closest triangle (its index in `indices` / 3) when `triangle` is set.
+  double closest(const float point[3], uint32_t* triangle) const;
 
   // max(floor, the largest distance from the `count` points to the surface), exact. Only points
   // farther than the running bound get an exact closest-point query; the others just need one
