@@ -2,7 +2,7 @@
 #pragma once
 
 // The collapse engine's priority queue: a 4-ary min-heap of 16-byte edge entries, ordered by
-// (cost, a, b). The order is total over (cost, a, b), so the sequence of pops does not depend on
+// (cost, a, b). Costs must be >= 0 or +inf (not NaN). The order is total over (cost, a, b), so the sequence of pops does not depend on
 // the heap's layout (entries equal in all three differ only in `stamp`, and then at most one of
 // them is current). A 4-ary heap is half as deep as a binary one and its four children share a
 // cache line, which is what matters at a million entries.
@@ -13,8 +13,11 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <utility>
 #include <vector>
+
+#include "poselod/base/assert.h"
 
 namespace poselod {
 namespace internal {
@@ -25,6 +28,13 @@ struct EdgeEntry {
   uint32_t stamp;
 };
 
+// An entry as stored: (cost, a) packed into one 64-bit key. Costs are >= 0 (or +inf), whose bit
+// patterns order like their values, so one integer compare orders by cost, then a.
+struct PackedEdge {
+  uint64_t key;
+  uint32_t b, stamp;
+};
+
 class EdgeHeap {
  public:
   bool empty() const { return items_.empty(); }
@@ -32,7 +42,8 @@ class EdgeHeap {
   void clear() { items_.clear(); }
   void reserve(size_t n) { items_.reserve(n); }
 
-  void push(const EdgeEntry& e) {
+  void push(const EdgeEntry& entry) {
+    const PackedEdge e = pack(entry);
     size_t i = items_.size();
     items_.push_back(e);
     while (i > 0) {
@@ -45,7 +56,7 @@ class EdgeHeap {
   }
 
   // Appends without ordering; call heapify() before the next pop.
-  void append(const EdgeEntry& e) { items_.push_back(e); }
+  void append(const EdgeEntry& e) { items_.push_back(pack(e)); }
   void heapify() {
     const size_t n = items_.size();
     if (n < 2) return;
@@ -53,23 +64,31 @@ class EdgeHeap {
   }
 
   EdgeEntry pop() {
-    const EdgeEntry top = items_[0];
+    const PackedEdge top = items_[0];
     items_[0] = items_.back();
     items_.pop_back();
     if (!items_.empty()) sift_down(0);
-    return top;
+    const uint32_t bits = uint32_t(top.key >> 32);
+    float cost;
+    std::memcpy(&cost, &bits, sizeof(cost));
+    return {cost, uint32_t(top.key), top.b, top.stamp};
   }
 
  private:
-  static bool less(const EdgeEntry& x, const EdgeEntry& y) {
-    if (x.cost != y.cost) return x.cost < y.cost;
-    if (x.a != y.a) return x.a < y.a;
-    return x.b < y.b;
+  static PackedEdge pack(const EdgeEntry& e) {
+    POSELOD_ASSERT(e.cost >= 0.0f, "edge costs are non-negative");
+    uint32_t bits;
+    const float cost = e.cost == 0.0f ? 0.0f : e.cost;  // -0 sorts as +0, as a float compare would
+    std::memcpy(&bits, &cost, sizeof(bits));
+    return {(uint64_t(bits) << 32) | e.a, e.b, e.stamp};
+  }
+  static bool less(const PackedEdge& x, const PackedEdge& y) {
+    return x.key < y.key || (x.key == y.key && x.b < y.b);
   }
 
   void sift_down(size_t i) {
     const size_t n = items_.size();
-    const EdgeEntry e = items_[i];
+    const PackedEdge e = items_[i];
     for (;;) {
       const size_t first = 4 * i + 1;
       if (first >= n) break;
@@ -84,7 +103,7 @@ class EdgeHeap {
     items_[i] = e;
   }
 
-  std::vector<EdgeEntry> items_;
+  std::vector<PackedEdge> items_;
 };
 
 }  // namespace internal
