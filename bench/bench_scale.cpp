@@ -330,7 +330,7 @@ int main(int argc, char** argv) {
       return argv[++i];
     };
     if (a == "--sizes") sizes = parse_sizes(next());
-    else if (a == "--runs") runs = std::atoi(next().c_str());
+    else if (a == "--runs") runs = std::max(1, std::atoi(next().c_str()));
     else if (a == "--poses") poses = size_t(std::atoll(next().c_str()));
     else if (a == "--threads") threads = std::atoi(next().c_str());
     else if (a == "--models") models = next();
@@ -367,7 +367,7 @@ int main(int argc, char** argv) {
   std::printf("\n| input | triangles | meshopt_simplify 10%% s | poselod optimal bake s | x mo | subset bake s | x mo | "
               "optimal command s | x mo | peak MB mo / optimal / subset / load | x mo | bytes/tri mo / optimal |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
-  std::vector<std::string> phase_lines;
+  std::vector<std::string> phase_lines, target_lines;
   for (const Input& in : inputs) {
     const nlohmann::json mo = in_child([&] { return task_meshopt(in, runs); });
     const nlohmann::json po = in_child([&] { return task_poselod(in, Placement::kOptimal, runs, poses, threads, dir); });
@@ -403,6 +403,17 @@ int main(int argc, char** argv) {
       line += b;
       phase_lines.push_back(line);
     }
+    {
+      // The target lines, per input: bake time and peak memory against meshoptimizer,
+      // the quadric phase's share of the bake.
+      const double quad = po["phases"]["quadrics"]["median"], levels = po["phases"]["level_errors"]["median"];
+      const double levels_s = ps["phases"]["level_errors"]["median"];
+      char b[400];
+      std::snprintf(b, sizeof(b), "| %s | %.0f | %.1f / %.1f | %.1f / %.1f | %.2f | %.2f | %.0f / %.0f |", in.name.c_str(),
+                    tris, bo / m, bs / m, (bo - levels) / m, (bs - levels_s) / m, quad / bo, ok / mk,
+                    ok * 1024 / tris, mk * 1024 / tris);
+      target_lines.push_back(b);
+    }
     phase_lines.push_back(in.name + " meshopt: load " + std::to_string(mo["load"].get<double>()) + " s, " +
                           std::to_string(mo["triangles_in"].get<size_t>()) + " -> " +
                           std::to_string(mo["triangles_out"].get<size_t>()) + " triangles");
@@ -410,6 +421,12 @@ int main(int argc, char** argv) {
   }
   std::printf("\nPhases (median seconds):\n");
   for (const std::string& l : phase_lines) std::printf("- %s\n", l.c_str());
+
+  std::printf("\nTargets (bake = everything but load and write, 32 poses, full stream; targets: bake <= 1.5 x mo at "
+              "200K-3M, quadrics <= 0.25 of the bake, peak <= 2 x mo):\n\n");
+  std::printf("| input | triangles | bake x mo optimal / subset | without level errors | quadric share | peak x mo | "
+              "peak bytes/tri poselod / mo |\n|---|---|---|---|---|---|---|\n");
+  for (const std::string& l : target_lines) std::printf("%s\n", l.c_str());
 
   if (quadric_size > 0) {
     const nlohmann::json q = in_child([&] { return task_quadrics(quadric_size, runs); });

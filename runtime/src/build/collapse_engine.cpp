@@ -211,6 +211,9 @@ void CollapseEngine::scan_edge(uint32_t u, uint32_t v, EdgeScan* out) const {
   out->count = 0;
   out->wedge_count = 0;
   out->many_wedges = false;
+  // A free point has one wedge, which every edge triangle carries, and a locked one never moves:
+  // neither needs its wedges listed (collapses only ever shrink a point's wedge set).
+  const bool wedges = level_[u] == kLevelFeature;
   const uint32_t begin = adj_offset_[u], end = begin + adj_count_[u];
   for (uint32_t k = begin; k < end; ++k) {
     const uint32_t t = pool_[k];
@@ -219,6 +222,7 @@ void CollapseEngine::scan_edge(uint32_t u, uint32_t v, EdgeScan* out) const {
       if (out->count < 3) out->tri[out->count] = t;
       ++out->count;
     }
+    if (!wedges) continue;
     const int c = tp[0] == u ? 0 : tp[1] == u ? 1 : 2;
     const uint32_t w = tri_w_[size_t(t) * 3 + size_t(c)];
     bool seen = false;
@@ -376,10 +380,13 @@ int CollapseEngine::options_for_edge(uint32_t a, uint32_t b, Candidate* out) con
   scan_edge(a, b, &sa);
   const int ne = int(sa.count);
   if (ne < 1 || ne > 2) return 0;
-  scan_edge(b, a, &sb);
   const bool border_edge = ne == 1;
   const bool ab = can_move(a, b, border_edge, sa, nullptr);
-  const bool ba = can_move(b, a, border_edge, sb, nullptr);
+  bool ba = false;
+  if (level_[b] != kLevelLocked && !(border_[b] && !border_edge)) {  // else can_move(b, a) fails at once
+    scan_edge(b, a, &sb);
+    ba = can_move(b, a, border_edge, sb, nullptr);
+  }
   int n = 0;
   const bool optimal = s_.options.placement == Placement::kOptimal;
   if (optimal && ab && ba && level_[a] == level_[b]) {
