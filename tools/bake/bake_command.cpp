@@ -204,15 +204,18 @@ int run_bake(const BakeOptions& options) {
   StagedFiles files;
   std::string bytes;
   if (!serialize_gltf(out, options.output, &bytes, &error) || !files.stage(options.output, bytes, &error)) return fail(error);
+  std::string().swap(bytes);  // staged: its memory goes back before the stream is encoded
+  out = tinygltf::Model();
   size_t stream_bytes = 0;
   double seconds_encode = 0;
   if (!options.stream.empty()) {
     const auto t_encode = Clock::now();
-    if (!encode_stream(model, scene, chains, tables, options.stream_chunk_bytes, &bytes, &error))
+    std::vector<uint8_t> stream;
+    if (!encode_stream(model, scene, chains, tables, options.stream_chunk_bytes, &stream, &error))
       return fail(options.input + ": " + error);
     seconds_encode = seconds(t_encode, Clock::now());
-    stream_bytes = bytes.size();
-    if (!files.stage(options.stream, bytes, &error)) return fail(error);
+    stream_bytes = stream.size();
+    if (!files.stage(options.stream, stream.data(), stream.size(), &error)) return fail(error);
   }
   const auto t_written = Clock::now();
 

@@ -6,7 +6,7 @@
 namespace poselod {
 
 bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, const std::vector<ProgressiveMeshData>& progressive,
-                   const std::vector<std::vector<LevelError>>& levels, uint32_t chunk_bytes, std::string* out,
+                   const std::vector<std::vector<LevelError>>& levels, uint32_t chunk_bytes, std::vector<uint8_t>* out,
                    std::string* error) {
   std::vector<PlodSkinSource> skins;
   for (const Skin& skin : scene.skeleton.skins) {
@@ -32,13 +32,11 @@ bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, con
   }
   PlodWriteOptions options;
   options.chunk_bytes = chunk_bytes;
-  std::vector<uint8_t> bytes;
   std::string message;
-  if (write_plod(skins, meshes, options, &bytes, &message) != Status::kOk) {
+  if (write_plod(skins, meshes, options, out, &message) != Status::kOk) {
     *error = "cannot write the stream: " + message;
     return false;
   }
-  out->assign(bytes.begin(), bytes.end());
   return true;
 }
 

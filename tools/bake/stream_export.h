@@ -19,7 +19,7 @@ namespace poselod {
 // `progressive[i]` and `levels[i]` belong to scene.meshes[i]. Fails (message in `error`) if the
 // writer refuses the data.
 bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, const std::vector<ProgressiveMeshData>& progressive,
-                   const std::vector<std::vector<LevelError>>& levels, uint32_t chunk_bytes, std::string* out,
+                   const std::vector<std::vector<LevelError>>& levels, uint32_t chunk_bytes, std::vector<uint8_t>* out,
                    std::string* error);
 
 }  // namespace poselod

@@ -141,7 +141,7 @@ bool load_gltf(const std::string& path, tinygltf::Model* out, std::string* error
 namespace {
 
 // Writes `bytes` to a new flushed temporary file next to `path`; its name in `out_temp`.
-bool write_temporary(const std::string& path, const std::string& bytes, std::string* out_temp, std::string* error) {
+bool write_temporary(const std::string& path, const char* data, size_t size, std::string* out_temp, std::string* error) {
   const size_t slash = path.rfind('/');
   const std::string dir = slash == std::string::npos ? std::string(".") : path.substr(0, slash);
   const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
@@ -154,8 +154,8 @@ bool write_temporary(const std::string& path, const std::string& bytes, std::str
     return false;
   }
   size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+  while (done < size) {
+    const ssize_t n = ::write(fd, data + done, size - done);
     if (n < 0) {
       if (errno == EINTR) continue;
       *error = path + ": write failed (" + std::strerror(errno) + ")";
@@ -188,8 +188,12 @@ StagedFiles::~StagedFiles() {
 }
 
 bool StagedFiles::stage(const std::string& path, const std::string& bytes, std::string* error) {
+  return stage(path, bytes.data(), bytes.size(), error);
+}
+
+bool StagedFiles::stage(const std::string& path, const void* data, size_t size, std::string* error) {
   std::string temp;
-  if (!write_temporary(path, bytes, &temp, error)) return false;
+  if (!write_temporary(path, static_cast<const char*>(data), size, &temp, error)) return false;
   staged_.push_back({temp, path});
   return true;
 }

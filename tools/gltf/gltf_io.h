@@ -41,6 +41,7 @@ class StagedFiles {
   StagedFiles& operator=(const StagedFiles&) = delete;
   ~StagedFiles();
   bool stage(const std::string& path, const std::string& bytes, std::string* error);
+  bool stage(const std::string& path, const void* data, size_t size, std::string* error);
   bool commit(std::string* error);
 
  private:

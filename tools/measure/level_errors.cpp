@@ -88,8 +88,14 @@ bool measure_level_errors(const ProgressiveMeshData& data, const SkinningPoses* 
     *error = "the progressive mesh has no triangles";
     return false;
   }
+  // Every level's geometry, kept for all poses: positions, influences and triangles only (the
+  // other attributes and the materials play no part in the distance).
   std::vector<SkinnedMesh> meshes;
-  for (uint32_t s : levels) meshes.push_back(s == data.split_count ? SkinnedMesh() : level_mesh(data, s));
+  for (uint32_t s : levels) {
+    meshes.push_back(s == data.split_count ? SkinnedMesh() : level_mesh(data, s));
+    std::vector<VertexAttribute>().swap(meshes.back().attributes);
+    std::vector<uint32_t>().swap(meshes.back().materials);
+  }
   // worst[l]: the largest distance of level l over the poses so far. A level is measured only
   // against the floor it has to beat: the table keeps max over finer levels and poses anyway (the
   // monotone pass below), so a distance at or below that floor cannot change it. Levels go from

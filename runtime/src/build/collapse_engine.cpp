@@ -358,15 +358,21 @@ void CollapseEngine::evaluate(Candidate& c, bool optimal) const {
     std::memcpy(cands[n++], pu, sizeof(pu));
     std::memcpy(cands[n++], mid, sizeof(mid));
   }
+  // The interpolation parameter matters to the DSD cost (it blends the influences); the other
+  // methods need it only for the winner.
   double best = HUGE_VAL;
+  int chosen = -1;
   for (int i = 0; i < n; ++i) {
-    const double t = t_of(cands[i]);
+    const double t = single ? 1.0 : t_of(cands[i]);
     const double ci = cost(cands[i], t);
     if (ci < best) {
       best = ci;
-      std::memcpy(c.pos, cands[i], sizeof(c.pos));
-      c.t = t;
+      chosen = i;
     }
+  }
+  if (chosen >= 0) {
+    std::memcpy(c.pos, cands[chosen], sizeof(c.pos));
+    c.t = t_of(cands[chosen]);
   }
   c.cost = best;
   c.moves = !(c.pos[0] == pv[0] && c.pos[1] == pv[1] && c.pos[2] == pv[2]);

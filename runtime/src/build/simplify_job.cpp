@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "internal/collapse_engine.h"
 #include "internal/invalid.h"
@@ -191,14 +192,20 @@ Status SimplifyJob::run(std::string* out_message) const {
     setup.options.target_triangle_count = std::min(progressive_base_triangle_count, options.target_triangle_count);
     setup.options.max_error = std::numeric_limits<double>::infinity();
   }
-  internal::CollapseEngine engine(std::move(setup));
-  engine.run(progress, progress_user);
+  // The engine goes before the progressive mesh is built from its log, so the two never hold
+  // memory at the same time.
+  auto engine = std::make_unique<internal::CollapseEngine>(std::move(setup));
+  engine->run(progress, progress_user);
   double seconds_collapse = seconds_since(t1);
   const auto t2 = std::chrono::steady_clock::now();
-  size_t collapse_count = engine.records().size();
-  double max_error = engine.max_error();
+  size_t collapse_count = engine->records().size();
+  double max_error = engine->max_error();
+  const size_t locked_points = engine->locked_point_count();
+  std::vector<CollapseRecord> records;
+  if (out_records) records = engine->records();
   if (out_progressive) {
-    engine.finish_log();
+    engine->finish_log();
+    engine.reset();
     *out_progressive = build_progressive_mesh(log, mesh->attributes, mesh->joint_count);
     // The level a plain run would have stopped at: before the first collapse that reaches the
     // target's triangle count is passed, or that would exceed max_error.
@@ -210,15 +217,18 @@ Status SimplifyJob::run(std::string* out_message) const {
       ++c;
     }
     collapse_count = c;
-    *out_mesh = level_mesh(*out_progressive, uint32_t(log.collapse_count() - c));
+    const uint32_t splits = uint32_t(log.collapse_count() - c);
+    log = CollapseLog();
+    *out_mesh = level_mesh(*out_progressive, splits);
   } else {
-    engine.write_mesh(out_mesh);
+    engine->write_mesh(out_mesh);
+    engine.reset();
   }
   const double seconds_progressive = out_progressive ? seconds_since(t2) : 0.0;
   if (!out_progressive) seconds_collapse = seconds_since(t1);  // writing the mesh out
 
   if (out_records) {
-    *out_records = engine.records();
+    *out_records = std::move(records);
     out_records->resize(collapse_count);
   }
   if (out_stats) {
@@ -228,7 +238,7 @@ Status SimplifyJob::run(std::string* out_message) const {
     st.output_vertex_count = out_mesh->vertex_count();
     st.output_triangle_count = out_mesh->triangle_count();
     st.point_count = np;
-    st.locked_point_count = engine.locked_point_count();
+    st.locked_point_count = locked_points;
     st.dropped_degenerate_count = mesh->triangle_count() - welded.triangle_count();
     st.collapse_count = collapse_count;
     st.pose_count = method == Method::kStatic ? 1 : quadric_poses.pose_count;
