@@ -81,10 +81,10 @@ Status SimplifyJob::run(std::string* out_message) const {
   const bool skinned = mesh->influence_count > 0;
   const Method method = skinned ? options.method : Method::kStatic;
 
-  const WeldedMesh welded = weld_mesh(*mesh);
+  WeldedMesh welded = weld_mesh(*mesh);
   const double seconds_weld = seconds_since(t0);
   const auto t_quadrics = std::chrono::steady_clock::now();
-  const size_t np = welded.point_count, padded = padded_count(np);
+  const size_t np = welded.point_count, padded = padded_count(np), welded_triangles = welded.triangle_count();
 
   // Normalization: bounding box centre, half the largest extent.
   double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
@@ -174,6 +174,9 @@ Status SimplifyJob::run(std::string* out_message) const {
     }
   }
   if (method == Method::kDsd) setup.dsd_poses = &quadric_poses;
+  std::vector<float>().swap(xn);
+  std::vector<float>().swap(yn);
+  std::vector<float>().swap(zn);
 
   // Flip-check poses: evenly spaced through the sampled set.
   SkinningPoses check;
@@ -206,10 +209,11 @@ Status SimplifyJob::run(std::string* out_message) const {
   if (out_progressive) {
     engine->finish_log();
     engine.reset();
+    welded = WeldedMesh();  // the log has all the progressive mesh needs
     *out_progressive = build_progressive_mesh(log, mesh->attributes, mesh->joint_count);
     // The level a plain run would have stopped at: before the first collapse that reaches the
     // target's triangle count is passed, or that would exceed max_error.
-    size_t triangles = welded.triangle_count(), c = 0;
+    size_t triangles = welded_triangles, c = 0;
     max_error = 0;
     while (c < log.collapse_count() && triangles > options.target_triangle_count && !(log.error[c] > options.max_error)) {
       triangles -= log.killed_offsets[c + 1] - log.killed_offsets[c];
@@ -239,7 +243,7 @@ Status SimplifyJob::run(std::string* out_message) const {
     st.output_triangle_count = out_mesh->triangle_count();
     st.point_count = np;
     st.locked_point_count = locked_points;
-    st.dropped_degenerate_count = mesh->triangle_count() - welded.triangle_count();
+    st.dropped_degenerate_count = mesh->triangle_count() - welded_triangles;
     st.collapse_count = collapse_count;
     st.pose_count = method == Method::kStatic ? 1 : quadric_poses.pose_count;
     st.max_error = max_error;
