@@ -12,6 +12,7 @@
 #include <cstring>
 
 #include "poselod/base/assert.h"
+#include "internal/parallel.h"
 #include "poselod/build/quadric.h"
 
 namespace poselod {
@@ -121,10 +122,13 @@ CollapseEngine::CollapseEngine(EngineSetup setup) : s_(std::move(setup)) {
   if (s_.check_poses && s_.options.pose_flip_check && slot_count_ > 0) check_count_ = s_.check_poses->pose_count;
   check_pos_.resize(np * check_count_ * 3);
   check_scratch_.resize(check_count_ * 3);
-  for (size_t p = 0; p < np && check_count_ > 0; ++p) {
-    const double pos[3] = {x_[p], y_[p], z_[p]};
-    skin_check(infl_[p], pos, &check_pos_[p * check_count_ * 3]);
-  }
+  if (check_count_ > 0)
+    parallel_for_blocks(np, kPointBlock, [&](size_t begin, size_t end) {
+      for (size_t p = begin; p < end; ++p) {
+        const double pos[3] = {x_[p], y_[p], z_[p]};
+        skin_check(infl_[p], pos, &check_pos_[p * check_count_ * 3]);
+      }
+    });
 
   classify_points();
 }
@@ -141,64 +145,70 @@ void CollapseEngine::classify_points() {
   const size_t np = point_count_;
   level_.assign(np, kLevelFree);
   border_.assign(np, 0);
-  std::vector<uint32_t> nbr, uses, wedges;
-  for (size_t p = 0; p < np; ++p) {
-    nbr.clear();
-    uses.clear();
-    wedges.clear();
-    const uint32_t begin = adj_offset_[p], end = begin + adj_count_[p];
-    for (uint32_t k = begin; k < end; ++k) {
-      const uint32_t t = pool_[k];
-      for (int c = 0; c < 3; ++c) {
-        const uint32_t q = tri_p_[t * 3 + c];
-        if (q == p) {
-          const uint32_t wv = tri_w_[t * 3 + c];
-          if (std::find(wedges.begin(), wedges.end(), wv) == wedges.end()) wedges.push_back(wv);
-          continue;
-        }
-        auto it = std::find(nbr.begin(), nbr.end(), q);
-        if (it == nbr.end()) {
-          nbr.push_back(q);
-          uses.push_back(1);
-        } else {
-          ++uses[size_t(it - nbr.begin())];
-        }
-      }
-    }
-    size_t border_edges = 0;
-    bool non_manifold = false;
-    for (uint32_t u : uses) {
-      if (u == 1) ++border_edges;
-      if (u > 2) non_manifold = true;
-    }
-    // A single fan: the triangles around p are connected through shared edges.
-    bool single_fan = true;
-    if (!non_manifold && end > begin) {
-      std::vector<uint32_t> tris(pool_.begin() + begin, pool_.begin() + end), stack{tris[0]}, seen{tris[0]};
-      while (!stack.empty()) {
-        const uint32_t t = stack.back();
-        stack.pop_back();
-        for (uint32_t o : tris) {
-          if (std::find(seen.begin(), seen.end(), o) != seen.end()) continue;
-          int shared = 0;
-          for (int a = 0; a < 3; ++a)
-            for (int b = 0; b < 3; ++b)
-              if (tri_p_[t * 3 + a] == tri_p_[o * 3 + b] && tri_p_[t * 3 + a] != p) ++shared;
-          if (shared > 0) {
-            seen.push_back(o);
-            stack.push_back(o);
+  // Each point's class depends only on its own triangles: fixed blocks in parallel, each with its
+  // own lists (reused for every point of the block).
+  parallel_for_blocks(np, kPointBlock, [&](size_t block_begin, size_t block_end) {
+    std::vector<uint32_t> nbr, uses, wedges, tris, stack, seen;
+    for (size_t p = block_begin; p < block_end; ++p) {
+      nbr.clear();
+      uses.clear();
+      wedges.clear();
+      const uint32_t begin = adj_offset_[p], end = begin + adj_count_[p];
+      for (uint32_t k = begin; k < end; ++k) {
+        const uint32_t t = pool_[k];
+        for (int c = 0; c < 3; ++c) {
+          const uint32_t q = tri_p_[t * 3 + c];
+          if (q == p) {
+            const uint32_t wv = tri_w_[t * 3 + c];
+            if (std::find(wedges.begin(), wedges.end(), wv) == wedges.end()) wedges.push_back(wv);
+            continue;
+          }
+          auto it = std::find(nbr.begin(), nbr.end(), q);
+          if (it == nbr.end()) {
+            nbr.push_back(q);
+            uses.push_back(1);
+          } else {
+            ++uses[size_t(it - nbr.begin())];
           }
         }
       }
-      single_fan = seen.size() == tris.size();
+      size_t border_edges = 0;
+      bool non_manifold = false;
+      for (uint32_t u : uses) {
+        if (u == 1) ++border_edges;
+        if (u > 2) non_manifold = true;
+      }
+      // A single fan: the triangles around p are connected through shared edges.
+      bool single_fan = true;
+      if (!non_manifold && end > begin) {
+        tris.assign(pool_.begin() + begin, pool_.begin() + end);
+        stack.assign(1, tris[0]);
+        seen.assign(1, tris[0]);
+        while (!stack.empty()) {
+          const uint32_t t = stack.back();
+          stack.pop_back();
+          for (uint32_t o : tris) {
+            if (std::find(seen.begin(), seen.end(), o) != seen.end()) continue;
+            int shared = 0;
+            for (int a = 0; a < 3; ++a)
+              for (int b = 0; b < 3; ++b)
+                if (tri_p_[t * 3 + a] == tri_p_[o * 3 + b] && tri_p_[t * 3 + a] != p) ++shared;
+            if (shared > 0) {
+              seen.push_back(o);
+              stack.push_back(o);
+            }
+          }
+        }
+        single_fan = seen.size() == tris.size();
+      }
+      border_[p] = border_edges > 0;
+      if (non_manifold || !single_fan || (border_edges != 0 && border_edges != 2) || wedges.size() > 2 || end == begin) {
+        level_[p] = kLevelLocked;
+      } else if (border_edges == 2 || wedges.size() == 2) {
+        level_[p] = kLevelFeature;
+      }
     }
-    border_[p] = border_edges > 0;
-    if (non_manifold || !single_fan || (border_edges != 0 && border_edges != 2) || wedges.size() > 2 || end == begin) {
-      level_[p] = kLevelLocked;
-    } else if (border_edges == 2 || wedges.size() == 2) {
-      level_[p] = kLevelFeature;
-    }
-  }
+  });
 }
 
 size_t CollapseEngine::locked_point_count() const {
@@ -528,18 +538,20 @@ bool CollapseEngine::valid(const Candidate& c, WedgeMap* map) {
   return geometry_ok(c, blended(c));
 }
 
-void CollapseEngine::push_edge(uint32_t a, uint32_t b, bool bulk) {
+bool CollapseEngine::edge_entry(uint32_t a, uint32_t b, EdgeEntry* out) const {
   Candidate opts[3];
   const int n = options_for_edge(a, b, opts);
-  if (n == 0) return;
+  if (n == 0) return false;
   double best = opts[0].cost;
   for (int i = 1; i < n; ++i) best = std::min(best, opts[i].cost);
   const uint32_t lo = std::min(a, b), hi = std::max(a, b);
-  const EdgeEntry e{float(best), lo, hi, stamp_[lo] + stamp_[hi]};
-  if (bulk)
-    heap_.append(e);
-  else
-    heap_.push(e);
+  *out = {float(best), lo, hi, stamp_[lo] + stamp_[hi]};
+  return true;
+}
+
+void CollapseEngine::push_edge(uint32_t a, uint32_t b) {
+  EdgeEntry e;
+  if (edge_entry(a, b, &e)) heap_.push(e);
 }
 
 void CollapseEngine::build_heap() {
@@ -555,8 +567,16 @@ void CollapseEngine::build_heap() {
   }
   std::sort(edges.begin(), edges.end());
   edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  // Every edge evaluated in parallel (the evaluation only reads), then queued in edge order.
+  std::vector<EdgeEntry> entries(edges.size());
+  std::vector<uint8_t> has(edges.size(), 0);
+  parallel_for_blocks(edges.size(), kFaceBlock, [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i)
+      has[i] = edge_entry(uint32_t(edges[i] >> 32), uint32_t(edges[i] & 0xffffffffu), &entries[i]);
+  });
   heap_.reserve(edges.size() * 2);
-  for (uint64_t e : edges) push_edge(uint32_t(e >> 32), uint32_t(e & 0xffffffffu), true);
+  for (size_t i = 0; i < edges.size(); ++i)
+    if (has[i]) heap_.append(entries[i]);
   heap_.heapify();
 }
 
@@ -818,7 +838,7 @@ void CollapseEngine::run(ProgressFn progress, void* progress_user) {
       }
     std::sort(nbr.begin(), nbr.end());
     nbr.erase(std::unique(nbr.begin(), nbr.end()), nbr.end());
-    for (uint32_t q : nbr) push_edge(v, q, false);
+    for (uint32_t q : nbr) push_edge(v, q);
 
     if (progress) {
       const size_t done = start - alive_triangle_count_;

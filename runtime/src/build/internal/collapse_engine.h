@@ -4,7 +4,9 @@
 // The greedy edge-collapse loop behind SimplifyJob (see simplify_job.h for the rules it keeps).
 // Works in normalized coordinates (the mesh's bounding box mapped into [-1, 1]) so float
 // quadrics keep their precision; errors are converted back to model units at the edges.
-// Single-threaded: the collapse order is a strict priority order and must be deterministic.
+// The collapse loop is single-threaded: the collapse order is a strict priority order and must be
+// deterministic. Setup (point classes, posed positions for the flip checks) runs over fixed blocks
+// in parallel, each point written by one block only.
 
 #include <cstddef>
 #include <cstdint>
@@ -86,8 +88,9 @@ class CollapseEngine {
   bool valid(const Candidate& c, WedgeMap* map);
   bool link_condition(uint32_t u, uint32_t v, const EdgeScan& scan);
   bool geometry_ok(const Candidate& c, const InfluenceSet& infl);
-  // Evaluates edge a-b and queues it (bulk: append only, the caller heapifies).
-  void push_edge(uint32_t a, uint32_t b, bool bulk);
+  // The queue entry of edge a-b (its cheapest option), or false when it has none. Only reads.
+  bool edge_entry(uint32_t a, uint32_t b, EdgeEntry* out) const;
+  void push_edge(uint32_t a, uint32_t b);
   // Mutation.
   void apply(const Candidate& c, const WedgeMap& map);
   void adjacency_push(uint32_t p, uint32_t t);
