@@ -4,26 +4,32 @@
 #include <algorithm>
 #include <cmath>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include "surface_distance.h"
 
 namespace poselod {
 namespace {
 
-// Linear blend skinning of a level's positions into one pose.
+// Linear blend skinning of a level's positions into one pose (vertex blocks in parallel; each
+// vertex is independent, so the result does not depend on the schedule).
 std::vector<float> skin_level(const SkinnedMesh& m, const SkinningPoses* poses, size_t pose) {
   const size_t nv = m.vertex_count();
   std::vector<float> out(nv * 3);
-  for (size_t v = 0; v < nv; ++v) {
-    const double p[3] = {m.x[v], m.y[v], m.z[v]};
-    double k[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
-    if (poses && m.influence_count > 0) {
-      uint16_t joints[kMaxInfluences];
-      float weights[kMaxInfluences];
-      for (uint32_t s = 0; s < m.influence_count; ++s) joints[s] = m.joints[s][v], weights[s] = m.weights[s][v];
-      poses->blend(pose, joints, weights, m.influence_count, k);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, nv, 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t v = r.begin(); v != r.end(); ++v) {
+      const double p[3] = {m.x[v], m.y[v], m.z[v]};
+      double k[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+      if (poses && m.influence_count > 0) {
+        uint16_t joints[kMaxInfluences];
+        float weights[kMaxInfluences];
+        for (uint32_t s = 0; s < m.influence_count; ++s) joints[s] = m.joints[s][v], weights[s] = m.weights[s][v];
+        poses->blend(pose, joints, weights, m.influence_count, k);
+      }
+      for (int c = 0; c < 3; ++c) out[v * 3 + size_t(c)] = float(k[c * 4] * p[0] + k[c * 4 + 1] * p[1] + k[c * 4 + 2] * p[2] + k[c * 4 + 3]);
     }
-    for (int r = 0; r < 3; ++r) out[v * 3 + size_t(r)] = float(k[r * 4] * p[0] + k[r * 4 + 1] * p[1] + k[r * 4 + 2] * p[2] + k[r * 4 + 3]);
-  }
+  });
   return out;
 }
 
@@ -90,12 +96,13 @@ bool measure_level_errors(const ProgressiveMeshData& data, const SkinningPoses* 
   }
   // Every level's geometry, kept for all poses: positions, influences and triangles only (the
   // other attributes and the materials play no part in the distance).
-  std::vector<SkinnedMesh> meshes;
-  for (uint32_t s : levels) {
-    meshes.push_back(s == data.split_count ? SkinnedMesh() : level_mesh(data, s));
-    std::vector<VertexAttribute>().swap(meshes.back().attributes);
-    std::vector<uint32_t>().swap(meshes.back().materials);
-  }
+  std::vector<SkinnedMesh> meshes(levels.size());
+  tbb::parallel_for(size_t(0), levels.size(), [&](size_t l) {
+    if (levels[l] == data.split_count) return;
+    meshes[l] = level_mesh(data, levels[l]);
+    std::vector<VertexAttribute>().swap(meshes[l].attributes);
+    std::vector<uint32_t>().swap(meshes[l].materials);
+  });
   // worst[l]: the largest distance of level l over the poses so far. A level is measured only
   // against the floor it has to beat: the table keeps max over finer levels and poses anyway (the
   // monotone pass below), so a distance at or below that floor cannot change it. Levels go from
@@ -104,7 +111,7 @@ bool measure_level_errors(const ProgressiveMeshData& data, const SkinningPoses* 
   for (size_t p : pose_ids) {
     const std::vector<float> ref = skin_level(full, poses, p);
     SurfaceIndex ref_index;
-    if (!ref_index.build(ref, full.indices, error)) return false;
+    if (!ref_index.build(ref, full.indices, error, SurfaceIndex::Build::kFast)) return false;
     const std::vector<float> ref_points = probe_points(ref, full.indices, options.samples, options.seed + p);
     double floor = 0;  // max of worst[] over the finer levels
     for (size_t l = levels.size(); l-- > 0;) {
@@ -115,7 +122,7 @@ bool measure_level_errors(const ProgressiveMeshData& data, const SkinningPoses* 
       } else {
         const std::vector<float> pos = skin_level(meshes[l], poses, p);
         SurfaceIndex index;
-        if (!index.build(pos, meshes[l].indices, error)) return false;
+        if (!index.build(pos, meshes[l].indices, error, SurfaceIndex::Build::kFast)) return false;
         const std::vector<float> points = probe_points(pos, meshes[l].indices, options.samples, options.seed + p + 7919);
         const double h = ref_index.max_distance(points.data(), points.size() / 3, floor);
         worst[l] = std::max(worst[l], index.max_distance(ref_points.data(), ref_points.size() / 3, h));

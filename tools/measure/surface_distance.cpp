@@ -123,7 +123,8 @@ struct SurfaceIndex::Impl {
 SurfaceIndex::SurfaceIndex() : impl_(new Impl) {}
 SurfaceIndex::~SurfaceIndex() = default;
 
-bool SurfaceIndex::build(const std::vector<float>& positions, const std::vector<uint32_t>& indices, std::string* error) {
+bool SurfaceIndex::build(const std::vector<float>& positions, const std::vector<uint32_t>& indices, std::string* error,
+                         Build quality) {
   const size_t nv = positions.size() / 3, nt = indices.size() / 3;
   if (nt == 0 || nv == 0) {
     *error = "cannot measure an empty surface";
@@ -143,7 +144,8 @@ bool SurfaceIndex::build(const std::vector<float>& positions, const std::vector<
   impl_->indices = indices;
   if (impl_->scene) rtcReleaseScene(impl_->scene);
   impl_->scene = rtcNewScene(device);
-  rtcSetSceneBuildQuality(impl_->scene, RTC_BUILD_QUALITY_MEDIUM);
+  const RTCBuildQuality q = quality == Build::kFast ? RTC_BUILD_QUALITY_LOW : RTC_BUILD_QUALITY_MEDIUM;
+  rtcSetSceneBuildQuality(impl_->scene, q);
   RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   float* vb = static_cast<float*>(
       rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nv));
@@ -156,6 +158,7 @@ bool SurfaceIndex::build(const std::vector<float>& positions, const std::vector<
   }
   std::copy(positions.begin(), positions.end(), vb);
   std::copy(indices.begin(), indices.end(), ib);
+  rtcSetGeometryBuildQuality(geom, q);
   rtcCommitGeometry(geom);
   rtcAttachGeometry(impl_->scene, geom);
   rtcReleaseGeometry(geom);
@@ -187,7 +190,7 @@ double SurfaceIndex::closest(const float point[3], uint32_t* triangle) const {
 double SurfaceIndex::max_distance(const float* points, size_t count, double floor) const {
   if (count == 0) return floor;
   // Seed: a few exact distances (each a lower bound of the maximum).
-  constexpr size_t kSeeds = 64;
+  constexpr size_t kSeeds = 16;
   const size_t seeds = std::min(count, kSeeds);
   double bound = floor;
   for (size_t k = 0; k < seeds; ++k) bound = std::max(bound, distance(points + (k * count / seeds) * 3));

@@ -24,8 +24,15 @@ class SurfaceIndex {
   SurfaceIndex(const SurfaceIndex&) = delete;
   SurfaceIndex& operator=(const SurfaceIndex&) = delete;
 
+  // How much the build invests in the tree: kFast (Morton-code build, about 3x quicker) for a
+  // tree built per level and pose and asked a few thousand questions, kBalanced (binned SAH)
+  // for one asked many.
+  enum class Build { kFast, kBalanced };
+
   // Builds the BVH over the triangles (copies the data). Fails on an empty or invalid mesh.
-  bool build(const std::vector<float>& positions, const std::vector<uint32_t>& indices, std::string* error);
+  // Distances do not depend on the build quality, only their cost does.
+  bool build(const std::vector<float>& positions, const std::vector<uint32_t>& indices, std::string* error,
+             Build quality = Build::kBalanced);
 
   // Distance from each of `count` points (xyz) to the closest point of the surface.
   void distances(const float* points, size_t count, float* out) const;
