@@ -9,7 +9,9 @@
 //     - poselod optimal / subset: the whole `poselod bake IN --ratio 0.1 --method pose --poses P
 //       --stream OUT.plod` (run_bake, the command's own code), i.e. load, pose sampling, weld,
 //       quadrics, collapse down to the base mesh with the log, progressive mesh, level-error
-//       table, stream encode and the glTF write, with the per-phase times from its JSON report.
+//       table, stream encode and the glTF write, with the per-phase times from its JSON report;
+//     - simplify only: SimplifyJob with the pose method to 10% (weld, quadrics, collapse; no log,
+//       stream or level errors), the like-for-like part of the comparison;
 //     Warm-up, then the median (min, max) of --runs runs. Peak memory is the child's VmHWM (reset
 //     through /proc/self/clear_refs when the child starts), so it includes the loaded file.
 //  3. The quadric phase alone on the figure (--quadric-size): 1, 8, 32, 128 poses x 1 and 2
@@ -44,11 +46,14 @@
 
 #include "bench_common.h"
 #include "bake/bake_command.h"
+#include "bake/pose_setup.h"
 #include "gltf/gltf_import.h"
 #include "gltf/gltf_io.h"
 #include "poselod/build/pose_sampler.h"
 #include "poselod/build/quadric_accumulate_job.h"
 #include "poselod/build/rig_tables.h"
+#include "poselod/build/simplify_job.h"
+#include "poselod/build/skinning_poses.h"
 #include "poselod/build/welded_mesh.h"
 #include "procedural/procedural_gltf.h"
 #include "procedural/procedural_rig.h"
@@ -253,6 +258,40 @@ nlohmann::json task_poselod(const Input& in, Placement placement, int runs, size
   return out;
 }
 
+// Like for like with meshopt_simplify: the pose method's simplification alone (weld, quadrics
+// over the sampled poses, collapse) to 10%, no collapse log, stream or level errors.
+nlohmann::json task_simplify_only(const Input& in, int runs, size_t pose_count) {
+  ImportedScene scene;
+  std::string error;
+  if (!load_scene(in.path, &scene, &error)) return {{"error", error}};
+  PoseSetupOptions po;
+  po.pose_count = pose_count;
+  PoseSetup poses;
+  if (!setup_poses(scene.skeleton, scene.clips, po, &poses, &error)) return {{"error", error}};
+  std::vector<SkinningPoses> skin(scene.meshes.size());
+  for (size_t i = 0; i < scene.meshes.size(); ++i)
+    if (scene.meshes[i].skin >= 0) skin[i] = skinning_poses(scene.skeleton, size_t(scene.meshes[i].skin), poses.poses);
+  std::vector<double> t;
+  for (int r = 0; r <= runs; ++r) {
+    const auto a = Clock::now();
+    for (size_t i = 0; i < scene.meshes.size(); ++i) {
+      const MeshSource& src = scene.meshes[i];
+      SkinnedMesh out;
+      SimplifyJob job;
+      job.mesh = &src.geometry;
+      job.poses = src.skin >= 0 ? &skin[i] : nullptr;
+      job.options.method = src.skin >= 0 ? Method::kPose : Method::kStatic;
+      job.options.target_triangle_count = size_t(std::llround(0.1 * double(src.geometry.triangle_count())));
+      job.options.influence_cap = src.skin >= 0 ? src.geometry.influence_count : 1;
+      job.out_mesh = &out;
+      if (job.run(&error) != Status::kOk) return {{"error", error}};
+    }
+    if (r > 0) t.push_back(seconds(a, Clock::now()));
+  }
+  const Timing s = summarize(t);
+  return {{"median", s.median}, {"min", s.min}, {"max", s.max}, {"peak_kb", status_kb("VmHWM")}};
+}
+
 nlohmann::json task_load_only(const Input& in) {
   ImportedScene scene;
   std::string error;
@@ -373,7 +412,8 @@ int main(int argc, char** argv) {
     const nlohmann::json po = in_child([&] { return task_poselod(in, Placement::kOptimal, runs, poses, threads, dir); });
     const nlohmann::json ps = in_child([&] { return task_poselod(in, Placement::kSubset, runs, poses, threads, dir); });
     const nlohmann::json lo = in_child([&] { return task_load_only(in); });
-    for (const nlohmann::json* j : {&mo, &po, &ps, &lo})
+    const nlohmann::json so = in_child([&] { return task_simplify_only(in, runs, poses); });
+    for (const nlohmann::json* j : {&mo, &po, &ps, &lo, &so})
       if (j->contains("error")) {
         std::fprintf(stderr, "%s: %s\n", in.name.c_str(), (*j)["error"].get<std::string>().c_str());
         return 1;
@@ -408,10 +448,11 @@ int main(int argc, char** argv) {
       // the quadric phase's share of the bake.
       const double quad = po["phases"]["quadrics"]["median"], levels = po["phases"]["level_errors"]["median"];
       const double levels_s = ps["phases"]["level_errors"]["median"];
+      const double simplify = so["median"];
       char b[400];
-      std::snprintf(b, sizeof(b), "| %s | %.0f | %.1f / %.1f | %.1f / %.1f | %.2f | %.2f | %.0f / %.0f |", in.name.c_str(),
-                    tris, bo / m, bs / m, (bo - levels) / m, (bs - levels_s) / m, quad / bo, ok / mk,
-                    ok * 1024 / tris, mk * 1024 / tris);
+      std::snprintf(b, sizeof(b), "| %s | %.0f | %.1f / %.1f | %.1f / %.1f | %.3f s, %.1f | %.2f | %.2f | %.0f / %.0f |",
+                    in.name.c_str(), tris, bo / m, bs / m, (bo - levels) / m, (bs - levels_s) / m, simplify,
+                    simplify / m, quad / bo, ok / mk, ok * 1024 / tris, mk * 1024 / tris);
       target_lines.push_back(b);
     }
     phase_lines.push_back(in.name + " meshopt: load " + std::to_string(mo["load"].get<double>()) + " s, " +
@@ -424,8 +465,8 @@ int main(int argc, char** argv) {
 
   std::printf("\nTargets (bake = everything but load and write, 32 poses, full stream; targets: bake <= 1.5 x mo at "
               "200K-3M, quadrics <= 0.25 of the bake, peak <= 2 x mo):\n\n");
-  std::printf("| input | triangles | bake x mo optimal / subset | without level errors | quadric share | peak x mo | "
-              "peak bytes/tri poselod / mo |\n|---|---|---|---|---|---|---|\n");
+  std::printf("| input | triangles | bake x mo optimal / subset | without level errors | simplify to 10%% only, x mo | "
+              "quadric share | peak x mo | peak bytes/tri poselod / mo |\n|---|---|---|---|---|---|---|---|\n");
   for (const std::string& l : target_lines) std::printf("%s\n", l.c_str());
 
   if (quadric_size > 0) {

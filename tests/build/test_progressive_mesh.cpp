@@ -117,6 +117,72 @@ TEST_CASE("Progressive mesh: all splits give back the input exactly, no splits g
   }
 }
 
+namespace {
+
+// Appends a separate piece to `mesh`: the given triangles over the given points, shifted by
+// `offset` along x, bound to joint 0, every other attribute copied from vertex 0. A seam (a
+// second texture coordinate at the piece's first point) when `seam` is set.
+void add_piece(SkinnedMesh* mesh, const std::vector<std::array<float, 3>>& points, const std::vector<uint32_t>& tris,
+               float offset, bool seam) {
+  const uint32_t first = uint32_t(mesh->vertex_count());
+  std::vector<uint32_t> corners = tris;
+  if (seam) {  // the piece's point 0 again, as a second wedge
+    corners[0] = uint32_t(points.size());
+  }
+  const size_t count = points.size() + (seam ? 1 : 0);
+  for (size_t i = 0; i < count; ++i) {
+    const std::array<float, 3>& p = points[i < points.size() ? i : 0];
+    mesh->x.push_back(p[0] + offset);
+    mesh->y.push_back(p[1]);
+    mesh->z.push_back(p[2]);
+    for (uint32_t sl = 0; sl < mesh->influence_count; ++sl) {
+      mesh->joints[sl].push_back(0);
+      mesh->weights[sl].push_back(sl == 0 ? 1.0f : 0.0f);
+    }
+    for (VertexAttribute& a : mesh->attributes)
+      for (uint32_t k = 0; k < a.component_count; ++k)
+        a.values.push_back(a.values[k] + (i >= points.size() && a.name == "TEXCOORD_0" ? 0.5f : 0.0f));
+  }
+  for (uint32_t c : corners) mesh->indices.push_back(first + c);
+  for (size_t t = 0; t < tris.size() / 3; ++t) mesh->materials.push_back(0);
+}
+
+}  // namespace
+
+TEST_CASE("Progressive mesh: small separate pieces keep a triangle in the base and every split validates",
+          "[build][progressive]") {
+  // Pieces that can collapse down to their last triangle: a lone triangle, a quad, a strip of four
+  // triangles with a seam, and a closed tetrahedron. Collapsing a piece's last triangles would
+  // leave its vertices without a parent; they must stay in the base instead.
+  ProceduralRig figure = make_figure(FigureOptions{24, 1});
+  SkinnedMesh& mesh = figure.mesh;
+  add_piece(&mesh, {{0, 0, 0}, {0.1f, 0, 0}, {0, 0.1f, 0}}, {0, 1, 2}, 10, false);
+  add_piece(&mesh, {{0, 0, 0}, {0.1f, 0, 0}, {0.1f, 0.1f, 0}, {0, 0.1f, 0}}, {0, 1, 2, 0, 2, 3}, 20, false);
+  add_piece(&mesh, {{0, 0, 0}, {0, 0.1f, 0}, {0.1f, 0, 0}, {0.1f, 0.1f, 0}, {0.2f, 0, 0}, {0.2f, 0.1f, 0}},
+            {0, 2, 1, 1, 2, 3, 2, 4, 3, 3, 4, 5}, 30, true);
+  add_piece(&mesh, {{0, 0, 0}, {0.1f, 0, 0}, {0, 0.1f, 0}, {0, 0, 0.1f}}, {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3}, 40,
+            false);
+  REQUIRE(mesh.validate() == Status::kOk);
+  const SkinningPoses poses = table_poses(figure, 4);
+  for (Method method : {Method::kPose, Method::kStatic}) {
+    for (Placement placement : {Placement::kOptimal, Placement::kSubset}) {
+      CAPTURE(to_string(method), to_string(placement));
+      const Baked b = bake(mesh, poses, method, placement, 0);
+      const ProgressiveMeshView view = b.data.view();
+      REQUIRE(view.validate() == Status::kOk);
+      // Every piece is still there at the base: some base triangle lies at its offset.
+      const SkinnedMesh base = level_mesh(b.data, 0);
+      for (float offset : {10.0f, 20.0f, 30.0f, 40.0f}) {
+        CAPTURE(offset);
+        bool found = false;
+        for (size_t t = 0; t < base.triangle_count(); ++t) found |= std::fabs(base.x[base.indices[t * 3]] - offset) < 1;
+        CHECK(found);
+      }
+      CHECK(triangles(level_mesh(b.data, view.split_count)) == input_triangles(mesh));
+    }
+  }
+}
+
 TEST_CASE("Progressive playback: incremental level changes equal levels built from scratch", "[build][progressive]") {
   const ProceduralRig figure = make_figure(FigureOptions{24, 1});
   const SkinningPoses poses = table_poses(figure, 8);

@@ -54,3 +54,30 @@ TEST_CASE("Soldier and Xbot bake with every method and placement", "[tools][mode
     }
   }
 }
+
+TEST_CASE("Every shared model bakes a progressive stream and a LOD chain that load back", "[tools][models]") {
+  const std::string models = test::shared_models();
+  if (models.empty()) {
+    WARN("skipped: ../shared/models is absent");
+    return;
+  }
+  const std::string dir = test::temp_dir("shared_streams");
+  for (const char* name : {"Soldier", "Xbot", "Ely", "FoxClassic"}) {
+    CAPTURE(name);
+    const std::string in = models + "/" + name + ".glb", out = dir + "/" + name + "_lods.glb";
+    const std::string stream = dir + "/" + name + ".plod";
+    std::string output;
+    REQUIRE(test::run_poselod({"bake", in, "-o", out, "--method", "pose", "--lods", "0.5,0.1,0.03", "--stream", stream,
+                               "--quiet"},
+                              &output) == 0);
+    // The stream decodes completely (every chunk's checksum, every split validated).
+    REQUIRE(test::run_poselod({"inspect", stream}, &output) == 0);
+    CHECK(output.find("stream valid") != std::string::npos);
+    tinygltf::Model result;
+    std::string error;
+    std::vector<std::string> warnings;
+    REQUIRE(load_gltf(out, &result, &error, &warnings));
+    ImportedScene scene;
+    REQUIRE(import_scene(result, &scene, &error));
+  }
+}

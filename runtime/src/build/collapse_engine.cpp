@@ -534,6 +534,9 @@ bool CollapseEngine::valid(const Candidate& c, WedgeMap* map) {
   const int ne = int(scan.count);
   if (ne < 1 || ne > 2) return false;
   if (!can_move(c.remove, c.keep, ne == 1, scan, map)) return false;
+  // The kept point must keep a triangle: a collapse that removes the last triangles of a piece
+  // would leave its vertices without a parent in the progressive mesh (and the piece gone).
+  if (adj_count_[c.remove] + adj_count_[c.keep] == 2 * uint32_t(ne)) return false;
   if (!link_condition(c.remove, c.keep, scan)) return false;
   return geometry_ok(c, blended(c));
 }
@@ -737,15 +740,23 @@ void CollapseEngine::apply(const Candidate& c, const WedgeMap& map) {
     now.resize(stride);
     now_joints.resize(slots);
     now_weights.resize(slots);
+    std::vector<uint32_t>& kept_live = sc.kept_live;
+    wedges_of(v, &kept_live);
+    POSELOD_ASSERT(!kept_live.empty(), "the kept point has no triangle left");
     for (size_t i = 0; i < touched.size(); ++i) {
       const uint32_t wedge = touched[i], point = s_.welded->point_of_vertex[wedge];
       wedges_of(point, &live);
       const bool alive = point != u && std::binary_search(live.begin(), live.end(), wedge);
       if (!alive) {
+        // The parent must be present at the coarser level: the wedge it maps to when that one
+        // lives on, else a live wedge of its own point, else one of the kept point's (which
+        // keeps a triangle: valid() makes sure).
         uint32_t parent = ~0u;
         for (uint32_t k = 0; k < map.count; ++k)
           if (map.from[k] == wedge) parent = map.to[k];
-        if (parent == ~0u) parent = !live.empty() ? live[0] : map.to[0];
+        if (parent != ~0u && !std::binary_search(kept_live.begin(), kept_live.end(), parent)) parent = ~0u;
+        if (parent == ~0u && point != u && !live.empty()) parent = live[0];
+        if (parent == ~0u) parent = kept_live[0];
         log->removed_wedge.push_back(wedge);
         log->removed_parent.push_back(parent);
         log->removed_floats.insert(log->removed_floats.end(), before_floats.begin() + long(i * stride),

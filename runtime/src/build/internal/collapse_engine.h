@@ -104,7 +104,7 @@ class CollapseEngine {
 
   // apply()'s working lists, kept between collapses so they do not allocate each time.
   struct ApplyScratch {
-    std::vector<uint32_t> touched, kept, list, live;
+    std::vector<uint32_t> touched, kept, kept_live, list, live;
     std::vector<float> before_floats, before_weights, now, now_weights;
     std::vector<uint16_t> before_joints, now_joints;
   };
