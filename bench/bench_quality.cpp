@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <sstream>
 #include <sys/stat.h>
@@ -28,6 +29,10 @@
 #include "procedural/procedural_gltf.h"
 
 using namespace poselod;
+
+// RESULTS.md from this line on is the performance section, written by hand from bench_scale and
+// bench_playback; a new quality run keeps it.
+constexpr const char* kPerformanceMarker = "<!-- performance: kept by bench_quality -->";
 
 namespace {
 
@@ -461,7 +466,15 @@ int main(int argc, char** argv) {
   md << "\nRun: `" << argv[0];
   for (int i = 1; i < argc; ++i) md << " " << argv[i];
   md << "` from the repository root (Release build), " << fmt(minutes, "%.1f") << " minutes on this machine.\n";
-  std::ofstream(out_md) << md.str();
+  // The performance section (bench_scale, bench_playback) follows a marker line; keep it.
+  std::string kept;
+  {
+    std::ifstream old(out_md);
+    const std::string text((std::istreambuf_iterator<char>(old)), std::istreambuf_iterator<char>());
+    const size_t at = text.find(kPerformanceMarker);
+    if (at != std::string::npos) kept = "\n" + text.substr(at);
+  }
+  std::ofstream(out_md) << md.str() << kept;
   std::fprintf(stderr, "wrote %s (%.1f min)\n", out_md.c_str(), minutes);
   return 0;
 }

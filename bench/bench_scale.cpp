@@ -13,7 +13,8 @@
 //     - simplify only: SimplifyJob with the pose method to 10% (weld, quadrics, collapse; no log,
 //       stream or level errors), the like-for-like part of the comparison;
 //     Warm-up, then the median (min, max) of --runs runs. Peak memory is the child's VmHWM (reset
-//     through /proc/self/clear_refs when the child starts), so it includes the loaded file.
+//     through /proc/self/clear_refs when it starts) over its first bake, so it includes the
+//     loaded file; for meshopt, the loaded and welded input plus meshopt_simplify's own memory.
 //  3. The quadric phase alone on the figure (--quadric-size): 1, 8, 32, 128 poses x 1 and 2
 //     threads, with poses x points per second.
 //
@@ -22,7 +23,6 @@
 //
 //   bench_scale [--sizes 50000,200000,800000,3000000] [--runs 5] [--poses 32] [--threads 0]
 //               [--models ../shared/models] [--dir /tmp/poselod-bench] [--quadric-size 200000]
-#include <malloc.h>
 #include <meshoptimizer.h>
 #include <sys/wait.h>
 #include <tbb/global_control.h>
@@ -216,10 +216,13 @@ nlohmann::json task_poselod(const Input& in, Placement placement, int runs, size
   o.quiet = true;
   std::vector<nlohmann::json> reports;
   std::vector<double> wall;
+  double peak_kb = 0;  // the first bake's, in a fresh process like the command's (later runs
+                       // inherit what Embree and the allocator keep cached)
   for (int r = 0; r <= runs; ++r) {
     const auto a = Clock::now();
     if (run_bake(o) != 0) return {{"error", "bake failed"}};
     const double w = seconds(a, Clock::now());
+    if (r == 0) peak_kb = status_kb("VmHWM");
     std::ifstream f(o.report);
     nlohmann::json j = nlohmann::json::parse(f);
     if (r > 0) {
@@ -254,7 +257,7 @@ nlohmann::json task_poselod(const Input& in, Placement placement, int runs, size
   out["points"] = 0;
   for (const nlohmann::json& m : last["meshes"]) out["points"] = out["points"].get<size_t>() + m["points"].get<size_t>();
   out["stream_bytes"] = last["stream"]["bytes"];
-  out["peak_kb"] = status_kb("VmHWM");
+  out["peak_kb"] = peak_kb;
   return out;
 }
 

@@ -96,13 +96,14 @@ bool measure_level_errors(const ProgressiveMeshData& data, const SkinningPoses* 
   }
   // Every level's geometry, kept for all poses: positions, influences and triangles only (the
   // other attributes and the materials play no part in the distance).
+  // One level at a time: each build needs full-size playback buffers for a moment.
   std::vector<SkinnedMesh> meshes(levels.size());
-  tbb::parallel_for(size_t(0), levels.size(), [&](size_t l) {
-    if (levels[l] == data.split_count) return;
+  for (size_t l = 0; l < levels.size(); ++l) {
+    if (levels[l] == data.split_count) continue;
     meshes[l] = level_mesh(data, levels[l]);
     std::vector<VertexAttribute>().swap(meshes[l].attributes);
     std::vector<uint32_t>().swap(meshes[l].materials);
-  });
+  }
   // worst[l]: the largest distance of level l over the poses so far. A level is measured only
   // against the floor it has to beat: the table keeps max over finer levels and poses anyway (the
   // monotone pass below), so a distance at or below that floor cannot change it. Levels go from

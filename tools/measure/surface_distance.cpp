@@ -146,6 +146,7 @@ bool SurfaceIndex::build(const std::vector<float>& positions, const std::vector<
   impl_->scene = rtcNewScene(device);
   const RTCBuildQuality q = quality == Build::kFast ? RTC_BUILD_QUALITY_LOW : RTC_BUILD_QUALITY_MEDIUM;
   rtcSetSceneBuildQuality(impl_->scene, q);
+  if (quality == Build::kFast) rtcSetSceneFlags(impl_->scene, RTC_SCENE_FLAG_COMPACT);  // smaller nodes
   RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
   float* vb = static_cast<float*>(
       rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), nv));

@@ -24,9 +24,9 @@ class SurfaceIndex {
   SurfaceIndex(const SurfaceIndex&) = delete;
   SurfaceIndex& operator=(const SurfaceIndex&) = delete;
 
-  // How much the build invests in the tree: kFast (Morton-code build, about 3x quicker) for a
-  // tree built per level and pose and asked a few thousand questions, kBalanced (binned SAH)
-  // for one asked many.
+  // How much the build invests in the tree: kFast (Morton-code build, about 3x quicker, compact
+  // nodes) for a tree built per level and pose and asked a few thousand questions, kBalanced
+  // (binned SAH) for one asked many.
   enum class Build { kFast, kBalanced };
 
   // Builds the BVH over the triangles (copies the data). Fails on an empty or invalid mesh.
