@@ -201,47 +201,72 @@ void ProgressivePlayback::write_vertex(uint32_t v, const float* floats, const ui
     std::memcpy(&buffers_.weights[size_t(v) * view_.influence_count], weights, view_.influence_count * 4);
 }
 
-void ProgressivePlayback::apply_split(uint32_t s) {
+// Splits [s, e) at once, as one pass over each of their concatenated lists. Equivalent to
+// applying them one by one: a split only rewrites corners and vertices that exist after the
+// splits before it, never those a later split adds, and each list is walked in split order.
+void ProgressivePlayback::apply_splits(uint32_t s, uint32_t e) {
   const ProgressiveMeshView& w = view_;
   const uint32_t stride = w.float_stride, slots = w.influence_count;
-  for (uint32_t k = w.split_vertex_offsets[s]; k < w.split_vertex_offsets[s + 1]; ++k) {
-    const uint32_t v = w.base_vertex_count + k;
-    write_vertex(v, &w.vertex_floats[size_t(v) * stride], slots ? &w.vertex_joints[size_t(v) * slots] : nullptr,
-                 slots ? &w.vertex_weights[size_t(v) * slots] : nullptr);
+  // Added vertices: one contiguous range of the vertex data.
+  const uint32_t v0 = w.base_vertex_count + w.split_vertex_offsets[s], v1 = w.base_vertex_count + w.split_vertex_offsets[e];
+  if (v1 > v0) {
+    if (!buffers_.floats.empty())
+      std::memcpy(&buffers_.floats[size_t(v0) * stride], &w.vertex_floats[size_t(v0) * stride], size_t(v1 - v0) * stride * 4);
+    if (slots > 0 && !buffers_.joints.empty())
+      std::memcpy(&buffers_.joints[size_t(v0) * slots], &w.vertex_joints[size_t(v0) * slots], size_t(v1 - v0) * slots * 2);
+    if (slots > 0 && !buffers_.weights.empty())
+      std::memcpy(&buffers_.weights[size_t(v0) * slots], &w.vertex_weights[size_t(v0) * slots], size_t(v1 - v0) * slots * 4);
   }
-  for (uint32_t k = w.split_triangle_offsets[s]; k < w.split_triangle_offsets[s + 1]; ++k) {
-    const uint32_t slot = w.added_triangle_slots[k];
-    std::memcpy(&buffers_.indices[size_t(slot) * 3], &w.added_triangle_indices[size_t(k) * 3], 12);
-    ++material_counts_[material_of(w.material_offsets, w.material_count, slot)];
-    ++triangles_;
+  // Added triangles: with one material their slots follow each other, so one block copy.
+  const uint32_t t0 = w.split_triangle_offsets[s], t1 = w.split_triangle_offsets[e];
+  if (w.material_count == 1 && t1 > t0) {
+    std::memcpy(&buffers_.indices[size_t(w.added_triangle_slots[t0]) * 3], &w.added_triangle_indices[size_t(t0) * 3],
+                size_t(t1 - t0) * 12);
+    material_counts_[0] += t1 - t0;
+    triangles_ += t1 - t0;
+  } else {
+    for (uint32_t k = t0; k < t1; ++k) {
+      const uint32_t slot = w.added_triangle_slots[k];
+      std::memcpy(&buffers_.indices[size_t(slot) * 3], &w.added_triangle_indices[size_t(k) * 3], 12);
+      ++material_counts_[material_of(w.material_offsets, w.material_count, slot)];
+      ++triangles_;
+    }
   }
-  for (uint32_t k = w.split_corner_offsets[s]; k < w.split_corner_offsets[s + 1]; ++k)
+  for (uint32_t k = w.split_corner_offsets[s], end = w.split_corner_offsets[e]; k < end; ++k)
     buffers_.indices[w.corner_index[k]] = w.corner_fine[k];
-  for (uint32_t k = w.split_update_offsets[s]; k < w.split_update_offsets[s + 1]; ++k)
+  for (uint32_t k = w.split_update_offsets[s], end = w.split_update_offsets[e]; k < end; ++k)
     write_vertex(w.update_vertex[k], &w.update_fine_floats[size_t(k) * stride],
                  slots ? &w.update_fine_joints[size_t(k) * slots] : nullptr,
                  slots ? &w.update_fine_weights[size_t(k) * slots] : nullptr);
 }
 
-void ProgressivePlayback::undo_split(uint32_t s) {
+// Undoes splits [s, e), the last first (each list walked backwards).
+void ProgressivePlayback::undo_splits(uint32_t s, uint32_t e) {
   const ProgressiveMeshView& w = view_;
   const uint32_t stride = w.float_stride, slots = w.influence_count;
-  for (uint32_t k = w.split_update_offsets[s + 1]; k-- > w.split_update_offsets[s];)
+  for (uint32_t k = w.split_update_offsets[e]; k-- > w.split_update_offsets[s];)
     write_vertex(w.update_vertex[k], &w.update_coarse_floats[size_t(k) * stride],
                  slots ? &w.update_coarse_joints[size_t(k) * slots] : nullptr,
                  slots ? &w.update_coarse_weights[size_t(k) * slots] : nullptr);
-  for (uint32_t k = w.split_corner_offsets[s + 1]; k-- > w.split_corner_offsets[s];)
+  for (uint32_t k = w.split_corner_offsets[e]; k-- > w.split_corner_offsets[s];)
     buffers_.indices[w.corner_index[k]] = w.corner_coarse[k];
-  for (uint32_t k = w.split_triangle_offsets[s + 1]; k-- > w.split_triangle_offsets[s];) {
-    --material_counts_[material_of(w.material_offsets, w.material_count, w.added_triangle_slots[k])];
-    --triangles_;
+  const uint32_t t0 = w.split_triangle_offsets[s], t1 = w.split_triangle_offsets[e];
+  if (w.material_count == 1) {
+    material_counts_[0] -= t1 - t0;
+    triangles_ -= t1 - t0;
+  } else {
+    for (uint32_t k = t1; k-- > t0;) {
+      --material_counts_[material_of(w.material_offsets, w.material_count, w.added_triangle_slots[k])];
+      --triangles_;
+    }
   }
 }
 
 void ProgressivePlayback::set_split_count(uint32_t split_count) {
   if (split_count > view_.split_count) split_count = view_.split_count;
-  while (splits_ < split_count) apply_split(splits_++);
-  while (splits_ > split_count) undo_split(--splits_);
+  if (split_count > splits_) apply_splits(splits_, split_count);
+  if (split_count < splits_) undo_splits(split_count, splits_);
+  splits_ = split_count;
 }
 
 uint32_t ProgressivePlayback::vertex_count() const { return view_.base_vertex_count + view_.split_vertex_offsets[splits_]; }

@@ -123,7 +123,9 @@ class ProgressivePlayback {
   // the view's arrays and the buffers: both must outlive the playback.
   Status reset(const ProgressiveMeshView& view, const PlaybackBuffers& buffers);
 
-  // Moves to `split_count` splits (clamped to the view's splits), incrementally.
+  // Moves to `split_count` splits (clamped to the view's splits), incrementally: one pass over the
+  // concatenated lists of the splits crossed, O(what they change), block copies for the vertices
+  // and (with one material) the triangles they add.
   void set_split_count(uint32_t split_count);
 
   uint32_t split_count() const { return splits_; }
@@ -155,8 +157,8 @@ class ProgressivePlayback {
   void geomorph(uint32_t coarse, const GeomorphBuffers& out) const;
 
  private:
-  void apply_split(uint32_t s);
-  void undo_split(uint32_t s);
+  void apply_splits(uint32_t begin, uint32_t end);  // splits [begin, end), fine-ward
+  void undo_splits(uint32_t begin, uint32_t end);   // the same, coarse-ward
   void write_vertex(uint32_t v, const float* floats, const uint16_t* joints, const float* weights);
 
   ProgressiveMeshView view_;
