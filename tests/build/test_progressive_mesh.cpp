@@ -184,10 +184,26 @@ TEST_CASE("Progressive mesh: small separate pieces keep a triangle in the base a
 }
 
 TEST_CASE("Progressive playback: incremental level changes equal levels built from scratch", "[build][progressive]") {
-  const ProceduralRig figure = make_figure(FigureOptions{24, 1});
+  ProceduralRig figure = make_figure(FigureOptions{24, 1});
   const SkinningPoses poses = table_poses(figure, 8);
+  // One material, and two (the figure's left and right halves), where added triangles go to two
+  // regions of the index buffer.
+  const int materials = GENERATE(1, 2);
+  CAPTURE(materials);
+  if (materials == 2) {
+    SkinnedMesh& m = figure.mesh;
+    size_t right = 0;
+    for (size_t t = 0; t < m.triangle_count(); ++t) right += m.materials[t] = m.x[m.indices[t * 3]] > 0 ? 1u : 0u;
+    REQUIRE(right > m.triangle_count() / 4);
+    REQUIRE(right < m.triangle_count() * 3 / 4);
+    // The level a target selects is still the plain bake's geometry.
+    const size_t target = m.triangle_count() / 10;
+    CHECK(triangles(bake(m, poses, Method::kPose, Placement::kOptimal, target).level) ==
+          triangles(bake(m, poses, Method::kPose, Placement::kOptimal, target, false).level));
+  }
   const Baked b = bake(figure.mesh, poses, Method::kPose, Placement::kOptimal, 0);
   const ProgressiveMeshView view = b.data.view();
+  REQUIRE(view.material_count == uint32_t(materials));
   Buffers live(view), fresh(view);
   ProgressivePlayback p, q;
   REQUIRE(p.reset(view, live.view()) == Status::kOk);
