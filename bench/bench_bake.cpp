@@ -16,9 +16,7 @@
 #include <vector>
 
 #include "bench_common.h"
-#include "poselod/build/pose_sampler.h"
 #include "poselod/build/progressive_mesh_data.h"
-#include "poselod/build/rig_tables.h"
 #include "poselod/build/simplify_job.h"
 #include "procedural/procedural_rig.h"
 
@@ -42,7 +40,6 @@ int main(int argc, char** argv) {
   if (threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
 
   const ProceduralRig figure = make_figure(FigureOptions{resolution, 3});
-  const PoseModel model = humanoid_pose_model(figure.skeleton);
   const size_t nt = figure.mesh.triangle_count();
   std::printf("figure resolution %zu: %zu vertices, %zu triangles, %zu poses, threads %s, %d runs\n", resolution,
               figure.mesh.vertex_count(), nt, pose_count, threads > 0 ? std::to_string(threads).c_str() : "all", runs);
@@ -51,14 +48,8 @@ int main(int argc, char** argv) {
   SkinningPoses poses;
   for (int r = 0; r <= runs; ++r) {
     const auto t0 = std::chrono::steady_clock::now();
-    PoseSet set;
-    PoseSamplerJob job;
-    job.skeleton = &figure.skeleton;
-    job.model = &model;
-    job.model_pose_count = pose_count;
-    job.out = &set;
-    if (job.run() != Status::kOk) return 1;
-    poses = skinning_poses(figure.skeleton, 0, set);
+    std::string error;
+    if (!sample_table_poses(figure, pose_count, &poses, &error)) return 1;
     if (r > 0) sampling.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   }
   const Timing ts = summarize(sampling);

@@ -30,9 +30,7 @@
 #include <vector>
 
 #include "bench_common.h"
-#include "poselod/build/pose_sampler.h"
 #include "poselod/build/progressive_mesh_data.h"
-#include "poselod/build/rig_tables.h"
 #include "poselod/build/simplify_job.h"
 #include "poselod/playback/lod_select.h"
 #include "poselod/playback/progressive_mesh.h"
@@ -338,15 +336,9 @@ int main(int argc, char** argv) {
   std::printf("machine: %s, %u hardware threads\n", cpu_model().c_str(), std::thread::hardware_concurrency());
 
   const ProceduralRig figure = make_figure(FigureOptions{resolution, 3});
-  const PoseModel model = humanoid_pose_model(figure.skeleton);
-  PoseSet set;
-  PoseSamplerJob sampler;
-  sampler.skeleton = &figure.skeleton;
-  sampler.model = &model;
-  sampler.model_pose_count = 32;
-  sampler.out = &set;
-  if (sampler.run() != Status::kOk) return 1;
-  const SkinningPoses poses = skinning_poses(figure.skeleton, 0, set);
+  SkinningPoses poses;
+  std::string error;
+  if (!sample_table_poses(figure, 32, &poses, &error)) return 1;
   std::printf("figure resolution %zu: %zu vertices, %zu triangles, %zu poses, %d runs (median, min, max)\n",
               resolution, figure.mesh.vertex_count(), figure.mesh.triangle_count(), poses.pose_count, runs);
 

@@ -49,9 +49,7 @@
 #include "bake/pose_setup.h"
 #include "gltf/gltf_import.h"
 #include "gltf/gltf_io.h"
-#include "poselod/build/pose_sampler.h"
 #include "poselod/build/quadric_accumulate_job.h"
-#include "poselod/build/rig_tables.h"
 #include "poselod/build/simplify_job.h"
 #include "poselod/build/skinning_poses.h"
 #include "poselod/build/welded_mesh.h"
@@ -130,7 +128,6 @@ nlohmann::json in_child(const std::function<nlohmann::json()>& task) {
 
 struct Input {
   std::string name, path;
-  size_t triangles = 0;
 };
 
 // The figure whose triangle count is closest to `target` (about 4.96 * resolution^2), as .glb.
@@ -306,20 +303,14 @@ nlohmann::json task_load_only(const Input& in) {
 nlohmann::json task_quadrics(size_t target, int runs) {
   const size_t guess = size_t(std::llround(std::sqrt(double(target) / 4.96)));
   const ProceduralRig figure = make_figure(FigureOptions{std::max<size_t>(guess, 16), 3});
-  const PoseModel model = humanoid_pose_model(figure.skeleton);
   const WeldedMesh welded = weld_mesh(figure.mesh);
   nlohmann::json rows = nlohmann::json::array();
   for (size_t pose_count : {size_t(1), size_t(8), size_t(32), size_t(128)}) {
     for (int threads : {1, 2}) {
       tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
-      PoseSet set;
-      PoseSamplerJob sampler;
-      sampler.skeleton = &figure.skeleton;
-      sampler.model = &model;
-      sampler.model_pose_count = pose_count;
-      sampler.out = &set;
-      if (sampler.run() != Status::kOk) return {{"error", "pose sampling failed"}};
-      const SkinningPoses poses = skinning_poses(figure.skeleton, 0, set);
+      SkinningPoses poses;
+      std::string error;
+      if (!sample_table_poses(figure, pose_count, &poses, &error)) return {{"error", error}};
       std::vector<double> t;
       std::vector<QuadricStreams> out;
       for (int r = 0; r <= runs; ++r) {
@@ -393,11 +384,11 @@ int main(int argc, char** argv) {
   std::vector<Input> inputs;
   for (const char* m : {"Soldier", "Xbot", "Ely", "FoxClassic"}) {
     const std::string path = models + "/" + m + ".glb";
-    if (std::ifstream(path).good()) inputs.push_back({m, path, 0});
+    if (std::ifstream(path).good()) inputs.push_back({m, path});
   }
   if (inputs.empty()) std::printf("(shared models not found in %s: procedural figures only)\n", models.c_str());
   for (size_t n : sizes) {
-    Input in{"figure_" + human(n), dir + "/figure_" + human(n) + ".glb", 0};
+    Input in{"figure_" + human(n), dir + "/figure_" + human(n) + ".glb"};
     const nlohmann::json j = in_child([&] { return write_figure(n, in.path); });
     if (j.contains("error")) {
       std::fprintf(stderr, "%s: %s\n", in.name.c_str(), j["error"].get<std::string>().c_str());

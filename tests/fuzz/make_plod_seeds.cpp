@@ -19,7 +19,7 @@
 
 #include "poselod/build/plod_writer.h"
 #include "poselod/build/pose_model.h"
-#include "poselod/build/pose_sampler.h"
+#include "poselod/build/pose_model.h"
 #include "poselod/build/pose_set.h"
 #include "poselod/build/simplify_job.h"
 #include "procedural/procedural_rig.h"
@@ -36,15 +36,8 @@ bool fail(const std::string& what) {
 }
 
 bool sample(const ProceduralRig& rig, const PoseModel& model, size_t count, SkinningPoses* out) {
-  PoseSet set;
-  PoseSamplerJob job;
-  job.skeleton = &rig.skeleton;
-  job.model = &model;
-  job.model_pose_count = count;
-  job.out = &set;
   std::string message;
-  if (job.run(&message) != Status::kOk) return fail("pose sampling of " + rig.name + ": " + message);
-  *out = skinning_poses(rig.skeleton, 0, set);
+  if (!sample_poses(rig, model, count, out, &message)) return fail("pose sampling of " + rig.name + ": " + message);
   return true;
 }
 

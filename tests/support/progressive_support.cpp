@@ -3,24 +3,18 @@
 
 #include <catch2/catch.hpp>
 
-#include "poselod/build/pose_sampler.h"
-#include "poselod/build/rig_tables.h"
 
 namespace poselod {
 namespace test {
 
 SkinningPoses table_poses(const ProceduralRig& rig, size_t count) {
+  SkinningPoses poses;
+  std::string error;
   bool humanoid = false;
-  const PoseModel model = humanoid_pose_model(rig.skeleton, &humanoid);
+  INFO(error);
+  REQUIRE(sample_table_poses(rig, count, &poses, &error, &humanoid));
   REQUIRE(humanoid);
-  PoseSet set;
-  PoseSamplerJob job;
-  job.skeleton = &rig.skeleton;
-  job.model = &model;
-  job.model_pose_count = count;
-  job.out = &set;
-  REQUIRE(job.run() == Status::kOk);
-  return skinning_poses(rig.skeleton, 0, set);
+  return poses;
 }
 
 Baked bake(const SkinnedMesh& mesh, const SkinningPoses& poses, Method method, Placement placement, size_t target,

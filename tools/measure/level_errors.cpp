@@ -95,8 +95,8 @@ bool measure_level_errors(const ProgressiveMeshData& data, const SkinningPoses* 
     return false;
   }
   // Every level's geometry, kept for all poses: positions, influences and triangles only (the
-  // other attributes and the materials play no part in the distance).
-  // One level at a time: each build needs full-size playback buffers for a moment.
+  // other attributes and the materials play no part in the distance). Built one at a time, since
+  // each build needs full-size playback buffers for a moment.
   std::vector<SkinnedMesh> meshes(levels.size());
   for (size_t l = 0; l < levels.size(); ++l) {
     if (levels[l] == data.split_count) continue;

@@ -55,6 +55,14 @@ double point_triangle_sq(const double p[3], const double a[3], const double b[3]
   return dist(vb * denom, vc * denom);
 }
 
+// Squared distance from p to triangle `t` of an indexed float mesh.
+double triangle_sq(const double p[3], const float* positions, const uint32_t* indices, uint32_t t) {
+  double v[3][3];
+  for (int k = 0; k < 3; ++k)
+    for (int i = 0; i < 3; ++i) v[k][i] = positions[size_t(indices[size_t(t) * 3 + size_t(k)]) * 3 + size_t(i)];
+  return point_triangle_sq(p, v[0], v[1], v[2]);
+}
+
 struct QueryState {
   const float* positions;
   const uint32_t* indices;
@@ -65,11 +73,7 @@ struct QueryState {
 
 bool closest_callback(RTCPointQueryFunctionArguments* args) {
   auto* q = static_cast<QueryState*>(args->userPtr);
-  const uint32_t* t = q->indices + size_t(args->primID) * 3;
-  double v[3][3];
-  for (int k = 0; k < 3; ++k)
-    for (int i = 0; i < 3; ++i) v[k][i] = q->positions[size_t(t[k]) * 3 + size_t(i)];
-  const double d = point_triangle_sq(q->p, v[0], v[1], v[2]);
+  const double d = triangle_sq(q->p, q->positions, q->indices, args->primID);
   if (d < q->best_sq) {
     q->best_sq = d;
     q->best_prim = args->primID;
@@ -88,14 +92,6 @@ struct WithinState {
   bool found;
   uint32_t prim;  // the triangle within the bound, when found
 };
-
-// Squared distance from p to triangle `t` of an indexed float mesh.
-double triangle_sq(const double p[3], const float* positions, const uint32_t* indices, uint32_t t) {
-  double v[3][3];
-  for (int k = 0; k < 3; ++k)
-    for (int i = 0; i < 3; ++i) v[k][i] = positions[size_t(indices[size_t(t) * 3 + size_t(k)]) * 3 + size_t(i)];
-  return point_triangle_sq(p, v[0], v[1], v[2]);
-}
 
 bool within_callback(RTCPointQueryFunctionArguments* args) {
   auto* q = static_cast<WithinState*>(args->userPtr);

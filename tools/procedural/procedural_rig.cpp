@@ -7,6 +7,8 @@
 #include <utility>
 
 #include "poselod/base/affine.h"
+#include "poselod/build/pose_sampler.h"
+#include "poselod/build/rig_tables.h"
 
 namespace poselod {
 namespace {
@@ -923,6 +925,24 @@ ProceduralRig make_figure(const FigureOptions& options) {
   rig.clips.push_back(figure_walk());
   rig.clips.push_back(figure_crouch(rig.skeleton));
   return rig;
+}
+
+bool sample_poses(const ProceduralRig& rig, const PoseModel& model, size_t count, SkinningPoses* out,
+                  std::string* error) {
+  PoseSet set;
+  PoseSamplerJob job;
+  job.skeleton = &rig.skeleton;
+  job.model = &model;
+  job.model_pose_count = count;
+  job.out = &set;
+  if (job.run(error) != Status::kOk) return false;
+  *out = skinning_poses(rig.skeleton, 0, set);
+  return true;
+}
+
+bool sample_table_poses(const ProceduralRig& rig, size_t count, SkinningPoses* out, std::string* error,
+                        bool* humanoid) {
+  return sample_poses(rig, humanoid_pose_model(rig.skeleton, humanoid), count, out, error);
 }
 
 }  // namespace poselod

@@ -27,7 +27,9 @@
 
 #include "poselod/build/animation_clip.h"
 #include "poselod/build/skeleton.h"
+#include "poselod/build/pose_model.h"
 #include "poselod/build/skinned_mesh.h"
+#include "poselod/build/skinning_poses.h"
 
 namespace poselod {
 
@@ -54,5 +56,14 @@ struct FigureOptions {
 
 ProceduralRig make_leg(const LegOptions& options = LegOptions());
 ProceduralRig make_figure(const FigureOptions& options = FigureOptions());
+
+// Skinning matrices of skin 0 for `count` poses sampled from `model` (default sampler and seed).
+// False with a message if sampling fails.
+bool sample_poses(const ProceduralRig& rig, const PoseModel& model, size_t count, SkinningPoses* out,
+                  std::string* error);
+// The same from the built-in humanoid table for the rig's skeleton (the generic default when it is
+// not recognized; `humanoid` tells which).
+bool sample_table_poses(const ProceduralRig& rig, size_t count, SkinningPoses* out, std::string* error,
+                        bool* humanoid = nullptr);
 
 }  // namespace poselod

@@ -227,9 +227,9 @@ Status SimplifyJob::run(std::string* out_message) const {
   } else {
     engine->write_mesh(out_mesh);
     engine.reset();
+    seconds_collapse = seconds_since(t1);  // with writing the mesh out
   }
   const double seconds_progressive = out_progressive ? seconds_since(t2) : 0.0;
-  if (!out_progressive) seconds_collapse = seconds_since(t1);  // writing the mesh out
 
   if (out_records) {
     *out_records = std::move(records);

@@ -59,8 +59,6 @@ inline size_t search_first(const LevelError* levels, size_t n, float allowed) {
   return size_t(first - levels);
 }
 
-// The split count for `allowed` between entries i - 1 and i (levels[i - 1].error > allowed >=
-// levels[i].error, or allowed at the table's ends): linear in the number of splits between them.
 // Splits per unit of error between entries i - 1 and i (infinite on a flat stretch).
 inline float slope_at(const LevelError* levels, size_t i) {
   const LevelError& lo = levels[i - 1];
@@ -75,6 +73,9 @@ inline uint32_t ceil_count(float s) {
   return i + (float(i) < s ? 1u : 0u);
 }
 
+// The split count for `allowed` between entries i - 1 and i (levels[i - 1].error > allowed >=
+// levels[i].error, or allowed at the table's ends): linear in the number of splits between them,
+// `slope` being slope_at(levels, i).
 inline uint32_t interpolate_at(const LevelError* levels, size_t i, float allowed, float slope) {
   const LevelError& lo = levels[i - 1];
   const LevelError& hi = levels[i];
@@ -94,9 +95,10 @@ struct SearchFirst {
 };
 
 // search_first through a table indexed by the top bits of the float `allowed` (16 buckets per
-// octave between the smallest positive error and the largest), with each entry's slope: each bucket holds the answer for
-// its lower bound, and the answer for a value in the bucket is at most a step or two before it
-// (entries whose error falls inside the bucket). For batches, where building it is paid once.
+// octave between the smallest positive error and the largest), with each entry's slope taken
+// once: each bucket holds the answer for its lower bound, and the answer for a value in the
+// bucket is at most a step or two before it (entries whose error falls inside the bucket). For
+// batches, where building it is paid once.
 class BucketFirst {
  public:
   // False if the table spans too many octaves (or has no positive error): use SearchFirst.
@@ -193,12 +195,8 @@ void select_batch(const LevelError* levels, size_t levels_n, const First& first,
 }  // namespace
 
 uint32_t splits_for_error(span<const LevelError> levels, float allowed) {
-  const size_t n = levels.size();
-  if (n == 0) return 0;
-  if (allowed >= levels[0].error || n == 1) return levels[0].splits;
-  if (allowed < levels[n - 1].error) return levels[n - 1].splits;
-  const size_t i = search_first(levels.data(), n, allowed);
-  return interpolate_at(levels.data(), i, allowed, slope_at(levels.data(), i));
+  if (levels.size() < 2) return levels.empty() ? 0u : levels[0].splits;
+  return splits_for_error_n2(levels.data(), levels.size(), SearchFirst{levels.data(), levels.size()}, allowed);
 }
 
 uint32_t select_splits(span<const LevelError> levels, float allowed, uint32_t current, float hysteresis) {

@@ -124,7 +124,6 @@ class CollapseEngine {
 
   std::vector<VertexAttribute> attributes_;  // working copies, per render vertex
   uint32_t float_stride_ = 3;
-  std::vector<uint8_t> vertex_changed_;
 
   std::vector<uint32_t> tri_p_, tri_w_;
   std::vector<uint8_t> tri_alive_;
