@@ -850,6 +850,10 @@ void CollapseEngine::run(ProgressFn progress, void* progress_user) {
     std::sort(nbr.begin(), nbr.end());
     nbr.erase(std::unique(nbr.begin(), nbr.end()), nbr.end());
     for (uint32_t q : nbr) push_edge(v, q);
+    // Lazy invalidation leaves stale entries behind (every edge of both points, per collapse):
+    // when they outnumber the live edges, drop them in one linear pass rather than one pop each.
+    if (heap_.size() > 4 * alive_triangle_count_ + 64)
+      heap_.filter([&](const EdgeEntry& x) { return alive_[x.a] && alive_[x.b] && stamp_[x.a] + stamp_[x.b] == x.stamp; });
 
     if (progress) {
       const size_t done = start - alive_triangle_count_;

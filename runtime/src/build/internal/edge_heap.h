@@ -63,15 +63,23 @@ class EdgeHeap {
     for (size_t i = (n - 2) / 4 + 1; i-- > 0;) sift_down(i);
   }
 
+  // Drops every entry for which keep(entry) is false, then restores the heap order. The pop order
+  // of the entries kept is unchanged (it depends only on the set of entries, see above).
+  template <class Keep>
+  void filter(Keep keep) {
+    size_t n = 0;
+    for (const PackedEdge& e : items_)
+      if (keep(unpack(e))) items_[n++] = e;
+    items_.resize(n);
+    heapify();
+  }
+
   EdgeEntry pop() {
     const PackedEdge top = items_[0];
     items_[0] = items_.back();
     items_.pop_back();
     if (!items_.empty()) sift_down(0);
-    const uint32_t bits = uint32_t(top.key >> 32);
-    float cost;
-    std::memcpy(&cost, &bits, sizeof(cost));
-    return {cost, uint32_t(top.key), top.b, top.stamp};
+    return unpack(top);
   }
 
  private:
@@ -81,6 +89,12 @@ class EdgeHeap {
     const float cost = e.cost == 0.0f ? 0.0f : e.cost;  // -0 sorts as +0, as a float compare would
     std::memcpy(&bits, &cost, sizeof(bits));
     return {(uint64_t(bits) << 32) | e.a, e.b, e.stamp};
+  }
+  static EdgeEntry unpack(const PackedEdge& e) {
+    const uint32_t bits = uint32_t(e.key >> 32);
+    float cost;
+    std::memcpy(&cost, &bits, sizeof(cost));
+    return {cost, uint32_t(e.key), e.b, e.stamp};
   }
   static bool less(const PackedEdge& x, const PackedEdge& y) {
     return x.key < y.key || (x.key == y.key && x.b < y.b);
