@@ -89,20 +89,15 @@ bool measure_level_errors(const ProgressiveMeshData& data, const SkinningPoses* 
   const size_t take = std::min<size_t>(available, std::max(1u, options.poses));
   for (size_t k = 0; k < take; ++k) pose_ids.push_back(k * available / take);
 
-  const SkinnedMesh full = level_mesh(data, data.split_count);
+  // Every level's geometry, kept for all poses: positions, influences and triangles only (the
+  // other attributes and the materials play no part in the distance), through one playback.
+  // The last level is the full mesh (levels ascend and end at split_count).
+  std::vector<SkinnedMesh> meshes = level_meshes(data, levels, true);
+  const SkinnedMesh full = std::move(meshes.back());
+  meshes.back() = SkinnedMesh();
   if (full.triangle_count() == 0) {
     *error = "the progressive mesh has no triangles";
     return false;
-  }
-  // Every level's geometry, kept for all poses: positions, influences and triangles only (the
-  // other attributes and the materials play no part in the distance). Built one at a time, since
-  // each build needs full-size playback buffers for a moment.
-  std::vector<SkinnedMesh> meshes(levels.size());
-  for (size_t l = 0; l < levels.size(); ++l) {
-    if (levels[l] == data.split_count) continue;
-    meshes[l] = level_mesh(data, levels[l]);
-    std::vector<VertexAttribute>().swap(meshes[l].attributes);
-    std::vector<uint32_t>().swap(meshes[l].materials);
   }
   // worst[l]: the largest distance of level l over the poses so far. A level is measured only
   // against the floor it has to beat: the table keeps max over finer levels and poses anyway (the

@@ -124,7 +124,54 @@ ProgressiveMeshData build_progressive_mesh(const CollapseLog& log, const std::ve
   return d;
 }
 
-SkinnedMesh level_mesh(const ProgressiveMeshData& data, uint32_t split_count) {
+namespace {
+
+// The current level of `playback` (over `buffers`) as a SkinnedMesh.
+SkinnedMesh current_level(const ProgressiveMeshData& data, const ProgressivePlayback& playback, const PlaybackBuffers& b,
+                          bool geometry_only) {
+  SkinnedMesh m;
+  const uint32_t nv = playback.vertex_count(), stride = data.float_stride, slots = data.influence_count;
+  m.x.resize(nv);
+  m.y.resize(nv);
+  m.z.resize(nv);
+  for (uint32_t v = 0; v < nv; ++v) {
+    m.x[v] = b.floats[size_t(v) * stride];
+    m.y[v] = b.floats[size_t(v) * stride + 1];
+    m.z[v] = b.floats[size_t(v) * stride + 2];
+  }
+  uint32_t offset = 3;
+  for (const VertexAttribute& l : data.layout) {
+    if (geometry_only) break;
+    VertexAttribute a = l;
+    a.values.resize(size_t(nv) * a.component_count);
+    for (uint32_t v = 0; v < nv; ++v)
+      for (uint32_t c = 0; c < a.component_count; ++c)
+        a.values[size_t(v) * a.component_count + c] = b.floats[size_t(v) * stride + offset + c];
+    offset += a.component_count;
+    m.attributes.push_back(std::move(a));
+  }
+  m.influence_count = slots;
+  m.joint_count = data.joint_count;
+  for (uint32_t s = 0; s < slots; ++s) {
+    m.joints[s].resize(nv);
+    m.weights[s].resize(nv);
+    for (uint32_t v = 0; v < nv; ++v) {
+      m.joints[s][v] = b.joints[size_t(v) * slots + s];
+      m.weights[s][v] = b.weights[size_t(v) * slots + s];
+    }
+  }
+  for (uint32_t mat = 0; mat < data.material_count; ++mat) {
+    const uint32_t first = data.material_offsets[mat], count = playback.material_triangle_count(mat);
+    m.indices.insert(m.indices.end(), b.indices.begin() + long(first) * 3, b.indices.begin() + long(first + count) * 3);
+    if (!geometry_only) m.materials.insert(m.materials.end(), count, mat);
+  }
+  return m;
+}
+
+}  // namespace
+
+std::vector<SkinnedMesh> level_meshes(const ProgressiveMeshData& data, const std::vector<uint32_t>& split_counts,
+                                      bool geometry_only) {
   const ProgressiveMeshView view = data.view();
   std::vector<uint32_t> indices(size_t(view.triangle_count()) * 3);
   std::vector<float> floats(size_t(data.vertex_count) * data.float_stride);
@@ -135,43 +182,17 @@ SkinnedMesh level_mesh(const ProgressiveMeshData& data, uint32_t split_count) {
   const Status status = playback.reset(view, buffers);
   POSELOD_ASSERT(status == Status::kOk, "progressive mesh data does not validate");
   (void)status;
-  playback.set_split_count(split_count);
+  std::vector<SkinnedMesh> out;
+  out.reserve(split_counts.size());
+  for (uint32_t splits : split_counts) {
+    playback.set_split_count(splits);
+    out.push_back(current_level(data, playback, buffers, geometry_only));
+  }
+  return out;
+}
 
-  SkinnedMesh m;
-  const uint32_t nv = playback.vertex_count(), stride = data.float_stride, slots = data.influence_count;
-  m.x.resize(nv);
-  m.y.resize(nv);
-  m.z.resize(nv);
-  for (uint32_t v = 0; v < nv; ++v) {
-    m.x[v] = floats[size_t(v) * stride];
-    m.y[v] = floats[size_t(v) * stride + 1];
-    m.z[v] = floats[size_t(v) * stride + 2];
-  }
-  uint32_t offset = 3;
-  for (const VertexAttribute& l : data.layout) {
-    VertexAttribute a = l;
-    a.values.resize(size_t(nv) * a.component_count);
-    for (uint32_t v = 0; v < nv; ++v)
-      for (uint32_t c = 0; c < a.component_count; ++c) a.values[size_t(v) * a.component_count + c] = floats[size_t(v) * stride + offset + c];
-    offset += a.component_count;
-    m.attributes.push_back(std::move(a));
-  }
-  m.influence_count = slots;
-  m.joint_count = data.joint_count;
-  for (uint32_t s = 0; s < slots; ++s) {
-    m.joints[s].resize(nv);
-    m.weights[s].resize(nv);
-    for (uint32_t v = 0; v < nv; ++v) {
-      m.joints[s][v] = joints[size_t(v) * slots + s];
-      m.weights[s][v] = weights[size_t(v) * slots + s];
-    }
-  }
-  for (uint32_t mat = 0; mat < data.material_count; ++mat) {
-    const uint32_t first = data.material_offsets[mat], count = playback.material_triangle_count(mat);
-    m.indices.insert(m.indices.end(), indices.begin() + long(first) * 3, indices.begin() + long(first + count) * 3);
-    m.materials.insert(m.materials.end(), count, mat);
-  }
-  return m;
+SkinnedMesh level_mesh(const ProgressiveMeshData& data, uint32_t split_count) {
+  return std::move(level_meshes(data, {split_count}, false)[0]);
 }
 
 }  // namespace poselod

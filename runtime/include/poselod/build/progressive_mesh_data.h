@@ -28,4 +28,10 @@ ProgressiveMeshData build_progressive_mesh(const CollapseLog& log, const std::ve
 // material ids = the progressive mesh's materials).
 SkinnedMesh level_mesh(const ProgressiveMeshData& data, uint32_t split_count);
 
+// The meshes at several split counts, in the order given, through one playback (each level is
+// reached incrementally from the previous one, so ascending counts cost one pass over the splits).
+// `geometry_only`: positions, influences and triangles only (no other attributes, no materials).
+std::vector<SkinnedMesh> level_meshes(const ProgressiveMeshData& data, const std::vector<uint32_t>& split_counts,
+                                      bool geometry_only);
+
 }  // namespace poselod
