@@ -29,8 +29,9 @@ target_link_libraries(poselod_tests_build PRIVATE poselod_test_support poselod_w
 catch_discover_tests(poselod_tests_build)
 
 add_executable(poselod_tests_tools
-  tools/test_bad_input.cpp
+  tools/test_bad_input_matrix.cpp
   tools/test_bake.cpp
+  tools/test_batch.cpp
   tools/test_gltf_import.cpp
   tools/test_gltf_roundtrip.cpp
   tools/test_level_errors.cpp
@@ -41,7 +42,8 @@ add_executable(poselod_tests_tools
   tools/test_progressive_outputs.cpp
   tools/test_raycast_renderer.cpp
   tools/test_shared_models.cpp)
-target_link_libraries(poselod_tests_tools PRIVATE poselod_test_support poselod_commands poselod_preview poselod_warnings)
+target_link_libraries(poselod_tests_tools PRIVATE poselod_test_support poselod_commands poselod_preview
+  nlohmann_json::nlohmann_json poselod_warnings)
 add_dependencies(poselod_tests_tools poselod)
 catch_discover_tests(poselod_tests_tools)
 

@@ -46,6 +46,8 @@ target_link_libraries(poselod_measure PUBLIC poselod_gltf poselod_bake PRIVATE e
 add_library(poselod_commands STATIC
   bake/bake_cli.cpp
   bake/bake_command.cpp
+  bake/batch_command.cpp
+  bake/memory_budget.cpp
   bake/stream_export.cpp
   inspect/inspect_command.cpp
   bake/demo_command.cpp

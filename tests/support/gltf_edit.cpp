@@ -13,6 +13,16 @@
 namespace poselod {
 namespace test {
 
+tinygltf::Model leg_model(size_t rings, size_t segments) {
+  LegOptions o;
+  o.rings = rings;
+  o.segments = segments;
+  tinygltf::Model m;
+  std::string error;
+  if (!rig_to_gltf(make_leg(o), &m, &error)) FAIL(error);
+  return m;
+}
+
 std::string write_figure(const std::string& dir, size_t resolution) {
   const std::string path = dir + "/figure.glb";
   std::string error;

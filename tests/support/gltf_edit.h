@@ -12,6 +12,9 @@
 namespace poselod {
 namespace test {
 
+// The procedural leg (make_leg: two joints, a bend clip) as a glTF model.
+tinygltf::Model leg_model(size_t rings, size_t segments);
+
 // Writes the procedural figure (make_figure, 2 smoothing iterations) to DIR/figure.glb; its path.
 std::string write_figure(const std::string& dir, size_t resolution);
 

@@ -59,7 +59,8 @@ TEST_CASE("bake writes a skinned, animated glTF with the skeleton kept", "[tools
   CHECK(output.empty());
 }
 
-TEST_CASE("bake output is byte-identical for 1 and 2 threads", "[tools][bake][determinism]") {
+TEST_CASE("bake output (glTF and stream) is byte-identical for 1, 2 and 8 threads and from run to run",
+          "[tools][bake][determinism]") {
   const std::string dir = test::temp_dir("bake_threads");
   const std::string in = test::write_figure(dir, 32);
   for (const char* method : {"pose", "dsd"}) {
@@ -68,18 +69,23 @@ TEST_CASE("bake output is byte-identical for 1 and 2 threads", "[tools][bake][de
       std::string output;
       const std::vector<std::string> common = {"bake", in, "--ratio", "0.15", "--method", method, "--placement", placement,
                                                "--quiet"};
-      auto with = [&](const std::string& out, const char* threads) {
+      auto run = [&](const std::string& name, const char* threads) {
         std::vector<std::string> args = common;
-        args.insert(args.end(), {"-o", out, "--threads", threads});
-        return args;
+        args.insert(args.end(), {"-o", dir + "/" + name + ".glb", "--stream", dir + "/" + name + ".plod", "--threads", threads});
+        REQUIRE(test::run_poselod(args, &output) == 0);
       };
-      REQUIRE(test::run_poselod(with(dir + "/t1.glb", "1"), &output) == 0);
-      REQUIRE(test::run_poselod(with(dir + "/t2.glb", "2"), &output) == 0);
-      REQUIRE(test::run_poselod(with(dir + "/t2b.glb", "2"), &output) == 0);
-      const std::string t1 = test::read_file(dir + "/t1.glb");
-      CHECK(t1.size() > 1000);
-      CHECK(t1 == test::read_file(dir + "/t2.glb"));
-      CHECK(t1 == test::read_file(dir + "/t2b.glb"));
+      run("t1", "1");
+      run("t2", "2");
+      run("t2b", "2");
+      run("t8", "8");
+      for (const char* ext : {".glb", ".plod"}) {
+        CAPTURE(ext);
+        const std::string t1 = test::read_file(dir + "/t1" + ext);
+        CHECK(t1.size() > 1000);
+        CHECK(t1 == test::read_file(dir + "/t2" + ext));
+        CHECK(t1 == test::read_file(dir + "/t2b" + ext));
+        CHECK(t1 == test::read_file(dir + "/t8" + ext));
+      }
     }
   }
 }

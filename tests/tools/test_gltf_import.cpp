@@ -98,6 +98,38 @@ TEST_CASE("Eight influences in unsigned short joints and weights are read, cappe
   }
 }
 
+TEST_CASE("More than eight influences: the eight strongest of each vertex are kept, with a warning",
+          "[tools][gltf][import]") {
+  tinygltf::Model m = rig_model(make_leg(LegOptions{}));
+  auto& attrs = m.meshes[0].primitives[0].attributes;
+  const size_t nv = m.accessors[size_t(attrs["POSITION"])].count;
+  // Set 0 as it is (two joints), sets 1 and 2 weak except one strong influence in set 2.
+  std::vector<float> j1(nv * 4, 0.0f), w1(nv * 4, 0.001f), j2(nv * 4, 1.0f), w2(nv * 4, 0.001f);
+  for (size_t v = 0; v < nv; ++v) w2[v * 4 + 3] = 5.0f;  // joint 1, far the strongest after normalizing
+  attrs["JOINTS_1"] = test::add_accessor(&m, j1, TINYGLTF_TYPE_VEC4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, false);
+  attrs["WEIGHTS_1"] = test::add_accessor(&m, w1, TINYGLTF_TYPE_VEC4, TINYGLTF_COMPONENT_TYPE_FLOAT, false);
+  attrs["JOINTS_2"] = test::add_accessor(&m, j2, TINYGLTF_TYPE_VEC4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, false);
+  attrs["WEIGHTS_2"] = test::add_accessor(&m, w2, TINYGLTF_TYPE_VEC4, TINYGLTF_COMPONENT_TYPE_FLOAT, false);
+  ImportedScene scene;
+  std::string error;
+  REQUIRE(import_scene(m, &scene, &error));
+  const SkinnedMesh& g = scene.meshes[0].geometry;
+  REQUIRE(g.influence_count == 8);
+  for (size_t v = 0; v < g.vertex_count(); ++v) {
+    // The strong influence of set 2 is among the kept eight and dominates the normalized weights.
+    double on_joint_1 = 0, sum = 0;
+    for (uint32_t s = 0; s < 8; ++s) {
+      sum += g.weights[s][v];
+      if (g.joints[s][v] == 1) on_joint_1 += g.weights[s][v];
+    }
+    CHECK(sum == Approx(1.0).margin(1e-5));
+    CHECK(on_joint_1 > 0.8);
+  }
+  bool warned = false;
+  for (const std::string& w : scene.warnings) warned |= w.find("eight strongest") != std::string::npos;
+  CHECK(warned);
+}
+
 TEST_CASE("Non-indexed primitives weld into the same mesh", "[tools][gltf][import]") {
   tinygltf::Model indexed = rig_model(make_figure(FigureOptions{24, 1}));
   tinygltf::Model expanded = indexed;

@@ -6,13 +6,16 @@
 #include <vector>
 
 #include "bake_command.h"
+#include "batch_command.h"
 #include "cli_args.h"
+#include "memory_budget.h"
 
 namespace poselod {
 namespace {
 
 const char* kBakeHelp =
     "usage: poselod bake IN.glb -o OUT.glb [options]\n"
+    "       poselod bake --batch LIST.txt|DIR -o OUTDIR [options]\n"
     "\n"
     "target (per mesh; the first limit reached stops):\n"
     "  --ratio R              keep R of the triangles, 0 < R <= 1                 [0.5]\n"
@@ -57,8 +60,15 @@ const char* kBakeHelp =
     "  --stream-chunk BYTES   target size of a refinement chunk                    [65536]\n"
     "run:\n"
     "  --threads N            worker threads, 0 = all                             [0]\n"
+    "  --max-memory SIZE      refuse, before allocating, a bake estimated to need more memory\n"
+    "                         (bytes, or with K, M, G: 512M, 4G)      [90% of physical memory]\n"
     "  --report FILE.json     write counts, timings and settings as JSON\n"
-    "  --quiet                no progress or warnings on stderr\n";
+    "  --quiet                no progress or warnings on stderr\n"
+    "batch:\n"
+    "  --batch LIST.txt|DIR   bake every file named in LIST.txt (one per line, # comments) or\n"
+    "                         every .glb/.gltf in DIR; -o, --stream and --report then name\n"
+    "                         folders (OUT/NAME.glb, ...). Goes on past a bad file, prints a\n"
+    "                         summary with every failure; exit code 1 if any file failed\n";
 
 int usage_error(const std::string& message) { return poselod::usage_error("bake", message); }
 
@@ -195,6 +205,11 @@ int parse_bake(ArgReader& args, BakeOptions* o) {
       size_t n = 0;
       if (!need(&v) || !parse_size(v, &n) || n > 1024) return usage_error("--threads needs an integer in [0, 1024]");
       o->threads = int(n);
+    } else if (arg == "--max-memory") {
+      if (!need(&v) || !parse_memory_size(v, &o->max_memory) || o->max_memory == 0)
+        return usage_error("--max-memory needs a size in bytes, or with K, M or G (e.g. 4G)");
+    } else if (arg == "--batch") {
+      if (!need(&o->batch) || o->batch.empty()) return usage_error("--batch needs a list file or a folder");
     } else if (arg == "--report") {
       if (!need(&o->report)) return usage_error("--report needs a file name");
     } else if (arg == "--quiet" || arg == "-q") {
@@ -204,6 +219,11 @@ int parse_bake(ArgReader& args, BakeOptions* o) {
     } else {
       positional.push_back(arg);
     }
+  }
+  if (!o->batch.empty()) {
+    if (!positional.empty()) return usage_error("--batch takes its inputs from the list or folder, not from the command line");
+    if (o->output.empty()) return usage_error("--batch needs an output folder (-o OUTDIR)");
+    return 0;
   }
   if (positional.size() != 1) return usage_error("bake needs exactly one input file");
   o->input = positional[0];
@@ -220,6 +240,10 @@ int bake_main(ArgReader& args) {
   const int r = parse_bake(args, &options);
   if (r < 0) return 0;  // --help
   if (r != 0) return r;
+  if (!options.batch.empty()) {
+    std::vector<BatchResult> results;
+    return run_batch(options, options.batch, &results);
+  }
   return run_bake(options);
 }
 

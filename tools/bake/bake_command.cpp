@@ -14,6 +14,7 @@
 #include "../gltf/gltf_import.h"
 #include "../gltf/gltf_io.h"
 #include "measure/level_errors.h"
+#include "memory_budget.h"
 #include "progress.h"
 #include "stream_export.h"
 #include "poselod/build/pose_set.h"
@@ -25,8 +26,13 @@ using Clock = std::chrono::steady_clock;
 
 double seconds(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); }
 
-int fail(const std::string& message) {
-  std::fprintf(stderr, "poselod: error: %s\n", message.c_str());
+// A failed bake: the message goes to `failure` when the caller collects it (batch mode), else to
+// stderr as the one-line error. Returns the exit code 1.
+int report_failure(const std::string& message, std::string* failure) {
+  if (failure)
+    *failure = message;
+  else
+    std::fprintf(stderr, "poselod: error: %s\n", message.c_str());
   return 1;
 }
 
@@ -61,7 +67,8 @@ double bounding_radius(const SkinnedMesh& m) {
 
 }  // namespace
 
-int run_bake(const BakeOptions& options) {
+int run_bake(const BakeOptions& options, std::string* failure) {
+  auto fail = [failure](const std::string& message) { return report_failure(message, failure); };
   std::unique_ptr<tbb::global_control> threads;
   if (options.threads > 0)
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(options.threads));
@@ -73,6 +80,14 @@ int run_bake(const BakeOptions& options) {
   std::vector<std::string> warnings;
   std::string error;
   if (!load_gltf(options.input, &model, &error, &warnings)) return fail(error);
+  // Memory: the import's staging first, the bake once the counts are known (below).
+  const uint64_t memory_limit = options.max_memory > 0 ? options.max_memory : default_memory_limit();
+  uint64_t loaded_bytes = 0;
+  for (const tinygltf::Buffer& b : model.buffers) loaded_bytes += b.data.size();
+  for (const tinygltf::Image& im : model.images) loaded_bytes += im.image.size();
+  if (const uint64_t need = loaded_bytes + import_bytes_estimate(model); need > memory_limit)
+    return fail(options.input + ": reading its accessors would need about " + format_bytes(need) +
+                ", more than the memory limit of " + format_bytes(memory_limit) + " (--max-memory)");
   ImportedScene scene;
   if (!import_scene(model, &scene, &error)) return fail(options.input + ": " + error);
   warnings.insert(warnings.end(), scene.warnings.begin(), scene.warnings.end());
@@ -93,10 +108,47 @@ int run_bake(const BakeOptions& options) {
   }
   const auto t_posed = Clock::now();
 
+  // The bake's estimated peak: the loaded file and scene, every mesh's result kept until the
+  // outputs are written, and the largest single mesh's working set.
+  const bool progressive = !options.stream.empty() || !options.lods.empty();
+  uint64_t estimated_bytes = 0;
+  {
+    uint64_t kept = 2 * loaded_bytes, working = 0;
+    size_t largest = 0;
+    for (size_t i = 0; i < scene.meshes.size(); ++i) {
+      const SkinnedMesh& g = scene.meshes[i].geometry;
+      BakeShape shape;
+      shape.triangles = g.triangle_count();
+      shape.vertices = g.vertex_count();
+      const bool skinned = scene.meshes[i].skin >= 0;
+      shape.influence_slots = skinned ? g.influence_count : 0;
+      shape.poses = skinned ? poses.poses.pose_count : 0;
+      shape.quadric_slices = skinned && options.method == Method::kDsd ? std::max<size_t>(1, shape.poses) : 1;
+      for (const VertexAttribute& a : g.attributes) shape.float_stride += a.component_count;
+      shape.progressive = progressive;
+      for (double r : options.lods) shape.lod_fraction += r;
+      kept += bake_result_bytes(shape, options.ratio);
+      const uint64_t w = bake_working_bytes(shape);
+      if (w > working) working = w, largest = i;
+    }
+    // Writing: the output's buffer, its serialized bytes and their staged copy, each about the
+    // input's data scaled by what is written (the kept level, or the original and every LOD).
+    double written = options.lods.empty() ? std::max(0.1, options.ratio) : 1.0;
+    for (double r : options.lods) written += r;
+    kept += uint64_t(3.0 * written * double(loaded_bytes));
+    estimated_bytes = kept + working;
+    if (const uint64_t need = estimated_bytes; need > memory_limit) {
+      const SkinnedMesh& g = scene.meshes[largest].geometry;
+      return fail(options.input + ": the bake would need about " + format_bytes(need) + " (largest mesh '" +
+                  model.meshes[size_t(scene.meshes[largest].mesh)].name + "', " + std::to_string(g.triangle_count()) +
+                  " triangles), more than the memory limit of " + format_bytes(memory_limit) +
+                  " (--max-memory; --method pose or fewer --poses need less)");
+    }
+  }
+
   // Simplify each mesh.
   const size_t total_triangles = scene.triangle_count();
   std::vector<SkinnedMesh> simplified(scene.meshes.size());
-  const bool progressive = !options.stream.empty() || !options.lods.empty();
   std::vector<ProgressiveMeshData> chains(progressive ? scene.meshes.size() : 0);
   std::vector<std::vector<SkinnedMesh>> lod_meshes(scene.meshes.size());
   std::vector<std::vector<LevelError>> tables(scene.meshes.size());  // measured level errors, per mesh
@@ -243,6 +295,7 @@ int run_bake(const BakeOptions& options) {
                   {"clip_motion_degrees", poses.clip_motion_degrees},
                   {"humanoid_rig", poses.humanoid}};
     j["triangles"] = {{"before", total_triangles}, {"after", out_triangles}};
+    j["memory"] = {{"estimated_peak_bytes", estimated_bytes}, {"limit_bytes", memory_limit}};
     j["vertices"] = {{"before", in_vertices}, {"after", out_vertices}};
     j["seconds"] = {{"load", seconds(t_start, t_loaded)},
                     {"pose_sampling", seconds(t_loaded, t_posed)},

@@ -45,6 +45,8 @@ struct BakeOptions {
   uint32_t level_error_poses = 8;   // of the sampled poses, used to measure them
   uint32_t stream_chunk_bytes = 64 * 1024;
   int threads = 0;              // 0: all hardware threads
+  uint64_t max_memory = 0;      // refuse bakes estimated above this many bytes; 0: default_memory_limit()
+  std::string batch;            // --batch LIST.txt or DIR (batch_command.h); output, stream, report are folders
   bool quiet = false;
 };
 
@@ -54,7 +56,8 @@ class ArgReader;
 int bake_main(ArgReader& args);
 
 // Returns the process exit code: 0 on success (also when a target was not reached, which is
-// reported), 1 when the input is bad or the bake failed (one-line error on stderr).
-int run_bake(const BakeOptions& options);
+// reported), 1 when the input is bad or the bake failed: the one-line reason goes to `failure`
+// when given, else to stderr as "poselod: error: ...". Nothing is written unless it succeeds.
+int run_bake(const BakeOptions& options, std::string* failure = nullptr);
 
 }  // namespace poselod

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <exception>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -44,8 +46,31 @@ const char* kMainHelp =
 }  // namespace
 }  // namespace poselod
 
+namespace poselod {
+namespace {
+
+int run(int argc, char** argv);
+
+}  // namespace
+}  // namespace poselod
+
+// Exceptions end the run with a one-line error and exit code 1, never an abort: outputs are
+// staged, so an unfinished bake leaves nothing behind (StagedFiles removes its temporary files).
 int main(int argc, char** argv) {
-  using namespace poselod;
+  try {
+    return poselod::run(argc, argv);
+  } catch (const std::bad_alloc&) {
+    std::fputs("poselod: error: out of memory (see --max-memory; --method pose or fewer --poses need less)\n", stderr);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "poselod: error: internal error: %s\n", e.what());
+  }
+  return 1;
+}
+
+namespace poselod {
+namespace {
+
+int run(int argc, char** argv) {
   if (argc < 2) {
     std::fputs(kMainHelp, stderr);
     return kExitUsage;
@@ -84,3 +109,6 @@ int main(int argc, char** argv) {
   }
   return poselod::usage_error("", "unknown command '" + command + "'");
 }
+
+}  // namespace
+}  // namespace poselod

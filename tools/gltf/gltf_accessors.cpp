@@ -113,7 +113,6 @@ bool read_accessor(const tinygltf::Model& model, int index, const std::vector<in
     *error = what + " has an impossible count " + std::to_string(count);
     return false;
   }
-  out->assign(count * size_t(nc), 0.0);
   if (a.bufferView >= 0) {
     const unsigned char* base;
     size_t length, stride;
@@ -135,11 +134,15 @@ bool read_accessor(const tinygltf::Model& model, int index, const std::vector<in
       *error = what + ": byte offset is not a multiple of its component size";
       return false;
     }
+    out->assign(count * size_t(nc), 0.0);  // only once the data is known to be there
     const unsigned char* p = base + a.byteOffset;
     for (size_t i = 0; i < count; ++i)
       for (int c = 0; c < nc; ++c)
         (*out)[i * size_t(nc) + size_t(c)] = component_value(p + i * step + size_t(c) * size_t(cs), a.componentType, a.normalized);
   }
+  // Without a buffer view the accessor is all zeros (then overridden by any sparse values); its
+  // size is bounded by kMaxValues and by the memory budget checked before import.
+  if (a.bufferView < 0) out->assign(count * size_t(nc), 0.0);
   if (a.sparse.isSparse) {
     const size_t n = size_t(a.sparse.count);
     if (a.sparse.count <= 0 || n > count) {

@@ -232,6 +232,11 @@ bool read_mesh(const tinygltf::Model& model, int mesh_index, int skin_index, Imp
   for (size_t p = 0; p < mesh.primitives.size(); ++p) {
     const tinygltf::Primitive& prim = mesh.primitives[p];
     const int mode = prim.mode == -1 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+    if (mode < TINYGLTF_MODE_POINTS || mode > TINYGLTF_MODE_TRIANGLE_FAN) {
+      *error = label + " primitive " + std::to_string(p) + " has mode " + std::to_string(prim.mode) +
+               ", which glTF does not define (0 to 6)";
+      return false;
+    }
     if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN) {
       out->untouched_primitives.push_back(int(p));
       continue;
@@ -291,7 +296,7 @@ bool read_mesh(const tinygltf::Model& model, int mesh_index, int skin_index, Imp
     g.attributes.push_back(std::move(a));
   }
 
-  size_t renormalized = 0;
+  size_t renormalized = 0, capped_influences = 0;
   for (size_t si = 0; si < out->slots.size(); ++si) {
     PrimitiveSlot& slot = out->slots[si];
     const tinygltf::Primitive& prim = mesh.primitives[size_t(slot.primitive)];
@@ -356,7 +361,11 @@ bool read_mesh(const tinygltf::Model& model, int mesh_index, int skin_index, Imp
         g.joints[s].resize(base + nv, 0);
         g.weights[s].resize(base + nv, 0.0f);
       }
-      const uint32_t sets = g.influence_count / 4;
+      // Every JOINTS_n/WEIGHTS_n set the primitive has (glTF allows any number); past the
+      // mesh's eight slots only the strongest influences stay.
+      uint32_t sets = g.influence_count / 4;
+      while (prim.attributes.count("JOINTS_" + std::to_string(sets)) && prim.attributes.count("WEIGHTS_" + std::to_string(sets)))
+        ++sets;
       for (uint32_t set = 0; set < sets; ++set) {
         const std::string jn = "JOINTS_" + std::to_string(set), wn = "WEIGHTS_" + std::to_string(set);
         const bool has_j = prim.attributes.count(jn) > 0, has_w = prim.attributes.count(wn) > 0;
@@ -392,8 +401,20 @@ bool read_mesh(const tinygltf::Model& model, int mesh_index, int skin_index, Imp
                        std::to_string(skin_joints) + " joints";
               return false;
             }
-            g.joints[set * 4 + k][base + v] = w > 0 ? uint16_t(j) : 0;
-            g.weights[set * 4 + k][base + v] = w;
+            if (set * 4 + k < g.influence_count) {
+              g.joints[set * 4 + k][base + v] = w > 0 ? uint16_t(j) : 0;
+              g.weights[set * 4 + k][base + v] = w;
+              continue;
+            }
+            // Past the eighth influence: it takes the place of the weakest kept one if stronger.
+            uint32_t weakest = 0;
+            for (uint32_t s = 1; s < g.influence_count; ++s)
+              if (g.weights[s][base + v] < g.weights[weakest][base + v]) weakest = s;
+            if (w > 0) ++capped_influences;
+            if (w > g.weights[weakest][base + v]) {
+              g.joints[weakest][base + v] = uint16_t(j);
+              g.weights[weakest][base + v] = w;
+            }
           }
       }
       for (size_t v = 0; v < nv; ++v) {
@@ -421,6 +442,9 @@ bool read_mesh(const tinygltf::Model& model, int mesh_index, int skin_index, Imp
                     0.0f);
     }
   }
+  if (capped_influences > 0)
+    scene->warnings.push_back(label + ": " + std::to_string(capped_influences) +
+                              " influences past the eighth of their vertex; the eight strongest of each vertex kept");
   if (renormalized > 0)
     scene->warnings.push_back(label + ": " + std::to_string(renormalized) +
                               " vertices had weights that do not sum to one; renormalized");

@@ -5,12 +5,14 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <climits>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 namespace poselod {
@@ -86,38 +88,78 @@ std::string first_line(std::string s) {
   return nl == std::string::npos ? s : s.substr(0, nl);
 }
 
-}  // namespace
+// Deepest nesting of arrays and objects in a JSON text (strings skipped), stopping once past
+// `limit`. tinygltf converts "extras" and extensions recursively, so a deeply nested document
+// would overflow the stack: such files are refused before parsing.
+size_t json_depth(const unsigned char* p, size_t n, size_t limit) {
+  size_t depth = 0, deepest = 0;
+  bool in_string = false, escaped = false;
+  for (size_t i = 0; i < n && deepest <= limit; ++i) {
+    const unsigned char c = p[i];
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return deepest;
+}
 
-bool load_gltf(const std::string& path, tinygltf::Model* out, std::string* error, std::vector<std::string>* warnings) {
-  std::ifstream probe(path, std::ios::binary);
-  if (!probe) {
-    *error = path + ": cannot open file (" + std::strerror(errno) + ")";
+constexpr size_t kMaxJsonDepth = 256;
+
+// One tinygltf load from bytes (.glb when they start with "glTF", else JSON) with the project's
+// callbacks (external files only inside ctx.root, images kept encoded) and the checks every
+// loaded file gets.
+bool load_bytes(const unsigned char* data, size_t size, const std::string& name, FsContext& ctx,
+                const std::string& base_dir, tinygltf::Model* out, std::string* error, std::vector<std::string>* warnings) {
+  if (size > 0xffffffffu) {
+    *error = name + ": not a readable glTF file: larger than 4 GB";
     return false;
   }
-  char magic[4] = {};
-  probe.read(magic, 4);
-  const bool binary = probe.gcount() == 4 && std::memcmp(magic, "glTF", 4) == 0;
-  probe.close();
-
-  FsContext ctx;
-  const std::string file = canonical(path);
-  const size_t slash = file.rfind('/');
-  ctx.root = slash == std::string::npos ? std::string("/") : file.substr(0, slash + 1);
-
+  const bool binary = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
+  const unsigned char* json = data;
+  size_t json_size = size;
+  if (binary && size >= 8) {
+    uint32_t version = 0;
+    std::memcpy(&version, data + 4, 4);
+    if (version != 2) {
+      *error = name + ": not a readable glTF file: binary glTF version " + std::to_string(version) +
+               " (only version 2 is supported)";
+      return false;
+    }
+  }
+  if (binary) {  // the JSON chunk, when the header says where it is (else tinygltf reports the header)
+    uint32_t chunk = 0;
+    if (size >= 20) std::memcpy(&chunk, data + 12, 4);
+    json = data + std::min<size_t>(size, 20);
+    json_size = std::min<size_t>(chunk, size - std::min<size_t>(size, 20));
+  }
+  if (json_depth(json, json_size, kMaxJsonDepth) > kMaxJsonDepth) {
+    *error = name + ": not a readable glTF file: its JSON is nested more than " + std::to_string(kMaxJsonDepth) +
+             " levels deep";
+    return false;
+  }
   tinygltf::TinyGLTF loader;
   tinygltf::FsCallbacks fs{&fs_file_exists, &fs_expand, &fs_read, &fs_write, &ctx};
   loader.SetFsCallbacks(fs);
   loader.SetImageLoader(&keep_image_bytes, nullptr);
   std::string err, warn;
   tinygltf::Model model;
-  const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                         : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, data, unsigned(size), base_dir)
+                         : loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(data),
+                                                      unsigned(size), base_dir);
   if (!ctx.refused.empty()) {
-    *error = path + ": refers to '" + ctx.refused + "', which is outside the input file's folder";
+    *error = name + ": refers to '" + ctx.refused + "', which is outside the input file's folder";
     return false;
   }
   if (!ok) {
-    *error = path + ": not a readable glTF file: " + (err.empty() ? std::string("unknown error") : first_line(err));
+    *error = name + ": not a readable glTF file: " + (err.empty() ? std::string("unknown error") : first_line(err));
     return false;
   }
   if (warnings && !warn.empty()) {
@@ -128,7 +170,7 @@ bool load_gltf(const std::string& path, tinygltf::Model* out, std::string* error
   for (const std::vector<std::string>* list : {&model.extensionsRequired, &model.extensionsUsed}) {
     for (const std::string& ext : *list) {
       if (ext == "KHR_draco_mesh_compression" || ext == "EXT_meshopt_compression" || ext == "KHR_meshopt_compression") {
-        *error = path + ": uses " + ext + ", compressed geometry this tool cannot simplify (decompress it first, e.g. "
+        *error = name + ": uses " + ext + ", compressed geometry this tool cannot simplify (decompress it first, e.g. "
                                           "with gltf-transform or gltfpack without compression)";
         return false;
       }
@@ -136,6 +178,33 @@ bool load_gltf(const std::string& path, tinygltf::Model* out, std::string* error
   }
   *out = std::move(model);
   return true;
+}
+
+}  // namespace
+
+bool load_gltf(const std::string& path, tinygltf::Model* out, std::string* error, std::vector<std::string>* warnings) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    *error = path + ": cannot open file (" + std::strerror(errno) + ")";
+    return false;
+  }
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) {
+    *error = path + ": cannot read file (" + std::strerror(errno) + ")";
+    return false;
+  }
+  FsContext ctx;
+  const std::string file = canonical(path);
+  const size_t slash = file.rfind('/');
+  ctx.root = slash == std::string::npos ? std::string("/") : file.substr(0, slash + 1);
+  return load_bytes(bytes.data(), bytes.size(), path, ctx, ctx.root, out, error, warnings);
+}
+
+bool load_gltf_memory(const unsigned char* data, size_t size, const std::string& name, tinygltf::Model* out,
+                      std::string* error, std::vector<std::string>* warnings) {
+  FsContext ctx;  // no folder: every external resource is refused
+  ctx.root = std::string(1, '\0');
+  return load_bytes(data, size, name, ctx, "", out, error, warnings);
 }
 
 namespace {

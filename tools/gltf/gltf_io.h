@@ -21,6 +21,10 @@
 namespace poselod {
 
 bool load_gltf(const std::string& path, tinygltf::Model* out, std::string* error, std::vector<std::string>* warnings);
+// The same from bytes in memory (.glb when they start with "glTF", else JSON); `name` is used in
+// messages. Every external resource is refused (data URIs are fine).
+bool load_gltf_memory(const unsigned char* data, size_t size, const std::string& name, tinygltf::Model* out,
+                      std::string* error, std::vector<std::string>* warnings);
 bool save_gltf(const tinygltf::Model& model, const std::string& path, std::string* error);
 
 // Writes `bytes` to `path` through a temporary file in the same folder and a rename.

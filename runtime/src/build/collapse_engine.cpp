@@ -22,6 +22,10 @@ namespace {
 constexpr uint8_t kLevelFree = 0;     // interior point with a single wedge
 constexpr uint8_t kLevelFeature = 1;  // border or seam point: moves only along its feature
 constexpr uint8_t kLevelLocked = 2;   // never moves
+// Sweeps over all edges when the queue runs dry: the first, then one more each time collapses
+// became possible again (an edge whose link condition or flip check failed can pass after its
+// neighbourhood changed). Real meshes need a handful; the cap bounds adversarial ones.
+constexpr size_t kMaxSweeps = 64;
 
 void cross(const double a[3], const double b[3], const double c[3], double n[3]) {
   const double e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
@@ -799,11 +803,15 @@ void CollapseEngine::run(ProgressFn progress, void* progress_user) {
   const size_t span = start > target ? start - target : 1;
   size_t next_report = 0;
   bool stopped_by_error = false;
-  size_t collapses_since_build = 1;
+  size_t collapses_since_build = 1, sweeps = 0;
   std::vector<uint32_t> nbr;
+  // Bounded work: every pop removes an entry, every push follows a performed collapse (at most one
+  // per edge around the kept point) or a failed option (at most one per pop), and a new sweep over
+  // all edges needs a collapse since the last one and happens at most kMaxSweeps times.
   while (alive_triangle_count_ > target && !stopped_by_error) {
     if (heap_.empty()) {
-      if (collapses_since_build == 0) break;  // a full sweep found nothing valid
+      if (collapses_since_build == 0 || sweeps == kMaxSweeps) break;  // nothing valid left (or given up)
+      ++sweeps;
       collapses_since_build = 0;
       build_heap();
       if (heap_.empty()) break;
