@@ -1,19 +1,26 @@
 # SPDX-License-Identifier: MIT
-# Fuzzing PlodDecoder with libFuzzer. The fuzzer is always built by clang (the rest of the project
-# may use any compiler), with the address and undefined-behaviour sanitizers, straight from the
-# playback sources; the seed generator is an ordinary project program. Tests (label `fuzz`):
-#  - fuzz_plod_seeds writes the seed corpus (fixture plod_seeds);
-#  - fuzz_plod_decoder fuzzes a fresh copy of it for a bounded time and fails on any crash. It
-#    reports SKIPPED when no clang with the fuzzer runtime (libclang-rt-dev) was found, or when
-#    POSELOD_FUZZ_CLANGXX is set to OFF.
+# Fuzzing with libFuzzer. The fuzzers are always built by clang (the rest of the project may use
+# any compiler), with the address and undefined-behaviour sanitizers, straight from the sources
+# they exercise; the seed generators are ordinary project programs. Tests (label `fuzz`):
+#  - fuzz_plod_seeds / fuzz_gltf_seeds write the seed corpora (fixtures plod_seeds, gltf_seeds);
+#  - fuzz_plod_decoder (PlodDecoder, the playback library) and fuzz_gltf_import (tinygltf's parser
+#    and the project's whole import path) each fuzz a fresh copy of their corpus for a bounded time
+#    and fail on any crash. They report SKIPPED when no clang with the fuzzer runtime
+#    (libclang-rt-dev) was found, or when POSELOD_FUZZ_CLANGXX is set to OFF.
+#  POSELOD_FUZZ_SECONDS sets how long each runs in the suite (default 45).
 
 add_executable(make_plod_seeds make_plod_seeds.cpp)
 target_link_libraries(make_plod_seeds PRIVATE poselod_build poselod_procedural poselod_warnings)
+add_executable(make_gltf_seeds make_gltf_seeds.cpp)
+target_link_libraries(make_gltf_seeds PRIVATE poselod_gltf poselod_procedural poselod_warnings)
 
+set(POSELOD_FUZZ_SECONDS 45 CACHE STRING "Seconds each fuzzer runs in the test suite")
 set(fuzz_seeds ${CMAKE_CURRENT_BINARY_DIR}/seeds)
-set(fuzz_work ${CMAKE_CURRENT_BINARY_DIR}/work)
+set(gltf_seeds ${CMAKE_CURRENT_BINARY_DIR}/gltf_seeds)
 add_test(NAME fuzz_plod_seeds COMMAND make_plod_seeds ${fuzz_seeds})
 set_tests_properties(fuzz_plod_seeds PROPERTIES FIXTURES_SETUP plod_seeds LABELS fuzz)
+add_test(NAME fuzz_gltf_seeds COMMAND make_gltf_seeds ${gltf_seeds})
+set_tests_properties(fuzz_gltf_seeds PROPERTIES FIXTURES_SETUP gltf_seeds LABELS fuzz)
 
 find_program(POSELOD_FUZZ_CLANGXX NAMES clang++ clang++-19 clang++-18 clang++-17 clang++-16 clang++-15 clang++-14
   DOC "clang++ that builds the libFuzzer targets")
@@ -38,26 +45,53 @@ endif()
 
 if(fuzz_skip)
   message(STATUS "poselod fuzzing: not built, ${fuzz_skip}")
-  add_test(NAME fuzz_plod_decoder COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh --skip "${fuzz_skip}")
+  foreach(name fuzz_plod_decoder fuzz_gltf_import)
+    add_test(NAME ${name} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh --skip "${fuzz_skip}")
+  endforeach()
 else()
   message(STATUS "poselod fuzzing: built with ${POSELOD_FUZZ_CLANGXX}")
-  set(fuzzer ${CMAKE_BINARY_DIR}/bin/fuzz_plod_decoder)
-  # The whole playback library, built again with the fuzzer's instrumentation.
+  # The PlodDecoder fuzzer: the whole playback library, built again with the fuzzer's instrumentation.
+  set(plod_fuzzer ${CMAKE_BINARY_DIR}/bin/fuzz_plod_decoder)
   file(GLOB playback_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/src/playback/*.cpp)
-  set(fuzz_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_plod_decoder.cpp ${playback_sources})
-  file(GLOB fuzz_headers CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/include/poselod/base/*.h
-    ${CMAKE_SOURCE_DIR}/runtime/include/poselod/playback/*.h)
-  add_custom_command(OUTPUT ${fuzzer}
+  set(plod_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_plod_decoder.cpp ${playback_sources})
+  file(GLOB runtime_headers CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/include/poselod/*/*.h
+    ${CMAKE_SOURCE_DIR}/runtime/src/build/internal/*.h)
+  add_custom_command(OUTPUT ${plod_fuzzer}
     COMMAND ${POSELOD_FUZZ_CLANGXX} ${fuzz_flags} -DPOSELOD_ENABLE_ASSERTS=1 -I${CMAKE_SOURCE_DIR}/runtime/include
-      ${fuzz_sources} -o ${fuzzer}
-    DEPENDS ${fuzz_sources} ${fuzz_headers} ${CMAKE_CURRENT_LIST_FILE}
+      ${plod_sources} -o ${plod_fuzzer}
+    DEPENDS ${plod_sources} ${runtime_headers} ${CMAKE_CURRENT_LIST_FILE}
     COMMENT "Building the PlodDecoder fuzzer with ${POSELOD_FUZZ_CLANGXX}"
     VERBATIM)
-  add_custom_target(fuzz_plod_decoder_bin ALL DEPENDS ${fuzzer})
-  # Inputs that once crashed the fuzzer go to tests/fuzz/regressions/ (when there are any).
+  # The glTF import fuzzer: tinygltf's implementation, the glTF readers, the bake's memory
+  # estimate and the build library (meshes, skeletons, clips, welding), all instrumented.
+  set(gltf_fuzzer ${CMAKE_BINARY_DIR}/bin/fuzz_gltf_import)
+  file(GLOB base_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/src/base/*.cpp)
+  file(GLOB build_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/src/build/*.cpp)
+  set(gltf_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_gltf_import.cpp ${CMAKE_CURRENT_SOURCE_DIR}/tinygltf_impl.cpp
+    ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_accessors.cpp ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_import.cpp
+    ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_io.cpp ${CMAKE_SOURCE_DIR}/tools/bake/memory_budget.cpp
+    ${base_sources} ${build_sources} ${playback_sources})
+  file(GLOB tool_headers CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/gltf/*.h ${CMAKE_SOURCE_DIR}/tools/bake/*.h)
+  add_custom_command(OUTPUT ${gltf_fuzzer}
+    COMMAND ${POSELOD_FUZZ_CLANGXX} ${fuzz_flags} -DPOSELOD_ENABLE_ASSERTS=1 -I${CMAKE_SOURCE_DIR}/runtime/include
+      -I${CMAKE_SOURCE_DIR}/runtime/src/build -I${CMAKE_SOURCE_DIR}/tools -Wno-pass-failed
+      -DTINYGLTF_NO_STB_IMAGE -DTINYGLTF_NO_STB_IMAGE_WRITE ${gltf_sources} -ltbb
+      -o ${gltf_fuzzer}
+    DEPENDS ${gltf_sources} ${runtime_headers} ${tool_headers} ${CMAKE_CURRENT_LIST_FILE}
+    COMMENT "Building the glTF import fuzzer with ${POSELOD_FUZZ_CLANGXX}"
+    VERBATIM)
+  add_custom_target(fuzzers ALL DEPENDS ${plod_fuzzer} ${gltf_fuzzer})
+  # Inputs that once crashed a fuzzer go to tests/fuzz/regressions/<fuzzer>/ and stay in its corpus.
   add_test(NAME fuzz_plod_decoder
-    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${fuzzer} ${fuzz_work} ${fuzz_seeds}
-      ${CMAKE_CURRENT_SOURCE_DIR}/regressions -- -max_total_time=45 -rss_limit_mb=2048 -timeout=10)
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${plod_fuzzer} ${CMAKE_CURRENT_BINARY_DIR}/work_plod ${fuzz_seeds}
+      ${CMAKE_CURRENT_SOURCE_DIR}/regressions ${CMAKE_CURRENT_SOURCE_DIR}/regressions/plod
+      -- -max_total_time=${POSELOD_FUZZ_SECONDS} -rss_limit_mb=2048 -timeout=10)
+  add_test(NAME fuzz_gltf_import
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${gltf_fuzzer} ${CMAKE_CURRENT_BINARY_DIR}/work_gltf ${gltf_seeds}
+      ${CMAKE_CURRENT_SOURCE_DIR}/regressions/gltf
+      -- -max_total_time=${POSELOD_FUZZ_SECONDS} -rss_limit_mb=2048 -timeout=10 -max_len=131072)
 endif()
 set_tests_properties(fuzz_plod_decoder PROPERTIES FIXTURES_REQUIRED plod_seeds LABELS fuzz SKIP_RETURN_CODE 77
-  TIMEOUT 180)
+  TIMEOUT 300)
+set_tests_properties(fuzz_gltf_import PROPERTIES FIXTURES_REQUIRED gltf_seeds LABELS fuzz SKIP_RETURN_CODE 77
+  TIMEOUT 300)
