@@ -269,9 +269,17 @@ const std::vector<Case>& cases() {
          idx.pop_back();
          set_indices(g, idx);
        })},
+      {"image refers to a missing buffer view", "bufferView \"77\" not found",
+       edited([](Glb& g) { g.doc["images"] = json::array({{{"bufferView", 77}, {"mimeType", "image/png"}}}); })},
+      {"image buffer view whose offset + length wraps around 2^64", "runs past the end of its buffer",
+       edited([](Glb& g) {
+         g.doc["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", ~uint64_t(0) - 15}, {"byteLength", 32}});
+         g.doc["images"] = json::array({{{"bufferView", g.doc["bufferViews"].size() - 1}, {"mimeType", "image/png"}}});
+       })},
       // --- primitive modes
       {"points", "no triangles", edited([](Glb& g) { prim(g)["mode"] = 0; })},
       {"lines", "no triangles", edited([](Glb& g) { prim(g)["mode"] = 1; })},
+      {"line loop", "no triangles", edited([](Glb& g) { prim(g)["mode"] = 2; })},
       {"line strip", "no triangles", edited([](Glb& g) { prim(g)["mode"] = 3; })},
       {"unknown mode", "mode 9, which glTF does not define", edited([](Glb& g) { prim(g)["mode"] = 9; })},
       {"triangle strip", nullptr, edited([](Glb& g) { prim(g)["mode"] = 5; })},

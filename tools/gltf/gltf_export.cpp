@@ -272,7 +272,24 @@ bool pack_buffers(tinygltf::Model* model, const std::vector<unsigned char>& appe
       use_view(a.sparse.values.bufferView);
     }
   }
-  for (const tinygltf::Image& img : model->images) use_view(img.bufferView);
+  for (size_t i = 0; i < model->images.size(); ++i) {
+    const int v = model->images[i].bufferView;
+    if (v >= int(model->bufferViews.size())) {
+      *error = "image " + std::to_string(i) + " refers to buffer view " + std::to_string(v) + ", which does not exist";
+      return false;
+    }
+    use_view(v);
+  }
+  for (size_t i = 0; i < model->accessors.size(); ++i) {
+    if (!used_accessor[i]) continue;
+    const tinygltf::Accessor& a = model->accessors[i];
+    for (int v : {a.bufferView, a.sparse.isSparse ? a.sparse.indices.bufferView : -1,
+                  a.sparse.isSparse ? a.sparse.values.bufferView : -1})
+      if (v >= int(model->bufferViews.size())) {
+        *error = "accessor " + std::to_string(i) + " refers to buffer view " + std::to_string(v) + ", which does not exist";
+        return false;
+      }
+  }
 
   // New single buffer: kept input views, then the appended bytes.
   std::vector<unsigned char> data;
@@ -286,7 +303,8 @@ bool pack_buffers(tinygltf::Model* model, const std::vector<unsigned char>& appe
       appended_views.push_back(views.size());
     } else {
       if (v.buffer < 0 || size_t(v.buffer) >= model->buffers.size() ||
-          v.byteOffset + v.byteLength > model->buffers[size_t(v.buffer)].data.size()) {
+          v.byteOffset > model->buffers[size_t(v.buffer)].data.size() ||
+          v.byteLength > model->buffers[size_t(v.buffer)].data.size() - v.byteOffset) {
         *error = "buffer view " + std::to_string(i) + " runs past the end of its buffer";
         return false;
       }
