@@ -60,12 +60,16 @@ bool fs_write(std::string* err, const std::string&, const std::vector<unsigned c
   return false;
 }
 
-// Keeps the encoded image bytes as they are.
+// Keeps the encoded image bytes as they are (URI and data-URI images). An image in a buffer view
+// stays there: its bytes are not touched, because tinygltf passes a pointer computed from the
+// view's offset and length without checking them against the buffer (a view whose offset + length
+// wraps around points outside it); the exporter checks every view it copies.
 bool keep_image_bytes(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
                       const unsigned char* bytes, int size, void*) {
-  image->image.assign(bytes, bytes + size);
-  image->as_is = true;
   image->width = image->height = image->component = image->bits = image->pixel_type = -1;
+  image->as_is = true;
+  if (image->bufferView >= 0) return true;
+  image->image.assign(bytes, bytes + size);
   return true;
 }
 

@@ -68,9 +68,9 @@ ProgressiveMeshData build_progressive_mesh(const CollapseLog& log, const std::ve
   d.vertex_joints.resize(size_t(d.vertex_count) * slots);
   d.vertex_weights.resize(size_t(d.vertex_count) * slots);
   for (size_t i = 0; i < log.base_wedge.size(); ++i) {
-    std::copy_n(&log.base_floats[i * stride], stride, &d.vertex_floats[i * stride]);
-    std::copy_n(&log.base_joints[i * slots], slots, &d.vertex_joints[i * slots]);
-    std::copy_n(&log.base_weights[i * slots], slots, &d.vertex_weights[i * slots]);
+    std::copy_n(log.base_floats.data() + i * stride, stride, d.vertex_floats.data() + i * stride);
+    std::copy_n(log.base_joints.data() + i * slots, slots, d.vertex_joints.data() + i * slots);
+    std::copy_n(log.base_weights.data() + i * slots, slots, d.vertex_weights.data() + i * slots);
   }
 
   // Splits: collapse k reversed is split s = collapses - 1 - k.
@@ -86,9 +86,9 @@ ProgressiveMeshData build_progressive_mesh(const CollapseLog& log, const std::ve
     const size_t k = collapses - 1 - s;
     for (uint32_t i = log.removed_offsets[k]; i < log.removed_offsets[k + 1]; ++i) {
       const uint32_t v = id(log.removed_wedge[i]);
-      std::copy_n(&log.removed_floats[size_t(i) * stride], stride, &d.vertex_floats[size_t(v) * stride]);
-      std::copy_n(&log.removed_joints[size_t(i) * slots], slots, &d.vertex_joints[size_t(v) * slots]);
-      std::copy_n(&log.removed_weights[size_t(i) * slots], slots, &d.vertex_weights[size_t(v) * slots]);
+      std::copy_n(log.removed_floats.data() + size_t(i) * stride, stride, d.vertex_floats.data() + size_t(v) * stride);
+      std::copy_n(log.removed_joints.data() + size_t(i) * slots, slots, d.vertex_joints.data() + size_t(v) * slots);
+      std::copy_n(log.removed_weights.data() + size_t(i) * slots, slots, d.vertex_weights.data() + size_t(v) * slots);
       d.vertex_parent.push_back(id(log.removed_parent[i]));
     }
     for (uint32_t i = log.killed_offsets[k]; i < log.killed_offsets[k + 1]; ++i) {
@@ -102,18 +102,18 @@ ProgressiveMeshData build_progressive_mesh(const CollapseLog& log, const std::ve
     }
     for (uint32_t i = log.update_offsets[k]; i < log.update_offsets[k + 1]; ++i) {
       d.update_vertex.push_back(id(log.update_wedge[i]));
-      d.update_coarse_floats.insert(d.update_coarse_floats.end(), &log.update_coarse_floats[size_t(i) * stride],
-                                    &log.update_coarse_floats[size_t(i) * stride] + stride);
-      d.update_fine_floats.insert(d.update_fine_floats.end(), &log.update_fine_floats[size_t(i) * stride],
-                                  &log.update_fine_floats[size_t(i) * stride] + stride);
-      d.update_coarse_joints.insert(d.update_coarse_joints.end(), &log.update_coarse_joints[size_t(i) * slots],
-                                    &log.update_coarse_joints[size_t(i) * slots] + slots);
-      d.update_fine_joints.insert(d.update_fine_joints.end(), &log.update_fine_joints[size_t(i) * slots],
-                                  &log.update_fine_joints[size_t(i) * slots] + slots);
-      d.update_coarse_weights.insert(d.update_coarse_weights.end(), &log.update_coarse_weights[size_t(i) * slots],
-                                     &log.update_coarse_weights[size_t(i) * slots] + slots);
-      d.update_fine_weights.insert(d.update_fine_weights.end(), &log.update_fine_weights[size_t(i) * slots],
-                                   &log.update_fine_weights[size_t(i) * slots] + slots);
+      d.update_coarse_floats.insert(d.update_coarse_floats.end(), log.update_coarse_floats.data() + size_t(i) * stride,
+                                    log.update_coarse_floats.data() + size_t(i) * stride + stride);
+      d.update_fine_floats.insert(d.update_fine_floats.end(), log.update_fine_floats.data() + size_t(i) * stride,
+                                  log.update_fine_floats.data() + size_t(i) * stride + stride);
+      d.update_coarse_joints.insert(d.update_coarse_joints.end(), log.update_coarse_joints.data() + size_t(i) * slots,
+                                    log.update_coarse_joints.data() + size_t(i) * slots + slots);
+      d.update_fine_joints.insert(d.update_fine_joints.end(), log.update_fine_joints.data() + size_t(i) * slots,
+                                  log.update_fine_joints.data() + size_t(i) * slots + slots);
+      d.update_coarse_weights.insert(d.update_coarse_weights.end(), log.update_coarse_weights.data() + size_t(i) * slots,
+                                     log.update_coarse_weights.data() + size_t(i) * slots + slots);
+      d.update_fine_weights.insert(d.update_fine_weights.end(), log.update_fine_weights.data() + size_t(i) * slots,
+                                   log.update_fine_weights.data() + size_t(i) * slots + slots);
     }
     d.split_vertex_offsets.push_back(uint32_t(d.vertex_parent.size()));
     d.split_triangle_offsets.push_back(uint32_t(d.added_triangle_slots.size()));
