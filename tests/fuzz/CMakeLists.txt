@@ -3,8 +3,8 @@
 # any compiler), with the address and undefined-behaviour sanitizers, straight from the sources
 # they exercise; the seed generators are ordinary project programs. Tests (label `fuzz`):
 #  - fuzz_plod_seeds / fuzz_gltf_seeds write the seed corpora (fixtures plod_seeds, gltf_seeds);
-#  - fuzz_plod_decoder (PlodDecoder, the playback library) and fuzz_gltf_import (tinygltf's parser
-#    and the project's whole import path) each fuzz a fresh copy of their corpus for a bounded time
+#  - fuzz_plod_decoder (PlodDecoder, the playback library) and fuzz_gltf_import (tinygltf's parser,
+#    the project's whole import path and the export of what it imported) each fuzz a fresh copy of their corpus for a bounded time
 #    and fail on any crash. They report SKIPPED when no clang with the fuzzer runtime
 #    (libclang-rt-dev) was found, or when POSELOD_FUZZ_CLANGXX is set to OFF.
 #  POSELOD_FUZZ_SECONDS sets how long each runs in the suite (default 45).
@@ -69,6 +69,7 @@ else()
   file(GLOB build_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/src/build/*.cpp)
   set(gltf_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_gltf_import.cpp ${CMAKE_CURRENT_SOURCE_DIR}/tinygltf_impl.cpp
     ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_accessors.cpp ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_import.cpp
+    ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_export.cpp
     ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_io.cpp ${CMAKE_SOURCE_DIR}/tools/bake/memory_budget.cpp
     ${base_sources} ${build_sources} ${playback_sources})
   file(GLOB tool_headers CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/gltf/*.h ${CMAKE_SOURCE_DIR}/tools/bake/*.h)
