@@ -35,7 +35,8 @@ if(POSELOD_ASSERTS)
   add_compile_definitions(POSELOD_ENABLE_ASSERTS=1)
 endif()
 if(POSELOD_SANITIZE)
-  add_compile_options(-fsanitize=${POSELOD_SANITIZE} -fno-omit-frame-pointer)
+  # Every report is fatal, so a sanitizer finding fails the test that triggered it.
+  add_compile_options(-fsanitize=${POSELOD_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=${POSELOD_SANITIZE})
 endif()
 
