@@ -9,7 +9,8 @@ target_link_libraries(poselod_test_support PUBLIC Catch2::Catch2 poselod_build p
 target_compile_definitions(poselod_test_support PUBLIC
   POSELOD_BIN="$<TARGET_FILE:poselod>"
   POSELOD_SHARED_MODELS="${CMAKE_SOURCE_DIR}/../shared/models"
-  POSELOD_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp")
+  POSELOD_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp"
+  POSELOD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 add_executable(poselod_tests_build
   build/test_influences.cpp
@@ -33,6 +34,7 @@ add_executable(poselod_tests_tools
   tools/test_bake.cpp
   tools/test_batch.cpp
   tools/test_gltf_import.cpp
+  tools/test_gltf_validator.cpp
   tools/test_gltf_roundtrip.cpp
   tools/test_level_errors.cpp
   tools/test_measure.cpp
