@@ -393,6 +393,18 @@ const std::vector<Case>& cases() {
          const float t = 1e6f;
          std::memcpy(&g.bin[element_at(g, in, 0, 4)], &t, 4);
        })},
+      {"unused animation sampler with a missing accessor (found by the fuzzer)", "refers to accessor 999, which does not exist",
+       edited([](Glb& g) {
+         json sampler = g.doc["animations"][0]["samplers"][0];
+         sampler["output"] = 999;
+         g.doc["animations"][0]["samplers"].push_back(sampler);  // no channel uses it
+       })},
+      {"morph target with a missing accessor", "refers to accessor 998, which does not exist",
+       edited([](Glb& g) {
+         g.doc["meshes"][0]["primitives"].push_back(prim(g));
+         g.doc["meshes"][0]["primitives"].back()["mode"] = 0;  // points: kept as they are
+         g.doc["meshes"][0]["primitives"].back()["targets"] = json::array({{{"POSITION", 998}}});
+       })},
       {"animation channel targets a missing node", "targets node 999, which does not exist",
        edited([](Glb& g) { g.doc["animations"][0]["channels"][0]["target"]["node"] = 999; })},
       // --- hierarchy depth

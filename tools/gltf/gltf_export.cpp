@@ -234,29 +234,44 @@ bool pack_buffers(tinygltf::Model* model, const std::vector<unsigned char>& appe
     if (!extension_is_safe(ext))
       warnings->push_back("extension " + ext + " is kept as it is; if it refers to accessors or buffer views by index, "
                                                 "check the output");
-  // Referenced accessors.
+  // Referenced accessors. Parts of the file the import did not read (morph targets, unused
+  // samplers, other meshes' primitives, instancing) can refer to accessors that do not exist:
+  // that is an error here, before any index is remapped.
   std::vector<uint8_t> used_accessor(model->accessors.size(), 0);
-  auto use_accessor = [&](int a) {
-    if (a >= 0 && size_t(a) < used_accessor.size()) used_accessor[size_t(a)] = 1;
+  std::string bad_reference;
+  auto use_accessor = [&](int a, const std::string& where) {
+    if (a >= 0 && size_t(a) < used_accessor.size())
+      used_accessor[size_t(a)] = 1;
+    else if (a >= 0 && bad_reference.empty())
+      bad_reference = where + " refers to accessor " + std::to_string(a) + ", which does not exist";
   };
-  for (const tinygltf::Mesh& m : model->meshes)
-    for (const tinygltf::Primitive& p : m.primitives) {
-      for (const auto& kv : p.attributes) use_accessor(kv.second);
+  for (size_t mi = 0; mi < model->meshes.size(); ++mi)
+    for (size_t pi = 0; pi < model->meshes[mi].primitives.size(); ++pi) {
+      const tinygltf::Primitive& p = model->meshes[mi].primitives[pi];
+      const std::string where = "mesh " + std::to_string(mi) + " primitive " + std::to_string(pi);
+      for (const auto& kv : p.attributes) use_accessor(kv.second, where + " " + kv.first);
       for (const auto& t : p.targets)
-        for (const auto& kv : t) use_accessor(kv.second);
-      use_accessor(p.indices);
+        for (const auto& kv : t) use_accessor(kv.second, where + " morph target " + kv.first);
+      use_accessor(p.indices, where + " indices");
     }
-  for (const tinygltf::Skin& s : model->skins) use_accessor(s.inverseBindMatrices);
-  for (const tinygltf::Animation& a : model->animations)
-    for (const tinygltf::AnimationSampler& s : a.samplers) {
-      use_accessor(s.input);
-      use_accessor(s.output);
+  for (size_t i = 0; i < model->skins.size(); ++i)
+    use_accessor(model->skins[i].inverseBindMatrices, "skin " + std::to_string(i));
+  for (size_t i = 0; i < model->animations.size(); ++i)
+    for (const tinygltf::AnimationSampler& s : model->animations[i].samplers) {
+      use_accessor(s.input, "animation " + std::to_string(i));
+      use_accessor(s.output, "animation " + std::to_string(i));
     }
-  for (const tinygltf::Node& n : model->nodes) {
+  for (size_t i = 0; i < model->nodes.size(); ++i) {
+    const tinygltf::Node& n = model->nodes[i];
     auto it = n.extensions.find("EXT_mesh_gpu_instancing");
     if (it == n.extensions.end() || !it->second.Has("attributes")) continue;
     const tinygltf::Value& attrs = it->second.Get("attributes");
-    for (const std::string& key : attrs.Keys()) use_accessor(attrs.Get(key).GetNumberAsInt());
+    for (const std::string& key : attrs.Keys())
+      use_accessor(attrs.Get(key).GetNumberAsInt(), "node " + std::to_string(i) + " EXT_mesh_gpu_instancing");
+  }
+  if (!bad_reference.empty()) {
+    *error = bad_reference;
+    return false;
   }
   // Referenced buffer views.
   std::vector<uint8_t> used_view(model->bufferViews.size(), 0);
@@ -342,7 +357,7 @@ bool pack_buffers(tinygltf::Model* model, const std::vector<unsigned char>& appe
     accessors.push_back(std::move(a));
   }
   auto remap_accessor = [&](int& a) {
-    if (a >= 0) a = acc_remap[size_t(a)];
+    if (a >= 0) a = size_t(a) < acc_remap.size() ? acc_remap[size_t(a)] : -1;
   };
   for (tinygltf::Mesh& m : model->meshes)
     for (tinygltf::Primitive& p : m.primitives) {
