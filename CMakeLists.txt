@@ -44,6 +44,7 @@ message(STATUS "poselod ${PROJECT_VERSION}: build type ${CMAKE_BUILD_TYPE}, seri
                "werror=${POSELOD_WERROR}, asserts=${POSELOD_ASSERTS}, sanitize='${POSELOD_SANITIZE}', tests=${POSELOD_BUILD_TESTS}, "
                "bench=${POSELOD_BUILD_BENCH}")
 
+include(GNUInstallDirs)
 add_subdirectory(runtime)
 add_subdirectory(tools)
 if(POSELOD_BUILD_TESTS)

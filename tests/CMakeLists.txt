@@ -69,3 +69,14 @@ add_subdirectory(fuzz)
 add_test(NAME example_play_stream COMMAND play_stream ${CMAKE_CURRENT_BINARY_DIR}/fuzz/seeds/two_legs.plod 4096)
 set_tests_properties(example_play_stream PROPERTIES FIXTURES_REQUIRED plod_seeds
   PASS_REGULAR_EXPRESSION "refined to [0-9]+ of [0-9]+ splits.*distance +1.0: [0-9]+ splits")
+
+# An engine-side project built against the installed package (cmake --install, find_package);
+# not in sanitizer builds, whose libraries need the sanitizer runtime in the consumer too.
+if(NOT POSELOD_SANITIZE)
+add_test(NAME consumer_project
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer.sh ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/consumer
+    ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_SOURCE_DIR}/runtime/examples/play_stream.cpp
+    ${CMAKE_CURRENT_BINARY_DIR}/fuzz/seeds/two_legs.plod)
+set_tests_properties(consumer_project PROPERTIES FIXTURES_REQUIRED plod_seeds TIMEOUT 600
+  PASS_REGULAR_EXPRESSION "the playback build needs no oneTBB")
+endif()

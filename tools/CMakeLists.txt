@@ -59,3 +59,4 @@ target_link_libraries(poselod_commands PUBLIC poselod_bake poselod_measure posel
 add_executable(poselod bake/main.cpp)
 target_compile_definitions(poselod PRIVATE POSELOD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(poselod PRIVATE poselod_commands poselod_warnings)
+install(TARGETS poselod RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

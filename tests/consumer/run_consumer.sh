@@ -1,0 +1,34 @@
+#!/bin/sh
+# SPDX-License-Identifier: MIT
+# Installs a poselod build tree into a fresh prefix and builds tests/consumer against it: once with
+# the whole package (poselod::runtime), once with the playback component alone and oneTBB hidden
+# from find_package; runs what it built and checks the playback program links no TBB.
+#
+#   run_consumer.sh <poselod build dir> <work dir> <consumer source dir> <example .cpp> <stream.plod>
+set -eu
+build=$1
+work=$2
+src=$3
+example=$4
+stream=$5
+rm -rf "$work"
+mkdir -p "$work"
+prefix=$work/prefix
+cmake --install "$build" --prefix "$prefix" > "$work/install.log"
+test -f "$prefix/include/poselod/playback/progressive_mesh.h"
+test -f "$prefix/lib/cmake/poselod/poselodConfig.cmake" || test -f "$prefix/lib64/cmake/poselod/poselodConfig.cmake"
+
+cmake -S "$src" -B "$work/full" -DCMAKE_PREFIX_PATH="$prefix" -DPOSELOD_EXAMPLE="$example" > "$work/full.log"
+cmake --build "$work/full" -j 2 >> "$work/full.log"
+"$work/full/simplify_grid"
+"$work/full/play_stream" "$stream" 4096 | tail -n 2
+
+cmake -S "$src" -B "$work/playback" -DCMAKE_PREFIX_PATH="$prefix" -DPOSELOD_EXAMPLE="$example" -DPLAYBACK_ONLY=ON \
+  -DCMAKE_DISABLE_FIND_PACKAGE_TBB=ON --no-warn-unused-cli > "$work/playback.log"
+cmake --build "$work/playback" -j 2 >> "$work/playback.log"
+"$work/playback/play_stream" "$stream" 4096 | tail -n 1
+if ldd "$work/playback/play_stream" | grep -q -i tbb; then
+  echo "FAILED: the playback-only program links oneTBB"
+  exit 1
+fi
+echo "consumer: installed package found, both builds ran; the playback build needs no oneTBB"
