@@ -8,7 +8,7 @@ add_library(poselod_gltf STATIC
   gltf/gltf_import.cpp
   gltf/gltf_io.cpp)
 target_include_directories(poselod_gltf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(poselod_gltf PUBLIC poselod_build TinyGLTF::TinyGLTF PRIVATE poselod_warnings)
+target_link_libraries(poselod_gltf PUBLIC poselod_build TinyGLTF::TinyGLTF PRIVATE nlohmann_json::nlohmann_json poselod_warnings)
 
 add_library(poselod_procedural STATIC
   procedural/procedural_gltf.cpp

@@ -407,6 +407,16 @@ const std::vector<Case>& cases() {
        })},
       {"animation channel targets a missing node", "targets node 999, which does not exist",
        edited([](Glb& g) { g.doc["animations"][0]["channels"][0]["target"]["node"] = 999; })},
+      {"empty node, scene, material and sampler (found by the fuzzer: written back as null)", nullptr,
+       edited([](Glb& g) {
+         g.doc["nodes"].push_back(json::object());
+         g.doc["nodes"].push_back({{"nAme", "typo"}});  // unknown properties only
+         g.doc["scenes"][0]["nodes"].push_back(g.doc["nodes"].size() - 2);
+         g.doc["scenes"][0]["nodes"].push_back(g.doc["nodes"].size() - 1);
+         g.doc["scenes"].push_back(json::object());
+         g.doc["materials"].push_back(json::object());
+         g.doc["samplers"] = json::array({json::object()});
+       })},
       // --- hierarchy depth
       {"node hierarchy 100000 deep", nullptr,
        edited([](Glb& g) {

@@ -15,6 +15,8 @@
 #include <iterator>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 namespace poselod {
 namespace {
 
@@ -283,6 +285,38 @@ bool StagedFiles::commit(std::string* error) {
   return true;
 }
 
+namespace {
+
+// tinygltf writes an object that has no property it knows (a node or a scene written as {}, which
+// glTF allows) as null, which no reader accepts, tinygltf included. Puts {} back in the top-level
+// arrays; false when there was nothing to mend (the text is then left as it was).
+bool mend_null_objects(std::string* json_text, int indent) {
+  if (json_text->find("null") == std::string::npos) return false;
+  nlohmann::json doc = nlohmann::json::parse(*json_text, nullptr, false);
+  if (!doc.is_object()) return false;
+  bool mended = false;
+  for (auto& item : doc.items()) {
+    if (!item.value().is_array()) continue;
+    for (nlohmann::json& element : item.value())
+      if (element.is_null()) {
+        element = nlohmann::json::object();
+        mended = true;
+      }
+  }
+  if (mended) *json_text = doc.dump(indent);
+  return mended;
+}
+
+uint32_t read_u32(const std::string& s, size_t at) {
+  uint32_t v = 0;
+  std::memcpy(&v, s.data() + at, 4);
+  return v;
+}
+
+void append_u32(std::string* s, uint32_t v) { s->append(reinterpret_cast<const char*>(&v), 4); }
+
+}  // namespace
+
 bool serialize_gltf(const tinygltf::Model& model, const std::string& path, std::string* out, std::string* error) {
   tinygltf::TinyGLTF writer;
   writer.SetImageWriter(&no_image_write, nullptr);
@@ -293,6 +327,24 @@ bool serialize_gltf(const tinygltf::Model& model, const std::string& path, std::
     return false;
   }
   *out = stream.str();
+  if (json) {
+    mend_null_objects(out, 2);
+  } else if (out->size() >= 20 && out->compare(16, 4, "JSON") == 0 && read_u32(*out, 12) <= out->size() - 20) {
+    // .glb: mend the JSON chunk, then frame it again (padded with spaces to 4 bytes).
+    const uint32_t json_size = read_u32(*out, 12);
+    std::string text = out->substr(20, json_size);
+    if (mend_null_objects(&text, -1)) {
+      while (text.size() % 4) text += ' ';
+      const std::string rest = out->substr(20 + json_size);
+      std::string glb = out->substr(0, 8);
+      append_u32(&glb, uint32_t(12 + 8 + text.size() + rest.size()));
+      append_u32(&glb, uint32_t(text.size()));
+      glb += "JSON";
+      glb += text;
+      glb += rest;
+      *out = std::move(glb);
+    }
+  }
   return true;
 }
 
