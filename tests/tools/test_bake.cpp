@@ -170,7 +170,8 @@ TEST_CASE("The command line explains itself and rejects bad usage", "[tools][cli
   CHECK(test::run_poselod({"bake", "--help"}, &output) == 0);
   for (const char* option : {"--ratio", "--triangles", "--max-error", "--method", "--placement", "--poses", "--seed",
                              "--sampler", "--pose-source", "--clips", "--pose-config", "--influences",
-                             "--pose-flip-check", "--threads", "--report", "--quiet"})
+                             "--pose-flip-check", "--threads", "--report", "--quiet", "--max-memory", "--batch", "--stream",
+                             "--lods", "-si"})
     CHECK(output.find(option) != std::string::npos);
   CHECK(test::run_poselod({"--version"}, &output) == 0);
   CHECK(output.find("poselod ") == 0);
@@ -180,4 +181,14 @@ TEST_CASE("The command line explains itself and rejects bad usage", "[tools][cli
   CHECK(test::run_poselod({"bake", "in.glb", "-o", "x.glb", "--method", "magic"}, &output) == 2);
   CHECK(test::run_poselod({"bake", "in.glb", "-o", "x.glb", "--frobnicate"}, &output) == 2);
   CHECK(test::run_poselod({"frobnicate"}, &output) == 2);
+  CHECK(test::run_poselod({"bake", "-i", "in.glb", "-o", "x.glb", "-si", "1.5"}, &output) == 2);
+  CHECK(output.find("-si needs a number in (0, 1]") != std::string::npos);
+
+  // gltfpack's -i and -si mean the same as the input argument and --ratio.
+  const std::string dir = test::temp_dir("cli_aliases");
+  const std::string in = test::write_figure(dir, 24);
+  REQUIRE(test::run_poselod({"bake", in, "-o", dir + "/a.glb", "--ratio", "0.2", "--method", "static", "--quiet"}, &output) == 0);
+  REQUIRE(test::run_poselod({"bake", "-i", in, "-o", dir + "/b.glb", "-si", "0.2", "--method", "static", "--quiet"}, &output) ==
+          0);
+  CHECK(test::read_file(dir + "/a.glb") == test::read_file(dir + "/b.glb"));
 }

@@ -14,11 +14,11 @@ namespace poselod {
 namespace {
 
 const char* kBakeHelp =
-    "usage: poselod bake IN.glb -o OUT.glb [options]\n"
+    "usage: poselod bake IN.glb -o OUT.glb [options]      (or -i IN.glb, as gltfpack)\n"
     "       poselod bake --batch LIST.txt|DIR -o OUTDIR [options]\n"
     "\n"
     "target (per mesh; the first limit reached stops):\n"
-    "  --ratio R              keep R of the triangles, 0 < R <= 1                 [0.5]\n"
+    "  --ratio R, -si R       keep R of the triangles, 0 < R <= 1                 [0.5]\n"
     "  --triangles N          keep about N triangles in the whole file (overrides --ratio)\n"
     "  --max-error E          stop before a collapse whose error exceeds E (model units)  [none]\n"
     "method:\n"
@@ -83,15 +83,19 @@ int parse_bake(ArgReader& args, BakeOptions* o) {
       return -1;
     } else if (arg == "-o" || arg == "--output") {
       if (!need(&o->output)) return usage_error(arg + " needs a file name");
-    } else if (arg == "--ratio") {
+    } else if (arg == "-i" || arg == "--input") {  // gltfpack's -i
+      std::string in;
+      if (!need(&in)) return usage_error(arg + " needs a file name");
+      positional.push_back(in);
+    } else if (arg == "--ratio" || arg == "-si") {  // gltf-transform simplify --ratio, gltfpack -si
       if (!need(&v) || !parse_double(v, &o->ratio) || !(o->ratio > 0 && o->ratio <= 1))
-        return usage_error("--ratio needs a number in (0, 1]");
+        return usage_error(arg + " needs a number in (0, 1]");
     } else if (arg == "--triangles") {
       if (!need(&v) || !parse_size(v, &o->triangles) || o->triangles == 0)
         return usage_error("--triangles needs a positive integer");
     } else if (arg == "--max-error") {
       if (!need(&v) || !parse_double(v, &o->max_error) || !(o->max_error >= 0))
-        return usage_error("--max-error needs a non-negative number");
+        return usage_error(arg + " needs a non-negative number");
     } else if (arg == "--method") {
       if (!need(&v)) return usage_error("--method needs pose, static or dsd");
       if (v == "pose")
