@@ -54,6 +54,20 @@ TEST_CASE("bake writes a skinned, animated glTF with the skeleton kept", "[tools
   for (const char* phase : {"load", "pose_sampling", "weld", "quadrics", "collapse", "progressive", "level_errors", "stream_encode", "write"}) CHECK(r["seconds"][phase] >= 0);
   CHECK(r["meshes"][0]["reached_target"] == true);
   CHECK(output.find("poses:") != std::string::npos);  // progress on stderr
+  // --json: the same report on standard output, parseable, with nothing else there.
+  {
+    const std::string cmd = std::string("'") + POSELOD_BIN + "' bake '" + in + "' -o '" + dir + "/j.glb' --ratio 0.1 --json 2>/dev/null";
+    FILE* pipe = popen(cmd.c_str(), "r");
+    REQUIRE(pipe);
+    std::string text;
+    char buf[4096];
+    for (size_t n; (n = fread(buf, 1, sizeof(buf), pipe)) > 0;) text.append(buf, n);
+    CHECK(pclose(pipe) == 0);
+    const nlohmann::json jr = nlohmann::json::parse(text);
+    CHECK(jr["triangles"]["after"] == r["triangles"]["after"]);
+    CHECK(jr["memory"]["estimated_peak_bytes"] > 0);
+    CHECK(test::read_file(dir + "/j.glb") == test::read_file(dir + "/out.glb"));
+  }
   // --quiet prints nothing on success.
   REQUIRE(test::run_poselod({"bake", in, "-o", dir + "/q.glb", "--ratio", "0.2", "--quiet"}, &output) == 0);
   CHECK(output.empty());

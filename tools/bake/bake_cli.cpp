@@ -62,7 +62,8 @@ const char* kBakeHelp =
     "  --threads N            worker threads, 0 = all                             [0]\n"
     "  --max-memory SIZE      refuse, before allocating, a bake estimated to need more memory\n"
     "                         (bytes, or with K, M, G: 512M, 4G)      [90% of physical memory]\n"
-    "  --report FILE.json     write counts, timings and settings as JSON\n"
+    "  --report FILE.json     write counts, timings and settings as JSON (- for standard output)\n"
+    "  --json                 the same report on standard output (progress stays on stderr)\n"
     "  --quiet                no progress or warnings on stderr\n"
     "batch:\n"
     "  --batch LIST.txt|DIR   bake every file named in LIST.txt (one per line, # comments) or\n"
@@ -215,7 +216,9 @@ int parse_bake(ArgReader& args, BakeOptions* o) {
     } else if (arg == "--batch") {
       if (!need(&o->batch) || o->batch.empty()) return usage_error("--batch needs a list file or a folder");
     } else if (arg == "--report") {
-      if (!need(&o->report)) return usage_error("--report needs a file name");
+      if (!need(&o->report) || o->report.empty()) return usage_error("--report needs a file name (- for standard output)");
+    } else if (arg == "--json") {
+      o->report = "-";
     } else if (arg == "--quiet" || arg == "-q") {
       o->quiet = true;
     } else if (arg.rfind("-", 0) == 0 && arg.size() > 1) {
@@ -225,6 +228,7 @@ int parse_bake(ArgReader& args, BakeOptions* o) {
     }
   }
   if (!o->batch.empty()) {
+    if (o->report == "-") return usage_error("--json and --report - are for one file; in batch mode --report names a folder");
     if (!positional.empty()) return usage_error("--batch takes its inputs from the list or folder, not from the command line");
     if (o->output.empty()) return usage_error("--batch needs an output folder (-o OUTDIR)");
     return 0;

@@ -278,6 +278,7 @@ int run_bake(const BakeOptions& options, std::string* failure) {
     out_vertices += r.stats.output_vertex_count;
   }
 
+  std::string report_text;
   if (!options.report.empty()) {
     nlohmann::json j;
     j["input"] = options.input;
@@ -351,9 +352,11 @@ int run_bake(const BakeOptions& options, std::string* failure) {
     if (!options.stream.empty()) j["stream"] = {{"path", options.stream}, {"bytes", stream_bytes}};
     if (!options.lods.empty())
       j["lod_selection"] = {{"pixels", options.lod_pixels}, {"viewport_height", options.lod_viewport}};
-    if (!files.stage(options.report, j.dump(2) + "\n", &error)) return fail(error);
+    report_text = j.dump(2) + "\n";
+    if (options.report != "-" && !files.stage(options.report, report_text, &error)) return fail(error);
   }
   if (!files.commit(&error)) return fail(error);
+  if (options.report == "-") std::fwrite(report_text.data(), 1, report_text.size(), stdout);  // --json
 
   for (const std::string& w : warnings) progress.message("warning: " + w);
   char summary[256];
