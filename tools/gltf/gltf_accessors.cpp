@@ -252,7 +252,9 @@ int AccessorWriter::add_floats(tinygltf::Model* model, const std::vector<float>&
   bytes_.resize(offset + count * size_t(nc) * size_t(cs));
   unsigned char* p = bytes_.data() + offset;
   for (size_t i = 0; i < data.size(); ++i) {
-    const float v = data[i];
+    // Values are clamped to the component type's range (non-finite ones written as 0), so every
+    // conversion below is defined.
+    const float v = std::isfinite(data[i]) ? data[i] : 0.0f;
     switch (component_type) {
       case TINYGLTF_COMPONENT_TYPE_FLOAT: std::memcpy(p + i * 4, &v, 4); break;
       case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: {
@@ -278,7 +280,7 @@ int AccessorWriter::add_floats(tinygltf::Model* model, const std::vector<float>&
         break;
       }
       case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
-        const uint32_t u = uint32_t(std::max(0.0, std::round(double(v))));
+        const uint32_t u = uint32_t(std::min(std::max(0.0, std::round(double(v))), 4294967295.0));
         std::memcpy(p + i * 4, &u, 4);
         break;
       }
