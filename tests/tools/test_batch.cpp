@@ -3,7 +3,11 @@
 // whether all succeeded; and the --max-memory limit that refuses a bake before allocating.
 #include <catch2/catch.hpp>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <csignal>
 #include <cstdlib>
 
 #include "gltf/gltf_io.h"
@@ -149,4 +153,31 @@ TEST_CASE("A bake killed halfway leaves the previous outputs untouched", "[tools
   CHECK(status != 0);  // killed (the bake takes several seconds)
   CHECK(test::read_file(dir + "/out.glb") == "previous glb");
   CHECK(test::read_file(dir + "/out.plod") == "previous plod");
+}
+
+TEST_CASE("A bake interrupted while its outputs are staged leaves no temporary files", "[tools][output-safety]") {
+  const std::string dir = test::temp_dir("interrupted_staging");
+  test::write_file(dir + "/out.glb", "previous glb");
+  for (int sig : {SIGTERM, SIGINT, SIGHUP}) {
+    CAPTURE(sig);
+    const pid_t child = fork();
+    REQUIRE(child >= 0);
+    if (child == 0) {  // as `poselod bake` does, then the signal arrives between stage() and commit()
+      remove_temporaries_on_signals();
+      StagedFiles files;
+      std::string error;
+      if (!files.stage(dir + "/out.glb", std::string(100000, 'g'), &error) ||
+          !files.stage(dir + "/out.plod", std::string(50000, 'p'), &error))
+        _exit(3);
+      std::raise(sig);
+      _exit(4);  // not reached: the handler ends the process by the signal
+    }
+    int status = 0;
+    REQUIRE(waitpid(child, &status, 0) == child);
+    CHECK(WIFSIGNALED(status));
+    CHECK(WTERMSIG(status) == sig);
+    CHECK(test::read_file(dir + "/out.glb") == "previous glb");
+    const std::vector<std::string> left = test::list_dir(dir);
+    CHECK(left == std::vector<std::string>{"out.glb"});
+  }
 }

@@ -13,6 +13,7 @@
 #include "bake_command.h"
 #include "cli_args.h"
 #include "demo_command.h"
+#include "gltf/gltf_io.h"
 #include "inspect/inspect_command.h"
 #include "measure/measure_command.h"
 #include "preview/preview_command.h"
@@ -57,6 +58,7 @@ int run(int argc, char** argv);
 // Exceptions end the run with a one-line error and exit code 1, never an abort: outputs are
 // staged, so an unfinished bake leaves nothing behind (StagedFiles removes its temporary files).
 int main(int argc, char** argv) {
+  poselod::remove_temporaries_on_signals();  // an interrupted bake leaves no temporary files
   try {
     return poselod::run(argc, argv);
   } catch (const std::bad_alloc&) {

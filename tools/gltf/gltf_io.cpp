@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <csignal>
 #include <climits>
 #include <cstdio>
 #include <cstdlib>
@@ -215,6 +216,34 @@ bool load_gltf_memory(const unsigned char* data, size_t size, const std::string&
 
 namespace {
 
+// Temporary files of outputs being written or staged, for the signal handler to remove. Fixed
+// storage and plain flags: the handler may only use async-signal-safe calls (unlink).
+constexpr int kMaxPending = 64;
+char g_pending[kMaxPending][PATH_MAX];
+volatile sig_atomic_t g_pending_used[kMaxPending];
+
+void remember_temporary(const char* name) {
+  if (std::strlen(name) >= PATH_MAX) return;
+  for (int i = 0; i < kMaxPending; ++i)
+    if (!g_pending_used[i]) {
+      std::strcpy(g_pending[i], name);
+      g_pending_used[i] = 1;
+      return;
+    }
+}
+
+void forget_temporary(const char* name) {
+  for (int i = 0; i < kMaxPending; ++i)
+    if (g_pending_used[i] && std::strcmp(g_pending[i], name) == 0) g_pending_used[i] = 0;
+}
+
+extern "C" void remove_temporaries_and_reraise(int sig) {
+  for (int i = 0; i < kMaxPending; ++i)
+    if (g_pending_used[i]) ::unlink(g_pending[i]);
+  std::signal(sig, SIG_DFL);
+  std::raise(sig);
+}
+
 // Writes `bytes` to a new flushed temporary file next to `path`; its name in `out_temp`.
 bool write_temporary(const std::string& path, const char* data, size_t size, std::string* out_temp, std::string* error) {
   const size_t slash = path.rfind('/');
@@ -228,6 +257,7 @@ bool write_temporary(const std::string& path, const char* data, size_t size, std
     *error = path + ": cannot create a temporary file in '" + dir + "' (" + std::strerror(errno) + ")";
     return false;
   }
+  remember_temporary(name.data());
   size_t done = 0;
   while (done < size) {
     const ssize_t n = ::write(fd, data + done, size - done);
@@ -236,6 +266,7 @@ bool write_temporary(const std::string& path, const char* data, size_t size, std
       *error = path + ": write failed (" + std::strerror(errno) + ")";
       ::close(fd);
       ::unlink(name.data());
+      forget_temporary(name.data());
       return false;
     }
     done += size_t(n);
@@ -244,6 +275,7 @@ bool write_temporary(const std::string& path, const char* data, size_t size, std
     *error = path + ": cannot flush the output (" + std::strerror(errno) + ")";
     ::close(fd);
     ::unlink(name.data());
+    forget_temporary(name.data());
     return false;
   }
   ::close(fd);
@@ -258,8 +290,20 @@ bool write_file_atomic(const std::string& path, const std::string& bytes, std::s
   return files.stage(path, bytes, error) && files.commit(error);
 }
 
+void remove_temporaries_on_signals() {
+  for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction action = {};
+    action.sa_handler = &remove_temporaries_and_reraise;
+    sigemptyset(&action.sa_mask);
+    ::sigaction(sig, &action, nullptr);
+  }
+}
+
 StagedFiles::~StagedFiles() {
-  for (const auto& f : staged_) ::unlink(f.first.c_str());
+  for (const auto& f : staged_) {
+    ::unlink(f.first.c_str());
+    forget_temporary(f.first.c_str());
+  }
 }
 
 bool StagedFiles::stage(const std::string& path, const std::string& bytes, std::string* error) {
@@ -280,6 +324,7 @@ bool StagedFiles::commit(std::string* error) {
       *error = f.second + ": cannot rename the temporary file into place (" + std::strerror(errno) + ")";
       return false;  // the rest are removed by the destructor
     }
+    forget_temporary(f.first.c_str());
     staged_.erase(staged_.begin());
   }
   return true;

@@ -38,6 +38,11 @@ bool serialize_gltf(const tinygltf::Model& model, const std::string& path, std::
 // rename does not fail short of a vanished folder; if one does, the ones before it stay). Files staged but
 // not committed (an error, or the object destroyed first) are removed, leaving any previous
 // outputs untouched.
+// Installs handlers for SIGINT, SIGTERM and SIGHUP that remove the temporary files of outputs
+// being written or staged (by any StagedFiles or write_file_atomic), then end the process by the
+// same signal. Call once, early in main; previous outputs are untouched either way.
+void remove_temporaries_on_signals();
+
 class StagedFiles {
  public:
   StagedFiles() = default;
