@@ -231,15 +231,8 @@ std::vector<std::string> list_dir(const std::string& dir) {
   return names;
 }
 
-int run_poselod(const std::vector<std::string>& args, std::string* output) {
-  std::string cmd = std::string("'") + POSELOD_BIN + "'";
-  for (const std::string& a : args) {
-    std::string q = "'";
-    for (char c : a) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-    cmd += " " + q + "'";
-  }
-  cmd += " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
+int run_shell(const std::string& command, std::string* output) {
+  FILE* pipe = popen(command.c_str(), "r");
   if (!pipe) return -1;
   std::string out;
   char buf[4096];
@@ -248,6 +241,16 @@ int run_poselod(const std::vector<std::string>& args, std::string* output) {
   const int status = pclose(pipe);
   if (output) *output = out;
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+int run_poselod(const std::vector<std::string>& args, std::string* output) {
+  std::string cmd = std::string("'") + POSELOD_BIN + "'";
+  for (const std::string& a : args) {
+    std::string q = "'";
+    for (char c : a) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    cmd += " " + q + "'";
+  }
+  return run_shell(cmd + " 2>&1", output);
 }
 
 std::string shared_models() {

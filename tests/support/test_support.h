@@ -51,6 +51,10 @@ void write_file(const std::string& path, const std::string& bytes);
 // Files in a folder (names only).
 std::vector<std::string> list_dir(const std::string& dir);
 
+// Runs a shell command; returns its exit code (-1 if it was killed by a signal) and puts what it
+// wrote on stdout in `output`.
+int run_shell(const std::string& command, std::string* output);
+
 // Runs the poselod binary with `args` (shell-quoted here); returns the exit code and puts
 // stdout+stderr in `output`.
 int run_poselod(const std::vector<std::string>& args, std::string* output);

@@ -56,13 +56,10 @@ TEST_CASE("bake writes a skinned, animated glTF with the skeleton kept", "[tools
   CHECK(output.find("poses:") != std::string::npos);  // progress on stderr
   // --json: the same report on standard output, parseable, with nothing else there.
   {
-    const std::string cmd = std::string("'") + POSELOD_BIN + "' bake '" + in + "' -o '" + dir + "/j.glb' --ratio 0.1 --json 2>/dev/null";
-    FILE* pipe = popen(cmd.c_str(), "r");
-    REQUIRE(pipe);
     std::string text;
-    char buf[4096];
-    for (size_t n; (n = fread(buf, 1, sizeof(buf), pipe)) > 0;) text.append(buf, n);
-    CHECK(pclose(pipe) == 0);
+    CHECK(test::run_shell(std::string("'") + POSELOD_BIN + "' bake '" + in + "' -o '" + dir +
+                              "/j.glb' --ratio 0.1 --json 2>/dev/null",
+                          &text) == 0);
     const nlohmann::json jr = nlohmann::json::parse(text);
     CHECK(jr["triangles"]["after"] == r["triangles"]["after"]);
     CHECK(jr["memory"]["estimated_peak_bytes"] > 0);

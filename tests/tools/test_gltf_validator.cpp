@@ -5,7 +5,6 @@
 // Skips with a message when node or the validator package is missing.
 #include <catch2/catch.hpp>
 
-#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -23,19 +22,11 @@ const std::string kValidatorDir = POSELOD_SOURCE_DIR "/tests/validator";
 int validate(const std::vector<std::string>& files, std::string* output) {
   std::string cmd = "node '" + kValidatorDir + "/validate.mjs'";
   for (const std::string& f : files) cmd += " '" + f + "'";
-  cmd += " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return -1;
-  output->clear();
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), pipe)) > 0) output->append(buf, n);
-  const int status = pclose(pipe);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return test::run_shell(cmd + " 2>&1", output);
 }
 
 bool validator_missing(std::string* why) {
-  if (std::system("node --version > /dev/null 2>&1") != 0) {
+  if (test::run_shell("node --version 2>/dev/null", nullptr) != 0) {
     *why = "node is not installed";
     return true;
   }

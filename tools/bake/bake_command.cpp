@@ -65,6 +65,35 @@ double bounding_radius(const SkinnedMesh& m) {
   return 0.5 * std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
 }
 
+// The bake's estimated peak (memory_budget.h): the loaded file and scene, every mesh's result kept
+// until the outputs are written, the largest single mesh's working set (its index in `largest`),
+// and the writing of the outputs.
+uint64_t estimated_peak_bytes(const ImportedScene& scene, const BakeOptions& options, size_t pose_count,
+                              uint64_t loaded_bytes, size_t* largest) {
+  uint64_t kept = 2 * loaded_bytes, working = 0;
+  *largest = 0;
+  for (size_t i = 0; i < scene.meshes.size(); ++i) {
+    const SkinnedMesh& g = scene.meshes[i].geometry;
+    const bool skinned = scene.meshes[i].skin >= 0;
+    BakeShape shape;
+    shape.triangles = g.triangle_count();
+    shape.vertices = g.vertex_count();
+    shape.influence_slots = skinned ? g.influence_count : 0;
+    shape.quadric_slices = skinned && options.method == Method::kDsd ? std::max<size_t>(1, pose_count) : 1;
+    for (const VertexAttribute& a : g.attributes) shape.float_stride += a.component_count;
+    shape.progressive = !options.stream.empty() || !options.lods.empty();
+    for (double r : options.lods) shape.lod_fraction += r;
+    kept += bake_result_bytes(shape, options.ratio);
+    const uint64_t w = bake_working_bytes(shape);
+    if (w > working) working = w, *largest = i;
+  }
+  // Writing: the output's buffer, its serialized bytes and their staged copy, each about the
+  // input's data scaled by what is written (the kept level, or the original and every LOD).
+  double written = options.lods.empty() ? std::max(0.1, options.ratio) : 1.0;
+  for (double r : options.lods) written += r;
+  return kept + uint64_t(3.0 * written * double(loaded_bytes)) + working;
+}
+
 }  // namespace
 
 int run_bake(const BakeOptions& options, std::string* failure) {
@@ -108,42 +137,15 @@ int run_bake(const BakeOptions& options, std::string* failure) {
   }
   const auto t_posed = Clock::now();
 
-  // The bake's estimated peak: the loaded file and scene, every mesh's result kept until the
-  // outputs are written, and the largest single mesh's working set.
   const bool progressive = !options.stream.empty() || !options.lods.empty();
-  uint64_t estimated_bytes = 0;
-  {
-    uint64_t kept = 2 * loaded_bytes, working = 0;
-    size_t largest = 0;
-    for (size_t i = 0; i < scene.meshes.size(); ++i) {
-      const SkinnedMesh& g = scene.meshes[i].geometry;
-      BakeShape shape;
-      shape.triangles = g.triangle_count();
-      shape.vertices = g.vertex_count();
-      const bool skinned = scene.meshes[i].skin >= 0;
-      shape.influence_slots = skinned ? g.influence_count : 0;
-      shape.poses = skinned ? poses.poses.pose_count : 0;
-      shape.quadric_slices = skinned && options.method == Method::kDsd ? std::max<size_t>(1, shape.poses) : 1;
-      for (const VertexAttribute& a : g.attributes) shape.float_stride += a.component_count;
-      shape.progressive = progressive;
-      for (double r : options.lods) shape.lod_fraction += r;
-      kept += bake_result_bytes(shape, options.ratio);
-      const uint64_t w = bake_working_bytes(shape);
-      if (w > working) working = w, largest = i;
-    }
-    // Writing: the output's buffer, its serialized bytes and their staged copy, each about the
-    // input's data scaled by what is written (the kept level, or the original and every LOD).
-    double written = options.lods.empty() ? std::max(0.1, options.ratio) : 1.0;
-    for (double r : options.lods) written += r;
-    kept += uint64_t(3.0 * written * double(loaded_bytes));
-    estimated_bytes = kept + working;
-    if (const uint64_t need = estimated_bytes; need > memory_limit) {
-      const SkinnedMesh& g = scene.meshes[largest].geometry;
-      return fail(options.input + ": the bake would need about " + format_bytes(need) + " (largest mesh '" +
-                  model.meshes[size_t(scene.meshes[largest].mesh)].name + "', " + std::to_string(g.triangle_count()) +
-                  " triangles), more than the memory limit of " + format_bytes(memory_limit) +
-                  " (--max-memory; --method pose or fewer --poses need less)");
-    }
+  size_t largest = 0;
+  const uint64_t estimated_bytes = estimated_peak_bytes(scene, options, poses.poses.pose_count, loaded_bytes, &largest);
+  if (estimated_bytes > memory_limit) {
+    const SkinnedMesh& g = scene.meshes[largest].geometry;
+    return fail(options.input + ": the bake would need about " + format_bytes(estimated_bytes) + " (largest mesh '" +
+                model.meshes[size_t(scene.meshes[largest].mesh)].name + "', " + std::to_string(g.triangle_count()) +
+                " triangles), more than the memory limit of " + format_bytes(memory_limit) +
+                " (--max-memory; --method pose or fewer --poses need less)");
   }
 
   // Simplify each mesh.
@@ -216,10 +218,13 @@ int run_bake(const BakeOptions& options, std::string* failure) {
         return fail(options.input + ": mesh '" + rep.name + "': " + error);
       rep.radius = bounding_radius(src.geometry);
       double previous = kMaxCoverage;
-      for (LodReport& lod : rep.lods) {
+      std::vector<uint32_t> lod_splits;
+      for (const LodReport& lod : rep.lods) lod_splits.push_back(lod.splits);
+      lod_meshes[i] = level_meshes(chains[i], lod_splits, false);  // one playback for all levels
+      for (size_t k = 0; k < rep.lods.size(); ++k) {
+        LodReport& lod = rep.lods[k];
         lod.error = error_for_splits(tables[i], lod.splits);
-        lod_meshes[i].push_back(level_mesh(chains[i], lod.splits));
-        lod.triangles = uint32_t(lod_meshes[i].back().triangle_count());
+        lod.triangles = uint32_t(lod_meshes[i][k].triangle_count());
         // The finer level is drawn down to the coverage at which this one's error projects to
         // lod_pixels (above 1: good enough even with the character larger than the screen).
         const double c = lod.error > 0

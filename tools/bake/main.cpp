@@ -44,34 +44,6 @@ const char* kMainHelp =
     "\n"
     "exit codes: 0 success, 1 bad input or failed run, 2 bad usage\n";
 
-}  // namespace
-}  // namespace poselod
-
-namespace poselod {
-namespace {
-
-int run(int argc, char** argv);
-
-}  // namespace
-}  // namespace poselod
-
-// Exceptions end the run with a one-line error and exit code 1, never an abort: outputs are
-// staged, so an unfinished bake leaves nothing behind (StagedFiles removes its temporary files).
-int main(int argc, char** argv) {
-  poselod::remove_temporaries_on_signals();  // an interrupted bake leaves no temporary files
-  try {
-    return poselod::run(argc, argv);
-  } catch (const std::bad_alloc&) {
-    std::fputs("poselod: error: out of memory (see --max-memory; --method pose or fewer --poses need less)\n", stderr);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "poselod: error: internal error: %s\n", e.what());
-  }
-  return 1;
-}
-
-namespace poselod {
-namespace {
-
 int run(int argc, char** argv) {
   if (argc < 2) {
     std::fputs(kMainHelp, stderr);
@@ -114,3 +86,17 @@ int run(int argc, char** argv) {
 
 }  // namespace
 }  // namespace poselod
+
+// Exceptions end the run with a one-line error and exit code 1, never an abort: outputs are
+// staged, so an unfinished bake leaves nothing behind (StagedFiles removes its temporary files).
+int main(int argc, char** argv) {
+  poselod::remove_temporaries_on_signals();  // an interrupted bake leaves no temporary files
+  try {
+    return poselod::run(argc, argv);
+  } catch (const std::bad_alloc&) {
+    std::fputs("poselod: error: out of memory (see --max-memory; --method pose or fewer --poses need less)\n", stderr);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "poselod: error: internal error: %s\n", e.what());
+  }
+  return 1;
+}

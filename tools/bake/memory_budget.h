@@ -40,7 +40,6 @@ struct BakeShape {
   size_t triangles = 0, vertices = 0;
   uint32_t influence_slots = 0;   // 0 for a static mesh
   size_t quadric_slices = 1;      // poses for the dsd method, else 1
-  size_t poses = 0;               // sampled poses (skinning matrices, pose quadric accumulation)
   uint32_t float_stride = 3;      // floats per vertex: position and the other attributes
   bool progressive = false;       // --stream or --lods: collapse log, progressive mesh, level errors
   double lod_fraction = 0;        // --lods: the sum of the LOD ratios

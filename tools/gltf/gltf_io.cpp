@@ -95,6 +95,13 @@ std::string first_line(std::string s) {
   return nl == std::string::npos ? s : s.substr(0, nl);
 }
 
+// A little-endian 32-bit field of a .glb header.
+uint32_t u32_at(const unsigned char* p, size_t at) {
+  uint32_t v = 0;
+  std::memcpy(&v, p + at, 4);
+  return v;
+}
+
 // Deepest nesting of arrays and objects in a JSON text (strings skipped), stopping once past
 // `limit`. tinygltf converts "extras" and extensions recursively, so a deeply nested document
 // would overflow the stack: such files are refused before parsing.
@@ -132,20 +139,15 @@ bool load_bytes(const unsigned char* data, size_t size, const std::string& name,
   const bool binary = size >= 4 && std::memcmp(data, "glTF", 4) == 0;
   const unsigned char* json = data;
   size_t json_size = size;
-  if (binary && size >= 8) {
-    uint32_t version = 0;
-    std::memcpy(&version, data + 4, 4);
-    if (version != 2) {
-      *error = name + ": not a readable glTF file: binary glTF version " + std::to_string(version) +
+  if (binary) {
+    if (size >= 8 && u32_at(data, 4) != 2) {
+      *error = name + ": not a readable glTF file: binary glTF version " + std::to_string(u32_at(data, 4)) +
                " (only version 2 is supported)";
       return false;
     }
-  }
-  if (binary) {  // the JSON chunk, when the header says where it is (else tinygltf reports the header)
-    uint32_t chunk = 0;
-    if (size >= 20) std::memcpy(&chunk, data + 12, 4);
+    // The JSON chunk, as far as the header says and the bytes go (tinygltf reports bad framing).
     json = data + std::min<size_t>(size, 20);
-    json_size = std::min<size_t>(chunk, size - std::min<size_t>(size, 20));
+    json_size = size >= 20 ? std::min<size_t>(u32_at(data, 12), size - 20) : 0;
   }
   if (json_depth(json, json_size, kMaxJsonDepth) > kMaxJsonDepth) {
     *error = name + ": not a readable glTF file: its JSON is nested more than " + std::to_string(kMaxJsonDepth) +
@@ -352,11 +354,7 @@ bool mend_null_objects(std::string* json_text, int indent) {
   return mended;
 }
 
-uint32_t read_u32(const std::string& s, size_t at) {
-  uint32_t v = 0;
-  std::memcpy(&v, s.data() + at, 4);
-  return v;
-}
+const unsigned char* bytes_of(const std::string& s) { return reinterpret_cast<const unsigned char*>(s.data()); }
 
 void append_u32(std::string* s, uint32_t v) { s->append(reinterpret_cast<const char*>(&v), 4); }
 
@@ -374,9 +372,9 @@ bool serialize_gltf(const tinygltf::Model& model, const std::string& path, std::
   *out = stream.str();
   if (json) {
     mend_null_objects(out, 2);
-  } else if (out->size() >= 20 && out->compare(16, 4, "JSON") == 0 && read_u32(*out, 12) <= out->size() - 20) {
+  } else if (out->size() >= 20 && out->compare(16, 4, "JSON") == 0 && u32_at(bytes_of(*out), 12) <= out->size() - 20) {
     // .glb: mend the JSON chunk, then frame it again (padded with spaces to 4 bytes).
-    const uint32_t json_size = read_u32(*out, 12);
+    const uint32_t json_size = u32_at(bytes_of(*out), 12);
     std::string text = out->substr(20, json_size);
     if (mend_null_objects(&text, -1)) {
       while (text.size() % 4) text += ' ';

@@ -8,6 +8,16 @@
 
 namespace poselod {
 
+namespace {
+
+// Appends record `i` of `src` (records of `n` values each) to `dst`.
+template <class T>
+void append(std::vector<T>* dst, const std::vector<T>& src, size_t i, size_t n) {
+  dst->insert(dst->end(), src.data() + i * n, src.data() + (i + 1) * n);
+}
+
+}  // namespace
+
 ProgressiveMeshData build_progressive_mesh(const CollapseLog& log, const std::vector<VertexAttribute>& layout,
                                            uint32_t joint_count) {
   ProgressiveMeshData d;
@@ -102,18 +112,12 @@ ProgressiveMeshData build_progressive_mesh(const CollapseLog& log, const std::ve
     }
     for (uint32_t i = log.update_offsets[k]; i < log.update_offsets[k + 1]; ++i) {
       d.update_vertex.push_back(id(log.update_wedge[i]));
-      d.update_coarse_floats.insert(d.update_coarse_floats.end(), log.update_coarse_floats.data() + size_t(i) * stride,
-                                    log.update_coarse_floats.data() + size_t(i) * stride + stride);
-      d.update_fine_floats.insert(d.update_fine_floats.end(), log.update_fine_floats.data() + size_t(i) * stride,
-                                  log.update_fine_floats.data() + size_t(i) * stride + stride);
-      d.update_coarse_joints.insert(d.update_coarse_joints.end(), log.update_coarse_joints.data() + size_t(i) * slots,
-                                    log.update_coarse_joints.data() + size_t(i) * slots + slots);
-      d.update_fine_joints.insert(d.update_fine_joints.end(), log.update_fine_joints.data() + size_t(i) * slots,
-                                  log.update_fine_joints.data() + size_t(i) * slots + slots);
-      d.update_coarse_weights.insert(d.update_coarse_weights.end(), log.update_coarse_weights.data() + size_t(i) * slots,
-                                     log.update_coarse_weights.data() + size_t(i) * slots + slots);
-      d.update_fine_weights.insert(d.update_fine_weights.end(), log.update_fine_weights.data() + size_t(i) * slots,
-                                   log.update_fine_weights.data() + size_t(i) * slots + slots);
+      append(&d.update_coarse_floats, log.update_coarse_floats, i, stride);
+      append(&d.update_fine_floats, log.update_fine_floats, i, stride);
+      append(&d.update_coarse_joints, log.update_coarse_joints, i, slots);
+      append(&d.update_fine_joints, log.update_fine_joints, i, slots);
+      append(&d.update_coarse_weights, log.update_coarse_weights, i, slots);
+      append(&d.update_fine_weights, log.update_fine_weights, i, slots);
     }
     d.split_vertex_offsets.push_back(uint32_t(d.vertex_parent.size()));
     d.split_triangle_offsets.push_back(uint32_t(d.added_triangle_slots.size()));
@@ -139,16 +143,17 @@ SkinnedMesh current_level(const ProgressiveMeshData& data, const ProgressivePlay
     m.y[v] = b.floats[size_t(v) * stride + 1];
     m.z[v] = b.floats[size_t(v) * stride + 2];
   }
-  uint32_t offset = 3;
-  for (const VertexAttribute& l : data.layout) {
-    if (geometry_only) break;
-    VertexAttribute a = l;
-    a.values.resize(size_t(nv) * a.component_count);
-    for (uint32_t v = 0; v < nv; ++v)
-      for (uint32_t c = 0; c < a.component_count; ++c)
-        a.values[size_t(v) * a.component_count + c] = b.floats[size_t(v) * stride + offset + c];
-    offset += a.component_count;
-    m.attributes.push_back(std::move(a));
+  if (!geometry_only) {
+    uint32_t offset = 3;
+    for (const VertexAttribute& l : data.layout) {
+      VertexAttribute a = l;
+      a.values.resize(size_t(nv) * a.component_count);
+      for (uint32_t v = 0; v < nv; ++v)
+        for (uint32_t c = 0; c < a.component_count; ++c)
+          a.values[size_t(v) * a.component_count + c] = b.floats[size_t(v) * stride + offset + c];
+      offset += a.component_count;
+      m.attributes.push_back(std::move(a));
+    }
   }
   m.influence_count = slots;
   m.joint_count = data.joint_count;
