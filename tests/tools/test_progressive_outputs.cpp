@@ -110,6 +110,12 @@ TEST_CASE("bake --lods writes a glTF LOD chain linked with MSFT_lod", "[tools][b
     CHECK(double(lods[k]["min_screen_coverage"]) ==
           b.nodes[size_t(mesh_node)].extras.Get("MSFT_screencoverage").Get(int(k)).GetNumberAsDouble());
   }
+  // Each level's measured error is also in the file, next to the coverages (0 for the full mesh).
+  const tinygltf::Value& errors = b.nodes[size_t(mesh_node)].extras.Get("poselod_lod_errors");
+  REQUIRE(errors.ArrayLen() == 5);
+  for (size_t k = 0; k < 5; ++k) CHECK(errors.Get(int(k)).GetNumberAsDouble() == double(lods[k]["error"]));
+  CHECK(errors.Get(0).GetNumberAsDouble() == 0.0);
+  CHECK(errors.Get(4).GetNumberAsDouble() > 0.0);
 }
 
 TEST_CASE("bake --stream writes a .plod that decodes to the bake's progressive mesh", "[tools][bake][stream]") {

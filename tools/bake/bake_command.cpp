@@ -155,6 +155,7 @@ int run_bake(const BakeOptions& options, std::string* failure) {
   std::vector<std::vector<SkinnedMesh>> lod_meshes(scene.meshes.size());
   std::vector<std::vector<LevelError>> tables(scene.meshes.size());  // measured level errors, per mesh
   std::vector<std::vector<double>> coverages(scene.meshes.size());   // MSFT_screencoverage, per mesh
+  std::vector<std::vector<double>> lod_errors(scene.meshes.size());  // poselod_lod_errors, per mesh
   std::vector<MeshReport> reports;
   double seconds_weld = 0, seconds_quadrics = 0, seconds_collapse = 0, seconds_progressive = 0, seconds_levels = 0;
   for (size_t i = 0; i < scene.meshes.size(); ++i) {
@@ -232,6 +233,8 @@ int run_bake(const BakeOptions& options, std::string* failure) {
                              : kMaxCoverage;
         previous = std::min(previous, std::min(kMaxCoverage, c));
         coverages[i].push_back(previous);
+        if (k == 0) lod_errors[i].push_back(0.0);
+        lod_errors[i].push_back(lod.error);
       }
       if (!rep.lods.empty()) coverages[i].push_back(0.0);
       seconds_levels += seconds(t_levels, Clock::now());
@@ -255,7 +258,7 @@ int run_bake(const BakeOptions& options, std::string* failure) {
   if (options.lods.empty()) {
     if (!export_scene(model, scene, simplified, &out, &error, &warnings)) return fail(options.input + ": " + error);
   } else {
-    if (!export_lod_chain(model, scene, lod_meshes, coverages, &out, &error, &warnings))
+    if (!export_lod_chain(model, scene, lod_meshes, coverages, lod_errors, &out, &error, &warnings))
       return fail(options.input + ": " + error);
   }
   StagedFiles files;

@@ -444,8 +444,9 @@ bool export_scene(const tinygltf::Model& input, const ImportedScene& scene, cons
 
 bool export_lod_chain(const tinygltf::Model& input, const ImportedScene& scene,
                       const std::vector<std::vector<SkinnedMesh>>& lods, const std::vector<std::vector<double>>& coverage,
-                      tinygltf::Model* out, std::string* error, std::vector<std::string>* warnings) {
-  if (lods.size() != scene.meshes.size() || coverage.size() != scene.meshes.size()) {
+                      const std::vector<std::vector<double>>& errors, tinygltf::Model* out, std::string* error,
+                      std::vector<std::string>* warnings) {
+  if (lods.size() != scene.meshes.size() || coverage.size() != scene.meshes.size() || errors.size() != scene.meshes.size()) {
     *error = "internal error: one LOD list per imported mesh expected";
     return false;
   }
@@ -456,8 +457,8 @@ bool export_lod_chain(const tinygltf::Model& input, const ImportedScene& scene,
   for (size_t i = 0; i < scene.meshes.size(); ++i) {
     const MeshSource& src = scene.meshes[i];
     if (lods[i].empty()) continue;
-    if (coverage[i].size() != lods[i].size() + 1) {
-      *error = "internal error: one screen coverage per level expected";
+    if (coverage[i].size() != lods[i].size() + 1 || errors[i].size() != lods[i].size() + 1) {
+      *error = "internal error: one screen coverage and one error per level expected";
       return false;
     }
     std::vector<int> lod_meshes;
@@ -471,6 +472,8 @@ bool export_lod_chain(const tinygltf::Model& input, const ImportedScene& scene,
     }
     tinygltf::Value::Array cover;
     for (double c : coverage[i]) cover.push_back(tinygltf::Value(c));
+    tinygltf::Value::Array level_errors;
+    for (double e : errors[i]) level_errors.push_back(tinygltf::Value(e));
     // Every node of the default scene that instances the mesh gets its chain of detached LOD nodes
     // (outside the hierarchy, so loaders without MSFT_lod draw only the full mesh).
     for (size_t n = 0; n < input_nodes; ++n) {
@@ -498,9 +501,10 @@ bool export_lod_chain(const tinygltf::Model& input, const ImportedScene& scene,
         tinygltf::Value::Object extras = base.extras.IsObject() ? base.extras.Get<tinygltf::Value::Object>()
                                                                 : tinygltf::Value::Object();
         extras["MSFT_screencoverage"] = tinygltf::Value(cover);
+        extras["poselod_lod_errors"] = tinygltf::Value(level_errors);
         base.extras = tinygltf::Value(extras);
       } else {
-        warnings->push_back("node '" + base.name + "' has extras that are not an object; MSFT_screencoverage not written");
+        warnings->push_back("node '" + base.name + "' has extras that are not an object; MSFT_screencoverage and poselod_lod_errors not written");
       }
       any = true;
     }

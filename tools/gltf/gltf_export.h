@@ -34,11 +34,13 @@ bool export_scene(const tinygltf::Model& input, const ImportedScene& scene, cons
 // levels `lods[i]` (finest first) as new meshes "<name>_LOD<k>" written like export_scene's,
 // and for every default-scene node instancing mesh i a detached node per level (same skin and
 // transform, outside the hierarchy) listed in the node's MSFT_lod extension, with
-// extras.MSFT_screencoverage = coverage[i] (lods[i].size() + 1 values, the last usually 0).
+// extras.MSFT_screencoverage = coverage[i] (lods[i].size() + 1 values, the last usually 0) and
+// extras.poselod_lod_errors = errors[i] (lods[i].size() + 1 values, model units: each level's
+// pose-aware error measured at bake, 0 for the full mesh; viewers show it, engines may select by it).
 // Meshes with no levels are left as they are.
 bool export_lod_chain(const tinygltf::Model& input, const ImportedScene& scene,
                       const std::vector<std::vector<SkinnedMesh>>& lods, const std::vector<std::vector<double>>& coverage,
-                      tinygltf::Model* out, std::string* error, std::vector<std::string>* warnings);
+                      const std::vector<std::vector<double>>& errors, tinygltf::Model* out, std::string* error, std::vector<std::string>* warnings);
 
 // Moves every buffer view into a single buffer made of the still-referenced input bytes followed
 // by `appended` (whose views carry buffer index -1 and offsets into `appended`), drops what
