@@ -43,7 +43,8 @@ add_executable(poselod_tests_tools
   tools/test_procedural_rig.cpp
   tools/test_progressive_outputs.cpp
   tools/test_raycast_renderer.cpp
-  tools/test_shared_models.cpp)
+  tools/test_shared_models.cpp
+  tools/test_view_command.cpp)
 target_link_libraries(poselod_tests_tools PRIVATE poselod_test_support poselod_commands poselod_preview
   nlohmann_json::nlohmann_json poselod_warnings)
 add_dependencies(poselod_tests_tools poselod)

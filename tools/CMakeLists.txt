@@ -52,9 +52,14 @@ add_library(poselod_commands STATIC
   inspect/inspect_command.cpp
   bake/demo_command.cpp
   measure/measure_command.cpp
-  preview/preview_command.cpp)
+  preview/preview_command.cpp
+  view/http_server.cpp
+  view/view_command.cpp)
+find_package(Threads REQUIRED)
 target_link_libraries(poselod_commands PUBLIC poselod_bake poselod_measure poselod_preview poselod_procedural
-  PRIVATE TBB::tbb nlohmann_json::nlohmann_json poselod_warnings)
+  PRIVATE TBB::tbb nlohmann_json::nlohmann_json Threads::Threads poselod_warnings)
+# `poselod view` falls back to the viewer page in the source tree.
+target_compile_definitions(poselod_commands PRIVATE POSELOD_VIEWER_SOURCE_DIR="${PROJECT_SOURCE_DIR}/tools/viewer")
 
 add_executable(poselod bake/main.cpp)
 target_compile_definitions(poselod PRIVATE POSELOD_VERSION="${PROJECT_VERSION}")

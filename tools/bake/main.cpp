@@ -17,6 +17,7 @@
 #include "inspect/inspect_command.h"
 #include "measure/measure_command.h"
 #include "preview/preview_command.h"
+#include "view/view_command.h"
 
 #ifndef POSELOD_VERSION
 #define POSELOD_VERSION "0.0.0"
@@ -36,6 +37,7 @@ const char* kMainHelp =
     "  measure REF.glb CAND.glb  pose-aware surface distance between two files, over test poses\n"
     "  preview IN.glb OUT.png   pictures of one or more files in chosen poses\n"
     "  inspect FILE.plod        print a progressive stream's header, levels and chunks; check it\n"
+    "  view OUT.glb ...         serve the browser viewer on localhost for a baked file\n"
     "  demo [DIR]               write the procedural demo character to DIR (default out/), bake it\n"
     "                           with the pose and static methods, measure and picture them\n"
     "\n"
@@ -64,6 +66,7 @@ int run(int argc, char** argv) {
   if (command == "measure") return measure_main(args);
   if (command == "preview") return preview_main(args);
   if (command == "inspect") return inspect_main(args);
+  if (command == "view") return view_main(args);
   if (command == "demo") {
     DemoOptions options;
     for (const std::string& a : rest) {
