@@ -44,7 +44,8 @@ add_executable(poselod_tests_tools
   tools/test_progressive_outputs.cpp
   tools/test_raycast_renderer.cpp
   tools/test_shared_models.cpp
-  tools/test_view_command.cpp)
+  tools/test_view_command.cpp
+  tools/test_viewer_page.cpp)
 target_link_libraries(poselod_tests_tools PRIVATE poselod_test_support poselod_commands poselod_preview
   nlohmann_json::nlohmann_json poselod_warnings)
 add_dependencies(poselod_tests_tools poselod)
@@ -80,4 +81,13 @@ add_test(NAME consumer_project
     ${CMAKE_CURRENT_BINARY_DIR}/fuzz/seeds/two_legs.plod)
 set_tests_properties(consumer_project PROPERTIES FIXTURES_REQUIRED plod_seeds TIMEOUT 600
   PASS_REGULAR_EXPRESSION "the playback build needs no oneTBB")
+endif()
+
+# The viewer page (tools/viewer) in headless Chromium driven by Playwright, on the demo's outputs
+# served by `poselod view`; not in sanitizer builds (the demo there takes minutes; the server's own
+# tests run in them).
+if(NOT POSELOD_SANITIZE)
+add_test(NAME viewer_browser
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/viewer/run_browser_test.sh $<TARGET_FILE:poselod> ${CMAKE_CURRENT_BINARY_DIR}/viewer)
+set_tests_properties(viewer_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 endif()

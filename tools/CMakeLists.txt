@@ -65,3 +65,18 @@ add_executable(poselod bake/main.cpp)
 target_compile_definitions(poselod PRIVATE POSELOD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(poselod PRIVATE poselod_commands poselod_warnings)
 install(TARGETS poselod RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The viewer page next to the command (`poselod view` looks in ../share/poselod/viewer), with
+# three.js's module builds and examples/jsm when `npm ci --prefix tools/viewer` has been run (else
+# the installed `poselod view` says so and names the command).
+set(viewer_dir ${CMAKE_INSTALL_DATADIR}/poselod/viewer)
+install(FILES viewer/index.html viewer/viewer.css viewer/package.json viewer/package-lock.json DESTINATION ${viewer_dir})
+install(DIRECTORY viewer/src DESTINATION ${viewer_dir})
+install(CODE "
+  set(three \"${CMAKE_CURRENT_SOURCE_DIR}/viewer/node_modules/three\")
+  if(EXISTS \"\${three}/build/three.module.js\")
+    set(dest \"\${CMAKE_INSTALL_PREFIX}/${viewer_dir}/node_modules/three\")
+    file(INSTALL \"\${three}/build\" \"\${three}/package.json\" \"\${three}/LICENSE\" DESTINATION \"\${dest}\")
+    file(INSTALL \"\${three}/examples/jsm\" DESTINATION \"\${dest}/examples\")
+  else()
+    message(STATUS \"viewer: three.js is not installed (npm ci --prefix tools/viewer); the viewer page is installed without it\")
+  endif()")

@@ -17,6 +17,17 @@ prefix=$work/prefix
 cmake --install "$build" --prefix "$prefix" > "$work/install.log"
 test -f "$prefix/include/poselod/playback/progressive_mesh.h"
 test -f "$prefix/lib/cmake/poselod/poselodConfig.cmake" || test -f "$prefix/lib64/cmake/poselod/poselodConfig.cmake"
+# The viewer page beside the command, with three.js when the source tree has it installed; the
+# installed `poselod view` finds it there and says where it serves (it blocks: stopped by timeout).
+test -f "$prefix/share/poselod/viewer/index.html"
+test -f "$prefix/share/poselod/viewer/src/plod.js"
+if [ -f "$src/../../tools/viewer/node_modules/three/build/three.module.js" ]; then
+  test -f "$prefix/share/poselod/viewer/node_modules/three/build/three.module.js"
+  test -f "$prefix/share/poselod/viewer/node_modules/three/examples/jsm/loaders/GLTFLoader.js"
+  cp "$stream" "$work/any.glb"  # served as bytes, never parsed by the command
+  timeout 3 env -u POSELOD_VIEWER_DIR "$prefix/bin/poselod" view "$work/any.glb" --port 0 > "$work/view.out" 2>&1 || true
+  grep -q "viewer at http://127.0.0.1:" "$work/view.out" || { echo "FAILED: the installed poselod view: $(cat "$work/view.out")"; exit 1; }
+fi
 
 cmake -S "$src" -B "$work/full" -DCMAKE_PREFIX_PATH="$prefix" -DPOSELOD_EXAMPLE="$example" > "$work/full.log"
 cmake --build "$work/full" -j 2 >> "$work/full.log"

@@ -1,0 +1,258 @@
+// SPDX-License-Identifier: MIT
+// node browser_test.mjs --poselod BIN --dir DIR --out OUTDIR
+// The viewer page in a real browser: headless Chromium (/usr/bin/chromium, or $CHROMIUM) driven
+// by Playwright (playwright-core from tools/viewer's npm packages). DIR holds the demo's outputs
+// (figure.glb, figure_lods.glb, figure.plod, figure_dsd.glb). For each of three `poselod view`
+// sessions (an LOD chain with its stream, a stream alone, a single-level bake) it loads the page,
+// moves the level slider and checks the triangle counts and errors against the files themselves,
+// plays a clip and checks that the picture moves, checks that the canvas is drawn in both panes
+// (also in wireframe, face-area colouring and overlay), that nothing was logged as an error, and
+// saves screenshots into OUTDIR. Exit code 0 when all holds, 1 on a failure, 77 when Chromium or
+// playwright-core is missing (the test then skips).
+import { spawn } from 'node:child_process';
+import { existsSync, mkdirSync, readFileSync } from 'node:fs';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath, pathToFileURL } from 'node:url';
+
+const here = dirname(fileURLToPath(import.meta.url));
+const viewerDir = resolve(here, '../../tools/viewer');
+const args = Object.fromEntries(process.argv.slice(2).reduce((pairs, a, i, all) => (a.startsWith('--') ? [...pairs, [a.slice(2), all[i + 1]]] : pairs), []));
+const chromium = process.env.CHROMIUM || '/usr/bin/chromium';
+const playwrightEntry = join(viewerDir, 'node_modules/playwright-core/index.mjs');
+if (!existsSync(chromium)) {
+  console.log(`skipped: no Chromium at ${chromium} (Debian package chromium; scripts/install-deps --tests installs it)`);
+  process.exit(77);
+}
+if (!existsSync(playwrightEntry)) {
+  console.log('skipped: playwright-core is not installed (npm ci --prefix tools/viewer)');
+  process.exit(77);
+}
+if (!args.poselod || !args.dir || !args.out) {
+  console.error('usage: node browser_test.mjs --poselod BIN --dir DIR --out OUTDIR');
+  process.exit(2);
+}
+mkdirSync(args.out, { recursive: true });
+const { chromium: browserType } = await import(pathToFileURL(playwrightEntry).href);
+
+let failures = 0;
+function check(ok, message) {
+  if (!ok) {
+    console.error(`FAIL: ${message}`);
+    ++failures;
+  }
+  return ok;
+}
+
+// ---- what the files say, read here independently of the page ----
+
+function glbJson(path) {
+  const b = readFileSync(path);
+  if (b.readUInt32LE(0) !== 0x46546c67) throw new Error(`${path}: not a .glb`);
+  return JSON.parse(b.subarray(20, 20 + b.readUInt32LE(12)).toString('utf8'));
+}
+function meshTriangles(json, mesh) {
+  return json.meshes[mesh].primitives.reduce((n, p) => n + json.accessors[p.indices].count / 3, 0);
+}
+function sceneTriangles(json) {
+  let n = 0;
+  const visit = (i) => {
+    const node = json.nodes[i];
+    if (node.mesh !== undefined) n += meshTriangles(json, node.mesh);
+    (node.children || []).forEach(visit);
+  };
+  json.scenes[json.scene ?? 0].nodes.forEach(visit);
+  return n;
+}
+// Per level k (0 = full) the triangles drawn and the poselod_lod_errors entry.
+function chainLevels(json) {
+  const levels = [];
+  const base = json.nodes.find((n) => n.extensions?.MSFT_lod);
+  const ids = base.extensions.MSFT_lod.ids;
+  const full = sceneTriangles(json);
+  levels.push({ triangles: full, error: base.extras.poselod_lod_errors[0] });
+  ids.forEach((id, k) => levels.push({
+    triangles: full - meshTriangles(json, base.mesh) + meshTriangles(json, json.nodes[id].mesh),
+    error: base.extras.poselod_lod_errors[k + 1],
+  }));
+  return levels;
+}
+
+// ---- a `poselod view` session ----
+
+function startView(viewArgs) {
+  return new Promise((resolvePromise, reject) => {
+    const child = spawn(args.poselod, ['view', ...viewArgs, '--port', '0'], { stdio: ['ignore', 'pipe', 'pipe'] });
+    let out = '', err = '';
+    const timer = setTimeout(() => reject(new Error(`poselod view printed no address: ${out} ${err}`)), 20000);
+    child.stdout.on('data', (d) => {
+      out += d;
+      const m = /viewer at (http:\/\/127\.0\.0\.1:\d+\/)/.exec(out);
+      if (m) {
+        clearTimeout(timer);
+        resolvePromise({ child, url: m[1] });
+      }
+    });
+    child.stderr.on('data', (d) => { err += d; });
+    child.on('exit', (code) => reject(new Error(`poselod view exited (${code}): ${err}`)));
+  });
+}
+
+const browser = await browserType.launch({
+  executablePath: chromium,
+  headless: true,
+  args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist'],
+});
+
+async function openPage(url, name) {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 720 } });
+  const problems = [];
+  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
+  page.on('console', (m) => { if (m.type() === 'error') problems.push(`console error: ${m.text()}`); });
+  page.on('requestfailed', (r) => problems.push(`request failed: ${r.url()} (${r.failure()?.errorText})`));
+  await page.goto(url);
+  await page.waitForFunction(() => window.poselodViewer && ['ready', 'error', 'empty'].includes(window.poselodViewer.status), null, { timeout: 90000 });
+  const status = await page.evaluate(() => [window.poselodViewer.status, window.poselodViewer.error]);
+  check(status[0] === 'ready', `${name}: the page is ${status[0]}: ${status[1]}`);
+  return { page, problems };
+}
+
+const info = (page) => page.evaluate(() => window.poselodViewer.info());
+const coverage = (page) => page.evaluate(() => window.poselodViewer.coverage());
+const number = async (page, id) => Number((await page.textContent(id)).replace(/,/g, ''));
+async function slide(page, value) {
+  await page.locator('#level').fill(String(value));  // a real input event, as a user's drag gives
+}
+async function pixels(page) {
+  return page.locator('#view').screenshot();
+}
+
+const dir = args.dir;
+const original = glbJson(join(dir, 'figure.glb')), lods = glbJson(join(dir, 'figure_lods.glb'));
+const originalTriangles = sceneTriangles(original);
+
+// 1. The LOD chain and its stream, with the original.
+{
+  const view = await startView([join(dir, 'figure_lods.glb'), '--original', join(dir, 'figure.glb'), '--stream', join(dir, 'figure.plod')]);
+  const { page, problems } = await openPage(view.url, 'chain + stream');
+  let s = await info(page);
+  check(s.source === 'stream', `the stream is shown first (${s.source})`);
+  check(s.clips.length >= 2 && s.clips[0] === original.animations[0].name, `clips ${s.clips}`);
+  check(await number(page, '#tri-original') === originalTriangles, `original triangles ${await number(page, '#tri-original')} vs ${originalTriangles}`);
+  // The stream at full detail is the original mesh; at the slider's left end its base mesh.
+  check(await number(page, '#tri-baked') === originalTriangles, `full stream: ${await number(page, '#tri-baked')} triangles`);
+  check((await page.textContent('#level-error')).startsWith('0'), 'full stream error is 0');
+  const drawnFull = await coverage(page);
+  check(drawnFull.left > 0.02 && drawnFull.right > 0.02, `canvas drawn at full detail: ${JSON.stringify(drawnFull)}`);
+  await page.screenshot({ path: join(args.out, 'viewer_stream_full.png') });
+  let previous = -1;
+  for (const position of [0, 250, 500, 750, 1000]) {
+    await slide(page, position);
+    const t = await number(page, '#tri-baked');
+    s = await info(page);
+    check(t === s.streamMeshes.reduce((n, m) => n + m.triangles, 0), `position ${position}: shown ${t} vs playback`);
+    check(t > previous, `position ${position}: ${t} triangles, not more than ${previous}`);
+    previous = t;
+    const error = await page.textContent('#level-error');
+    if (position < 1000) check(/^[0-9.e-]+ \(/.test(error) && !error.startsWith('0 '), `position ${position}: error '${error}'`);
+  }
+  await slide(page, 0);
+  check(await number(page, '#tri-baked') < 100, `the stream's base mesh has few triangles (${await number(page, '#tri-baked')})`);
+  const drawnBase = await coverage(page);
+  check(drawnBase.right > 0.002, `canvas drawn at the base level: ${JSON.stringify(drawnBase)}`);
+  await slide(page, 400);
+  await page.screenshot({ path: join(args.out, 'viewer_stream_mid.png') });
+
+  // The glTF LOD chain: every level, triangles and errors as the file gives them.
+  await page.selectOption('#source', 'glb');
+  s = await info(page);
+  const expected = chainLevels(lods);
+  check(s.maxPosition === expected.length - 1, `the slider has ${s.maxPosition + 1} positions for ${expected.length} levels`);
+  for (let position = 0; position <= s.maxPosition; ++position) {
+    await slide(page, position);
+    const level = expected[expected.length - 1 - position];
+    const t = await number(page, '#tri-baked');
+    check(t === level.triangles, `LOD chain position ${position}: ${t} triangles, the file has ${level.triangles}`);
+    const error = await page.textContent('#level-error');
+    check(level.error === 0 ? error.startsWith('0') : error.startsWith(level.error.toPrecision(3)), `LOD chain position ${position}: error '${error}', file ${level.error}`);
+  }
+  await slide(page, 1);  // LOD 3 (10%)
+  check(await number(page, '#tri-baked') < originalTriangles / 5, 'a coarse level is shown');
+
+  // The clip plays: time advances and the picture changes.
+  await page.selectOption('#clip', s.clips[0]);
+  const t0 = (await info(page)).time;
+  await page.waitForTimeout(600);
+  const t1 = (await info(page)).time;
+  check(t1 !== t0, `the clip plays (time ${t0} -> ${t1})`);
+  await page.click('#play');  // pause, then scrub
+  await page.locator('#time').fill('0');
+  const a = await pixels(page);
+  await page.locator('#time').fill('450');
+  const b = await pixels(page);
+  check(!a.equals(b), 'the picture changes with the clip time');
+  check((await info(page)).time > 0, 'scrubbing sets the time');
+  await page.screenshot({ path: join(args.out, 'viewer_chain_walk.png') });
+
+  // Wireframe, face-area colouring, overlay: still drawn.
+  await page.check('#wireframe');
+  let c = await coverage(page);
+  check(c.left > 0.005 && c.right > 0.002, `wireframe drawn: ${JSON.stringify(c)}`);
+  await page.uncheck('#wireframe');
+  await page.selectOption('#colour', 'area');
+  c = await coverage(page);
+  check(c.left > 0.02 && c.right > 0.02, `face-area colouring drawn: ${JSON.stringify(c)}`);
+  check(await number(page, '#tri-baked') === expected[expected.length - 2].triangles, 'face-area colouring keeps the level');
+  await page.screenshot({ path: join(args.out, 'viewer_area.png') });
+  await page.selectOption('#source', 'stream');
+  await slide(page, 600);
+  c = await coverage(page);
+  check(c.right > 0.02, `stream in face-area colouring drawn: ${JSON.stringify(c)}`);
+  await page.selectOption('#colour', 'material');
+  await page.selectOption('#layout', 'overlay');
+  c = await coverage(page);
+  check(c.all > 0.02, `overlay drawn: ${JSON.stringify(c)}`);
+  await page.screenshot({ path: join(args.out, 'viewer_overlay.png') });
+  check(problems.length === 0, `chain + stream: ${problems.join('; ')}`);
+  await page.close();
+  view.child.kill('SIGTERM');
+}
+
+// 2. A stream alone (`poselod view figure.plod --original figure.glb`).
+{
+  const view = await startView([join(dir, 'figure.plod'), '--original', join(dir, 'figure.glb')]);
+  const { page, problems } = await openPage(view.url, 'stream alone');
+  const s = await info(page);
+  check(s.source === 'stream' && s.streamMeshes.length === 1, `stream alone: ${JSON.stringify(s.streamMeshes)}`);
+  await slide(page, 300);
+  const t = await number(page, '#tri-baked');
+  check(t > 12 && t < originalTriangles, `stream alone at 300: ${t} triangles`);
+  const c = await coverage(page);
+  check(c.left > 0.02 && c.right > 0.02, `stream alone drawn: ${JSON.stringify(c)}`);
+  check(problems.length === 0, `stream alone: ${problems.join('; ')}`);
+  await page.close();
+  view.child.kill('SIGTERM');
+}
+
+// 3. A single-level bake: no levels to slide through, its own triangle count.
+{
+  const view = await startView([join(dir, 'figure_dsd.glb'), '--original', join(dir, 'figure.glb')]);
+  const { page, problems } = await openPage(view.url, 'single level');
+  const s = await info(page);
+  check(s.source === 'glb' && s.maxPosition === 0, `single level: ${s.source} ${s.maxPosition}`);
+  check(await page.locator('#level').isDisabled(), 'single level: the slider is disabled');
+  const t = await number(page, '#tri-baked'), want = sceneTriangles(glbJson(join(dir, 'figure_dsd.glb')));
+  check(t === want, `single level: ${t} triangles, the file has ${want}`);
+  const c = await coverage(page);
+  check(c.left > 0.02 && c.right > 0.02, `single level drawn: ${JSON.stringify(c)}`);
+  await page.screenshot({ path: join(args.out, 'viewer_single.png') });
+  check(problems.length === 0, `single level: ${problems.join('; ')}`);
+  await page.close();
+  view.child.kill('SIGTERM');
+}
+
+await browser.close();
+if (failures > 0) {
+  console.error(`${failures} failures`);
+  process.exit(1);
+}
+console.log(`browser test passed; screenshots in ${args.out}`);

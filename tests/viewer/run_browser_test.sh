@@ -1,0 +1,20 @@
+#!/bin/sh
+# run_browser_test.sh POSELOD WORKDIR
+# Writes the demo's outputs with `poselod demo` into WORKDIR/demo, then runs browser_test.mjs on
+# them (headless Chromium through Playwright); its screenshots go to WORKDIR/screenshots.
+# Exit code 77 (skipped) when node is missing; browser_test.mjs itself gives 77 without Chromium
+# or playwright-core.
+set -e
+poselod="$1"
+work="$2"
+here="$(cd "$(dirname "$0")" && pwd)"
+if ! command -v node > /dev/null 2>&1; then
+  echo "skipped: node is not installed"
+  exit 77
+fi
+if [ ! -x "${CHROMIUM:-/usr/bin/chromium}" ] || [ ! -f "$here/../../tools/viewer/node_modules/playwright-core/index.mjs" ]; then
+  exec node "$here/browser_test.mjs"  # says which is missing, exit code 77
+fi
+mkdir -p "$work"
+"$poselod" demo "$work/demo" --quiet
+exec node "$here/browser_test.mjs" --poselod "$poselod" --dir "$work/demo" --out "$work/screenshots"

@@ -1,0 +1,510 @@
+// SPDX-License-Identifier: MIT
+// The `.plod` progressive stream (runtime/docs/plod_format.md) in JavaScript: a reader and a
+// playback, for the viewer page and for scripts (no three.js, no DOM; runs in browsers and Node).
+//
+// parsePlod(bytes) reads a whole or a truncated stream (ArrayBuffer or Uint8Array). It checks the
+// header and every chunk's CRC-32, size and counts the way PlodDecoder does, and every split's
+// indices and slots before the split is kept, so a PlodPlayback never reads or writes outside its
+// arrays. A truncated stream gives the meshes as far as the last complete chunk
+// (`complete: false`); anything corrupt throws PlodError naming the chunk and the problem.
+//
+// PlodPlayback(mesh) holds one mesh's current level: an index buffer (material regions, as in
+// ProgressivePlayback), vertex floats, joints and weights for all vertices. setSplits(n) moves
+// there split by split, forwards by applying the splits' edits and backwards by undoing them with
+// the coarse values recorded when they were applied (the same reconstruction the C++ decoder
+// makes). Work is proportional to the splits crossed. Not thread-safe; one playback per mesh.
+
+export class PlodError extends Error {
+  constructor(message) {
+    super(message);
+    this.name = 'PlodError';
+  }
+}
+
+const kMaxMeshes = 1024, kMaxSkins = 1024, kMaxJoints = 65536, kMaxString = 4096, kMaxCount = 2 ** 28;
+const kAllMeshes = 0xffffffff;
+export const ChunkType = Object.freeze({ SKINS: 1, MESH: 2, LEVELS: 3, BASE: 4, SPLITS: 5, END: 6 });
+export const AttributeKind = Object.freeze({ GENERIC: 0, NORMAL: 1, TANGENT: 2, DISCRETE: 3 });
+
+let crcTable = null;
+// CRC-32 (IEEE, reflected 0xEDB88320, the zlib one) of a Uint8Array.
+export function crc32(bytes) {
+  if (crcTable === null) {
+    crcTable = new Uint32Array(256);
+    for (let i = 0; i < 256; ++i) {
+      let c = i;
+      for (let k = 0; k < 8; ++k) c = c & 1 ? 0xedb88320 ^ (c >>> 1) : c >>> 1;
+      crcTable[i] = c >>> 0;
+    }
+  }
+  let c = 0xffffffff;
+  for (let i = 0; i < bytes.length; ++i) c = crcTable[(c ^ bytes[i]) & 0xff] ^ (c >>> 8);
+  return (c ^ 0xffffffff) >>> 0;
+}
+
+const align4 = (n) => (n + 3) & ~3;
+const textDecoder = new TextDecoder('utf-8');
+
+// Little-endian reads inside one chunk payload; any read past its end throws.
+class Reader {
+  constructor(bytes, what) {
+    this.bytes = bytes;
+    this.view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+    this.pos = 0;
+    this.what = what;
+  }
+  need(n) {
+    if (n > this.bytes.length - this.pos) throw new PlodError(`${this.what}: too short`);
+  }
+  u32() {
+    this.need(4);
+    const v = this.view.getUint32(this.pos, true);
+    this.pos += 4;
+    return v;
+  }
+  i32() {
+    this.need(4);
+    const v = this.view.getInt32(this.pos, true);
+    this.pos += 4;
+    return v;
+  }
+  string() {
+    const n = this.u32();
+    if (n > kMaxString) throw new PlodError(`${this.what}: string too long`);
+    this.need(align4(n));
+    const s = textDecoder.decode(this.bytes.subarray(this.pos, this.pos + n));
+    this.pos += align4(n);
+    return s;
+  }
+  // count u32 / f32 / u16 values into `out` at element `at` (u16 arrays padded to 4 bytes).
+  words(out, at, count) {
+    if (count > kMaxCount) throw new PlodError(`${this.what}: count out of range`);
+    this.need(count * 4);
+    const getter = out instanceof Float32Array ? 'getFloat32' : 'getUint32';
+    for (let i = 0; i < count; ++i) out[at + i] = this.view[getter](this.pos + i * 4, true);
+    this.pos += count * 4;
+  }
+  halves(out, at, count) {
+    if (count > kMaxCount) throw new PlodError(`${this.what}: count out of range`);
+    this.need(align4(count * 2));
+    for (let i = 0; i < count; ++i) out[at + i] = this.view.getUint16(this.pos + i * 2, true);
+    this.pos += align4(count * 2);
+  }
+  end() {
+    if (this.pos !== this.bytes.length) throw new PlodError(`${this.what}: longer than its fields`);
+  }
+}
+
+function allFinite(a, begin = 0, end = a.length) {
+  for (let i = begin; i < end; ++i) if (!Number.isFinite(a[i])) return false;
+  return true;
+}
+
+// The regions' material of a global triangle slot.
+function materialOfSlot(offsets, slot) {
+  let lo = 0, hi = offsets.length - 2;
+  while (lo < hi) {
+    const mid = (lo + hi + 1) >> 1;
+    if (offsets[mid] <= slot) lo = mid;
+    else hi = mid - 1;
+  }
+  return lo;
+}
+
+function readMesh(r, skins) {
+  const m = { name: r.string(), node: r.string(), skin: r.i32() };
+  m.vertexCount = r.u32();
+  m.baseVertexCount = r.u32();
+  m.triangleCount = r.u32();
+  m.materialCount = r.u32();
+  m.declaredSplitCount = r.u32();
+  m.floatStride = r.u32();
+  m.influenceCount = r.u32();
+  m.jointCount = r.u32();
+  const attributes = r.u32();
+  if (attributes > 64) throw new PlodError(`${r.what}: bad attribute count`);
+  m.attributes = [];
+  let stride = 3;
+  for (let a = 0; a < attributes; ++a) {
+    const name = r.string();
+    const packed = r.u32();
+    const kind = packed & 0xff, components = (packed >>> 8) & 0xff;
+    if (kind > 3 || components < 1 || components > 4) throw new PlodError(`${r.what}: bad attribute '${name}'`);
+    m.attributes.push({ name, kind, componentCount: components, offset: stride });
+    stride += components;
+  }
+  if (m.materialCount < 1 || m.materialCount > 256 || m.floatStride !== stride ||
+      ![0, 4, 8].includes(m.influenceCount) || m.baseVertexCount > m.vertexCount || m.vertexCount > kMaxCount ||
+      m.triangleCount > kMaxCount || m.declaredSplitCount > kMaxCount || m.skin < -1 || m.skin >= skins.length ||
+      m.jointCount > kMaxJoints || (m.influenceCount > 0 && m.jointCount === 0) ||
+      (m.skin >= 0 && m.jointCount > skins[m.skin].joints.length))
+    throw new PlodError(`${r.what}: mesh counts out of range`);
+  m.materialOffsets = new Uint32Array(m.materialCount + 1);
+  r.words(m.materialOffsets, 0, m.materialCount + 1);
+  if (m.materialOffsets[0] !== 0 || m.materialOffsets[m.materialCount] !== m.triangleCount)
+    throw new PlodError(`${r.what}: bad material offsets`);
+  for (let k = 0; k < m.materialCount; ++k)
+    if (m.materialOffsets[k] > m.materialOffsets[k + 1]) throw new PlodError(`${r.what}: bad material offsets`);
+  m.addedTriangles = r.u32();
+  m.corners = r.u32();
+  m.updates = r.u32();
+  if (m.addedTriangles > m.triangleCount || m.corners > kMaxCount || m.updates > kMaxCount)
+    throw new PlodError(`${r.what}: bad split totals`);
+  r.end();
+  const n = m.declaredSplitCount, slots = m.influenceCount, added = m.vertexCount - m.baseVertexCount;
+  Object.assign(m, {
+    levels: [],
+    splitCount: 0,  // splits received so far
+    baseTriangleCounts: new Uint32Array(m.materialCount),
+    baseIndices: null,
+    hasBase: false,
+    vertexFloats: new Float32Array(m.vertexCount * stride),
+    vertexJoints: new Uint16Array(m.vertexCount * slots),
+    vertexWeights: new Float32Array(m.vertexCount * slots),
+    splitVertexOffsets: new Uint32Array(n + 1),
+    splitTriangleOffsets: new Uint32Array(n + 1),
+    splitCornerOffsets: new Uint32Array(n + 1),
+    splitUpdateOffsets: new Uint32Array(n + 1),
+    vertexParent: new Uint32Array(added),
+    addedTriangleSlots: new Uint32Array(m.addedTriangles),
+    addedTriangleIndices: new Uint32Array(m.addedTriangles * 3),
+    cornerIndex: new Uint32Array(m.corners),
+    cornerFine: new Uint32Array(m.corners),
+    updateVertex: new Uint32Array(m.updates),
+    updateFineFloats: new Float32Array(m.updates * stride),
+    updateFineJoints: new Uint16Array(m.updates * slots),
+    updateFineWeights: new Float32Array(m.updates * slots),
+    splitError: new Float32Array(n),
+    regionCounts: new Uint32Array(m.materialCount),  // triangles per material after the received splits
+  });
+  return m;
+}
+
+function readLevels(r, m) {
+  const count = r.u32();
+  if (count > 65536) throw new PlodError(`${r.what}: bad level table`);
+  const levels = [];
+  for (let k = 0; k < count; ++k) {
+    const splits = r.u32(), triangles = r.u32();
+    r.need(4);
+    const error = r.view.getFloat32(r.pos, true);
+    r.pos += 4;
+    if (splits > m.declaredSplitCount || triangles > m.triangleCount || !Number.isFinite(error) || error < 0 ||
+        (k > 0 && (splits <= levels[k - 1].splits || error > levels[k - 1].error)))
+      throw new PlodError(`${r.what}: bad level table entry ${k}`);
+    levels.push({ splits, triangles, error });
+  }
+  r.end();
+  m.levels = levels;
+}
+
+function readBase(r, m) {
+  r.words(m.baseTriangleCounts, 0, m.materialCount);
+  let triangles = 0;
+  for (let k = 0; k < m.materialCount; ++k) {
+    if (m.baseTriangleCounts[k] > m.materialOffsets[k + 1] - m.materialOffsets[k])
+      throw new PlodError(`${r.what}: bad base triangle count`);
+    triangles += m.baseTriangleCounts[k];
+  }
+  if (triangles + m.addedTriangles !== m.triangleCount) throw new PlodError(`${r.what}: triangle totals disagree`);
+  const bv = m.baseVertexCount, slots = m.influenceCount;
+  m.baseIndices = new Uint32Array(triangles * 3);
+  r.words(m.baseIndices, 0, triangles * 3);
+  r.words(m.vertexFloats, 0, bv * m.floatStride);
+  r.halves(m.vertexJoints, 0, bv * slots);
+  r.words(m.vertexWeights, 0, bv * slots);
+  r.end();
+  for (const i of m.baseIndices) if (i >= bv) throw new PlodError(`${r.what}: base index past the base vertices`);
+  if (!allFinite(m.vertexFloats, 0, bv * m.floatStride) || !allFinite(m.vertexWeights, 0, bv * slots))
+    throw new PlodError(`${r.what}: base vertex data not finite`);
+  for (let k = 0; k < bv * slots; ++k)
+    if (m.vertexJoints[k] >= m.jointCount) throw new PlodError(`${r.what}: joint past the skin`);
+  m.regionCounts.set(m.baseTriangleCounts);
+  m.hasBase = true;
+}
+
+function readSplits(r, m) {
+  const first = r.u32(), count = r.u32();
+  if (first !== m.splitCount || count === 0 || count > m.declaredSplitCount - first)
+    throw new PlodError(`${r.what}: splits out of order`);
+  const stride = m.floatStride, slots = m.influenceCount;
+  // Per-split counts become the CSR offsets.
+  for (let s = first; s < first + count; ++s) {
+    const v = r.u32(), t = r.u32(), c = r.u32(), u = r.u32();
+    m.splitVertexOffsets[s + 1] = m.splitVertexOffsets[s] + v;
+    m.splitTriangleOffsets[s + 1] = m.splitTriangleOffsets[s] + t;
+    m.splitCornerOffsets[s + 1] = m.splitCornerOffsets[s] + c;
+    m.splitUpdateOffsets[s + 1] = m.splitUpdateOffsets[s] + u;
+  }
+  const e = first + count;
+  const v0 = m.splitVertexOffsets[first], v1 = m.splitVertexOffsets[e];
+  const t0 = m.splitTriangleOffsets[first], t1 = m.splitTriangleOffsets[e];
+  const c0 = m.splitCornerOffsets[first], c1 = m.splitCornerOffsets[e];
+  const u0 = m.splitUpdateOffsets[first], u1 = m.splitUpdateOffsets[e];
+  if (v1 > m.vertexCount - m.baseVertexCount || t1 > m.addedTriangles || c1 > m.corners || u1 > m.updates)
+    throw new PlodError(`${r.what}: splits add more than the mesh declares`);
+  const bv = m.baseVertexCount;
+  r.words(m.vertexParent, v0, v1 - v0);
+  r.words(m.vertexFloats, (bv + v0) * stride, (v1 - v0) * stride);
+  r.halves(m.vertexJoints, (bv + v0) * slots, (v1 - v0) * slots);
+  r.words(m.vertexWeights, (bv + v0) * slots, (v1 - v0) * slots);
+  r.words(m.addedTriangleSlots, t0, t1 - t0);
+  r.words(m.addedTriangleIndices, t0 * 3, (t1 - t0) * 3);
+  r.words(m.cornerIndex, c0, c1 - c0);
+  r.words(m.cornerFine, c0, c1 - c0);
+  r.words(m.updateVertex, u0, u1 - u0);
+  r.words(m.updateFineFloats, u0 * stride, (u1 - u0) * stride);
+  r.halves(m.updateFineJoints, u0 * slots, (u1 - u0) * slots);
+  r.words(m.updateFineWeights, u0 * slots, (u1 - u0) * slots);
+  r.words(m.splitError, first, count);
+  r.end();
+  // Every split checked before it is kept: vertices, slots, indices and corners in range.
+  const counts = m.regionCounts.slice();
+  for (let s = first; s < e; ++s) {
+    const vertices = bv + m.splitVertexOffsets[s + 1];  // the level after split s
+    for (let k = m.splitVertexOffsets[s]; k < m.splitVertexOffsets[s + 1]; ++k)
+      if (m.vertexParent[k] >= bv + m.splitVertexOffsets[s]) throw new PlodError(`${r.what}: split ${s}: bad vertex parent`);
+    for (let k = m.splitTriangleOffsets[s]; k < m.splitTriangleOffsets[s + 1]; ++k) {
+      const slot = m.addedTriangleSlots[k];
+      if (slot >= m.triangleCount) throw new PlodError(`${r.what}: split ${s}: triangle slot out of range`);
+      const mat = materialOfSlot(m.materialOffsets, slot);
+      if (slot !== m.materialOffsets[mat] + counts[mat]) throw new PlodError(`${r.what}: split ${s}: triangle slot out of order`);
+      ++counts[mat];
+      for (let c = 0; c < 3; ++c)
+        if (m.addedTriangleIndices[k * 3 + c] >= vertices) throw new PlodError(`${r.what}: split ${s}: index out of range`);
+    }
+    for (let k = m.splitCornerOffsets[s]; k < m.splitCornerOffsets[s + 1]; ++k) {
+      const slot = Math.floor(m.cornerIndex[k] / 3), mat = m.cornerIndex[k] < m.triangleCount * 3 ? materialOfSlot(m.materialOffsets, slot) : -1;
+      if (mat < 0 || slot >= m.materialOffsets[mat] + counts[mat] || m.cornerFine[k] >= vertices)
+        throw new PlodError(`${r.what}: split ${s}: corner out of range`);
+    }
+    for (let k = m.splitUpdateOffsets[s]; k < m.splitUpdateOffsets[s + 1]; ++k)
+      if (m.updateVertex[k] >= vertices) throw new PlodError(`${r.what}: split ${s}: update of a vertex out of range`);
+    if (!Number.isFinite(m.splitError[s]) || m.splitError[s] < 0 || (s > 0 && m.splitError[s] > m.splitError[s - 1]))
+      throw new PlodError(`${r.what}: split ${s}: bad error`);
+  }
+  for (let k = (bv + v0) * slots; k < (bv + v1) * slots; ++k)
+    if (m.vertexJoints[k] >= m.jointCount) throw new PlodError(`${r.what}: joint past the skin`);
+  for (let k = u0 * slots; k < u1 * slots; ++k)
+    if (m.updateFineJoints[k] >= m.jointCount) throw new PlodError(`${r.what}: joint past the skin`);
+  if (!allFinite(m.vertexFloats, (bv + v0) * stride, (bv + v1) * stride) ||
+      !allFinite(m.updateFineFloats, u0 * stride, u1 * stride) || !allFinite(m.vertexWeights) || !allFinite(m.updateFineWeights))
+    throw new PlodError(`${r.what}: split data not finite`);
+  m.regionCounts = counts;
+  m.splitCount = e;
+}
+
+// Reads a stream; returns { version, flags, skins, meshes, complete, bytes }.
+export function parsePlod(input) {
+  const bytes = input instanceof Uint8Array ? input : new Uint8Array(input);
+  if (bytes.length < 48) {
+    if (bytes.length >= 4 && textDecoder.decode(bytes.subarray(0, 4)) !== 'PLOD') throw new PlodError('not a .plod stream (bad magic)');
+    return { version: 0, flags: 0, skins: [], meshes: [], complete: false, bytes: bytes.length };
+  }
+  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+  if (textDecoder.decode(bytes.subarray(0, 4)) !== 'PLOD') throw new PlodError('not a .plod stream (bad magic)');
+  if (crc32(bytes.subarray(0, 44)) !== view.getUint32(44, true)) throw new PlodError('header checksum mismatch');
+  const version = view.getUint16(4, true), flags = view.getUint16(6, true);
+  if (version !== 1) throw new PlodError(`unsupported .plod version ${version}`);
+  if (view.getUint32(8, true) !== 48) throw new PlodError('bad header size');
+  const meshCount = view.getUint32(12, true), skinCount = view.getUint32(16, true);
+  const chunkCount = view.getUint32(20, true), maxChunk = view.getUint32(24, true), total = view.getUint32(28, true);
+  if (meshCount > kMaxMeshes || skinCount > kMaxSkins || maxChunk > 2 ** 30) throw new PlodError('header counts out of range');
+  const result = { version, flags, skins: [], meshes: new Array(meshCount).fill(null), complete: false, bytes: bytes.length };
+  let pos = 48, chunks = 0;
+  while (pos + 16 <= bytes.length) {
+    const type = view.getUint32(pos, true), mesh = view.getUint32(pos + 4, true);
+    const size = view.getUint32(pos + 8, true), crc = view.getUint32(pos + 12, true);
+    const what = `chunk ${chunks + 1}`;
+    if (size > maxChunk) throw new PlodError(`${what}: larger than the header's max_chunk_bytes`);
+    if (pos + 16 + align4(size) > bytes.length) break;  // not all here yet
+    const payload = bytes.subarray(pos + 16, pos + 16 + size);
+    if (++chunks > chunkCount) throw new PlodError('more chunks than the header declares');
+    if (crc32(payload) !== crc) throw new PlodError(`${what}: checksum mismatch`);
+    for (let k = pos + 16 + size; k < pos + 16 + align4(size); ++k) if (bytes[k] !== 0) throw new PlodError(`${what}: nonzero padding`);
+    if (type < ChunkType.SKINS || type > ChunkType.END) throw new PlodError(`${what}: unknown type ${type}`);
+    const fileLevel = type === ChunkType.SKINS || type === ChunkType.END;
+    if (fileLevel ? mesh !== kAllMeshes : mesh >= meshCount) throw new PlodError(`${what}: bad mesh index`);
+    if ((chunks === 1) !== (type === ChunkType.SKINS)) throw new PlodError('the SKINS chunk must come first, and only once');
+    const r = new Reader(payload, what);
+    const m = fileLevel ? null : result.meshes[mesh];
+    switch (type) {
+      case ChunkType.SKINS:
+        for (let s = 0; s < skinCount; ++s) {
+          const joints = r.u32();
+          if (joints > kMaxJoints) throw new PlodError(`${what}: bad skin joint count`);
+          const names = [];
+          for (let j = 0; j < joints; ++j) names.push(r.string());
+          const inverseBind = new Float32Array(joints * 16);
+          r.words(inverseBind, 0, joints * 16);
+          if (!allFinite(inverseBind)) throw new PlodError(`${what}: bad inverse bind matrices`);
+          result.skins.push({ joints: names, inverseBind });
+        }
+        r.end();
+        break;
+      case ChunkType.MESH:
+        if (m !== null) throw new PlodError(`${what}: second MESH chunk for a mesh`);
+        result.meshes[mesh] = readMesh(r, result.skins);
+        break;
+      case ChunkType.LEVELS:
+        if (m === null || m.levelsRead) throw new PlodError(`${what}: LEVELS chunk out of order`);
+        readLevels(r, m);
+        m.levelsRead = true;
+        break;
+      case ChunkType.BASE:
+        if (m === null || m.hasBase) throw new PlodError(`${what}: BASE chunk out of order`);
+        readBase(r, m);
+        break;
+      case ChunkType.SPLITS:
+        if (m === null || !m.hasBase) throw new PlodError(`${what}: SPLITS chunk before the mesh's base`);
+        readSplits(r, m);
+        break;
+      case ChunkType.END:
+        if (chunks !== chunkCount) throw new PlodError('END before all declared chunks');
+        if (pos + 16 !== total || bytes.length !== total) throw new PlodError("stream size differs from the header's total_bytes");
+        result.complete = true;
+        break;
+    }
+    pos += 16 + align4(size);
+  }
+  return result;
+}
+
+// One mesh's level, played split by split (see the top of the file).
+export class PlodPlayback {
+  constructor(mesh) {
+    if (!mesh || !mesh.hasBase) throw new PlodError('a mesh needs its MESH and BASE chunks before it can be played');
+    this.mesh = mesh;
+    const m = mesh;
+    this.indices = new Uint32Array(m.triangleCount * 3);
+    this.floats = m.vertexFloats.slice();
+    this.joints = m.vertexJoints.slice();
+    this.weights = m.vertexWeights.slice();
+    this.counts = new Uint32Array(m.materialCount);
+    let src = 0;
+    for (let k = 0; k < m.materialCount; ++k) {
+      const n = m.baseTriangleCounts[k] * 3;
+      this.indices.set(m.baseIndices.subarray(src, src + n), m.materialOffsets[k] * 3);
+      this.counts[k] = m.baseTriangleCounts[k];
+      src += n;
+    }
+    // Coarse values, recorded as each split is applied (the level before it is unique).
+    this.cornerCoarse = new Uint32Array(m.corners);
+    this.updateCoarseFloats = new Float32Array(m.updates * m.floatStride);
+    this.updateCoarseJoints = new Uint16Array(m.updates * m.influenceCount);
+    this.updateCoarseWeights = new Float32Array(m.updates * m.influenceCount);
+    this.splits = 0;
+    this.triangles = m.baseIndices.length / 3;
+  }
+
+  get splitCount() { return this.mesh.splitCount; }  // splits received
+  get vertexCount() { return this.mesh.baseVertexCount + this.mesh.splitVertexOffsets[this.splits]; }
+  get triangleCount() { return this.triangles; }
+  materialTriangleCount(material) { return this.counts[material]; }
+  materialOffset(material) { return this.mesh.materialOffsets[material]; }
+
+  trianglesAt(splits) {
+    const m = this.mesh;
+    return m.baseIndices.length / 3 + m.splitTriangleOffsets[Math.min(splits, m.splitCount)];
+  }
+  // The collapse error of the level (split_error, model units; what splits_for_error uses): 0 at
+  // full detail, unknown (NaN) at the last split received of a stream not yet complete.
+  errorAt(splits) {
+    const m = this.mesh;
+    if (splits < m.splitCount) return m.splitError[splits];
+    return m.splitCount === m.declaredSplitCount ? 0 : NaN;
+  }
+  // The pose-aware error of the level measured at bake (model units), interpolated linearly in
+  // the mesh's LEVELS table as error_for_splits does (lod_select.h); null without a table.
+  levelErrorAt(splits) {
+    const t = this.mesh.levels, n = t.length;
+    if (n === 0) return null;
+    if (splits <= t[0].splits) return t[0].error;
+    if (splits >= t[n - 1].splits) return t[n - 1].error;
+    let lo = 0, hi = n - 1;
+    while (hi - lo > 1) {
+      const mid = (lo + hi) >> 1;
+      if (t[mid].splits < splits) lo = mid;
+      else hi = mid;
+    }
+    const f = (splits - t[lo].splits) / (t[hi].splits - t[lo].splits);
+    return t[lo].error + f * (t[hi].error - t[lo].error);
+  }
+
+  // Most splits whose level has at most `triangles` triangles.
+  splitsForTriangles(triangles) {
+    let lo = 0, hi = this.mesh.splitCount;
+    while (lo < hi) {
+      const mid = (lo + hi + 1) >> 1;
+      if (this.trianglesAt(mid) <= triangles) lo = mid;
+      else hi = mid - 1;
+    }
+    return lo;
+  }
+
+  setSplits(target) {
+    target = Math.max(0, Math.min(Math.floor(target), this.mesh.splitCount));
+    while (this.splits < target) this.apply(this.splits++);
+    while (this.splits > target) this.undo(--this.splits);
+  }
+
+  apply(s) {
+    const m = this.mesh, stride = m.floatStride, slots = m.influenceCount, bv = m.baseVertexCount;
+    const v0 = bv + m.splitVertexOffsets[s], v1 = bv + m.splitVertexOffsets[s + 1];
+    this.floats.set(m.vertexFloats.subarray(v0 * stride, v1 * stride), v0 * stride);
+    if (slots) {
+      this.joints.set(m.vertexJoints.subarray(v0 * slots, v1 * slots), v0 * slots);
+      this.weights.set(m.vertexWeights.subarray(v0 * slots, v1 * slots), v0 * slots);
+    }
+    for (let k = m.splitTriangleOffsets[s]; k < m.splitTriangleOffsets[s + 1]; ++k) {
+      const slot = m.addedTriangleSlots[k];
+      this.indices.set(m.addedTriangleIndices.subarray(k * 3, k * 3 + 3), slot * 3);
+      ++this.counts[m.materialCount === 1 ? 0 : materialOfSlot(m.materialOffsets, slot)];
+      ++this.triangles;
+    }
+    for (let k = m.splitCornerOffsets[s]; k < m.splitCornerOffsets[s + 1]; ++k) {
+      this.cornerCoarse[k] = this.indices[m.cornerIndex[k]];
+      this.indices[m.cornerIndex[k]] = m.cornerFine[k];
+    }
+    for (let k = m.splitUpdateOffsets[s]; k < m.splitUpdateOffsets[s + 1]; ++k) {
+      const v = m.updateVertex[k];
+      this.updateCoarseFloats.set(this.floats.subarray(v * stride, (v + 1) * stride), k * stride);
+      this.floats.set(m.updateFineFloats.subarray(k * stride, (k + 1) * stride), v * stride);
+      if (slots) {
+        this.updateCoarseJoints.set(this.joints.subarray(v * slots, (v + 1) * slots), k * slots);
+        this.updateCoarseWeights.set(this.weights.subarray(v * slots, (v + 1) * slots), k * slots);
+        this.joints.set(m.updateFineJoints.subarray(k * slots, (k + 1) * slots), v * slots);
+        this.weights.set(m.updateFineWeights.subarray(k * slots, (k + 1) * slots), v * slots);
+      }
+    }
+  }
+
+  undo(s) {
+    const m = this.mesh, stride = m.floatStride, slots = m.influenceCount;
+    for (let k = m.splitUpdateOffsets[s + 1]; k-- > m.splitUpdateOffsets[s];) {
+      const v = m.updateVertex[k];
+      this.floats.set(this.updateCoarseFloats.subarray(k * stride, (k + 1) * stride), v * stride);
+      if (slots) {
+        this.joints.set(this.updateCoarseJoints.subarray(k * slots, (k + 1) * slots), v * slots);
+        this.weights.set(this.updateCoarseWeights.subarray(k * slots, (k + 1) * slots), v * slots);
+      }
+    }
+    for (let k = m.splitCornerOffsets[s + 1]; k-- > m.splitCornerOffsets[s];) this.indices[m.cornerIndex[k]] = this.cornerCoarse[k];
+    for (let k = m.splitTriangleOffsets[s + 1]; k-- > m.splitTriangleOffsets[s];) {
+      --this.counts[m.materialCount === 1 ? 0 : materialOfSlot(m.materialOffsets, m.addedTriangleSlots[k])];
+      --this.triangles;
+    }
+  }
+
+  // The current level's triangles as one packed index array, material by material.
+  packedIndices() {
+    const out = new Uint32Array(this.triangles * 3);
+    let at = 0;
+    for (let k = 0; k < this.mesh.materialCount; ++k) {
+      const begin = this.mesh.materialOffsets[k] * 3, n = this.counts[k] * 3;
+      out.set(this.indices.subarray(begin, begin + n), at);
+      at += n;
+    }
+    return out;
+  }
+}

@@ -1,0 +1,76 @@
+// SPDX-License-Identifier: MIT
+// Small three.js helpers the viewer shares: finding a glTF node's object and its primitive meshes,
+// hiding a mesh without hiding the nodes below it, and counting the triangles a scene draws.
+import * as THREE from 'three';
+
+// Objects on this layer are never drawn (the cameras see layer 0 only). Unlike `visible`,
+// layers are not inherited, so a hidden mesh's child nodes stay visible.
+export const kHiddenLayer = 31;
+
+export function setMeshShown(mesh, shown) {
+  if (shown) mesh.layers.set(0);
+  else mesh.layers.set(kHiddenLayer);
+}
+
+// The object GLTFLoader made for node `index` (cached by the parser: the one in the scene).
+export function nodeObject(gltf, index) {
+  return gltf.parser.getDependency('node', index);
+}
+
+// Index of the first glTF node called `name`, or -1.
+export function nodeIndexByName(gltf, name) {
+  const nodes = gltf.parser.json.nodes || [];
+  return nodes.findIndex((n) => n.name === name);
+}
+
+// The meshes drawing a node's own glTF mesh: the node itself when it has one primitive, else the
+// children the loader made for its primitives (not its child nodes).
+export function primitiveMeshes(gltf, object) {
+  if (object.isMesh) return [object];
+  return object.children.filter((c) => c.isMesh && gltf.parser.associations.get(c)?.primitives !== undefined);
+}
+
+// Triangles drawn by one mesh: its index (or vertex) range, cut by the draw range and the groups.
+export function drawnTriangles(mesh) {
+  const g = mesh.geometry;
+  const total = g.index ? g.index.count : g.attributes.position.count;
+  const start = g.drawRange.start, end = Math.min(total, start + g.drawRange.count);
+  if (g.groups.length === 0) return Math.max(0, end - start) / 3;
+  let n = 0;
+  for (const group of g.groups) {
+    const a = Math.max(start, group.start), b = Math.min(end, group.start + group.count);
+    if (b > a) n += b - a;
+  }
+  return n / 3;
+}
+
+// Triangles a root draws: visible meshes on the drawn layer.
+export function sceneTriangles(root) {
+  let n = 0;
+  root.traverseVisible((o) => {
+    if (o.isMesh && o.layers.isEnabled(0)) n += drawnTriangles(o);
+  });
+  return Math.round(n);
+}
+
+// Every drawn mesh under a root.
+export function drawnMeshes(root) {
+  const out = [];
+  root.traverseVisible((o) => {
+    if (o.isMesh && o.layers.isEnabled(0)) out.push(o);
+  });
+  return out;
+}
+
+// Bind-pose bounds of a root (skinned meshes at their bind pose, i.e. before any clip plays).
+export function bindBounds(root) {
+  root.updateMatrixWorld(true);
+  const box = new THREE.Box3();
+  root.traverse((o) => {
+    if (!o.isMesh || !o.layers.isEnabled(0)) return;
+    const g = o.geometry;
+    if (!g.boundingBox) g.computeBoundingBox();
+    box.union(g.boundingBox.clone().applyMatrix4(o.isSkinnedMesh ? new THREE.Matrix4() : o.matrixWorld));
+  });
+  return box;
+}
