@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// node browser_test.mjs --poselod BIN --dir DIR --out OUTDIR
+// node browser_test.mjs --poselod BIN --dir DIR --out OUTDIR [--shared SHAREDDIR]
 // The viewer page in a real browser: headless Chromium (/usr/bin/chromium, or $CHROMIUM) driven
 // by Playwright (playwright-core from tools/viewer's npm packages). DIR holds the demo's outputs
 // (figure.glb, figure_lods.glb, figure.plod, figure_dsd.glb). For each of three `poselod view`
@@ -7,7 +7,8 @@
 // moves the level slider and checks the triangle counts and errors against the files themselves,
 // plays a clip and checks that the picture moves, checks that the canvas is drawn in both panes
 // (also in wireframe, face-area colouring and overlay), that nothing was logged as an error, and
-// saves screenshots into OUTDIR. Exit code 0 when all holds, 1 on a failure, 77 when Chromium or
+// saves screenshots into OUTDIR. With --shared, a fourth session shows a real textured character
+// (SHAREDDIR: Soldier.glb, its LOD chain Soldier_lods.glb and stream Soldier.plod). Exit code 0 when all holds, 1 on a failure, 77 when Chromium or
 // playwright-core is missing (the test then skips).
 import { spawn } from 'node:child_process';
 import { existsSync, mkdirSync, readFileSync } from 'node:fs';
@@ -63,17 +64,21 @@ function sceneTriangles(json) {
   json.scenes[json.scene ?? 0].nodes.forEach(visit);
   return n;
 }
-// Per level k (0 = full) the triangles drawn and the poselod_lod_errors entry.
+// Per level k (0 = full) the triangles drawn and the worst poselod_lod_errors entry, over every
+// node with an MSFT_lod chain (a node with fewer levels shows its last).
 function chainLevels(json) {
-  const levels = [];
-  const base = json.nodes.find((n) => n.extensions?.MSFT_lod);
-  const ids = base.extensions.MSFT_lod.ids;
-  const full = sceneTriangles(json);
-  levels.push({ triangles: full, error: base.extras.poselod_lod_errors[0] });
-  ids.forEach((id, k) => levels.push({
-    triangles: full - meshTriangles(json, base.mesh) + meshTriangles(json, json.nodes[id].mesh),
-    error: base.extras.poselod_lod_errors[k + 1],
-  }));
+  const bases = json.nodes.filter((n) => n.extensions?.MSFT_lod);
+  const count = 1 + Math.max(...bases.map((n) => n.extensions.MSFT_lod.ids.length));
+  const full = sceneTriangles(json), levels = [];
+  for (let k = 0; k < count; ++k) {
+    let triangles = full, error = 0;
+    for (const base of bases) {
+      const ids = base.extensions.MSFT_lod.ids, j = Math.min(k, ids.length);
+      if (j > 0) triangles += meshTriangles(json, json.nodes[ids[j - 1]].mesh) - meshTriangles(json, base.mesh);
+      error = Math.max(error, base.extras.poselod_lod_errors[j]);
+    }
+    levels.push({ triangles, error });
+  }
   return levels;
 }
 
@@ -246,6 +251,39 @@ const originalTriangles = sceneTriangles(original);
   check(c.left > 0.02 && c.right > 0.02, `single level drawn: ${JSON.stringify(c)}`);
   await page.screenshot({ path: join(args.out, 'viewer_single.png') });
   check(problems.length === 0, `single level: ${problems.join('; ')}`);
+  await page.close();
+  view.child.kill('SIGTERM');
+}
+
+// 4. A real character (the shared Soldier: two meshes, textures, four clips), when present.
+if (args.shared) {
+  const shared = args.shared;
+  const view = await startView([join(shared, 'Soldier_lods.glb'), '--original', join(shared, 'Soldier.glb'), '--stream', join(shared, 'Soldier.plod')]);
+  const { page, problems } = await openPage(view.url, 'Soldier');
+  const s = await info(page);
+  const soldier = glbJson(join(shared, 'Soldier.glb')), chain = chainLevels(glbJson(join(shared, 'Soldier_lods.glb')));
+  check(s.clips.length === soldier.animations.length && s.streamMeshes.length === 2, `Soldier: clips ${s.clips}, meshes ${s.streamMeshes.length}`);
+  check(await number(page, '#tri-original') === sceneTriangles(soldier), 'Soldier: original triangles');
+  // The stream's full level drops only faces with no area, if any.
+  const full = await number(page, '#tri-baked');
+  check(full <= sceneTriangles(soldier) && full > 0.95 * sceneTriangles(soldier), `Soldier: full stream ${full} triangles`);
+  await slide(page, 500);
+  const mid = await number(page, '#tri-baked');
+  check(mid < full / 2, `Soldier: stream at 500: ${mid} triangles`);
+  let c = await coverage(page);
+  check(c.left > 0.02 && c.right > 0.02, `Soldier drawn: ${JSON.stringify(c)}`);
+  await page.screenshot({ path: join(args.out, 'viewer_soldier_stream.png') });
+  await page.selectOption('#source', 'glb');
+  for (let position = 0; position < chain.length; ++position) {
+    await slide(page, position);
+    const want = chain[chain.length - 1 - position].triangles;
+    check(await number(page, '#tri-baked') === want, `Soldier chain position ${position}: ${await number(page, '#tri-baked')} vs ${want}`);
+  }
+  await slide(page, 1);
+  c = await coverage(page);
+  check(c.right > 0.02, `Soldier chain drawn: ${JSON.stringify(c)}`);
+  await page.screenshot({ path: join(args.out, 'viewer_soldier_chain.png') });
+  check(problems.length === 0, `Soldier: ${problems.join('; ')}`);
   await page.close();
   view.child.kill('SIGTERM');
 }

@@ -1,12 +1,14 @@
 #!/bin/sh
-# run_browser_test.sh POSELOD WORKDIR
-# Writes the demo's outputs with `poselod demo` into WORKDIR/demo, then runs browser_test.mjs on
-# them (headless Chromium through Playwright); its screenshots go to WORKDIR/screenshots.
+# run_browser_test.sh POSELOD WORKDIR [SHARED_MODELS]
+# Writes the demo's outputs with `poselod demo` into WORKDIR/demo (and, when SHARED_MODELS holds
+# Soldier.glb, bakes it to a LOD chain and a stream in WORKDIR/shared), then runs browser_test.mjs
+# on them (headless Chromium through Playwright); its screenshots go to WORKDIR/screenshots.
 # Exit code 77 (skipped) when node is missing; browser_test.mjs itself gives 77 without Chromium
 # or playwright-core.
 set -e
 poselod="$1"
 work="$2"
+shared="${3:-}"
 here="$(cd "$(dirname "$0")" && pwd)"
 if ! command -v node > /dev/null 2>&1; then
   echo "skipped: node is not installed"
@@ -17,4 +19,12 @@ if [ ! -x "${CHROMIUM:-/usr/bin/chromium}" ] || [ ! -f "$here/../../tools/viewer
 fi
 mkdir -p "$work"
 "$poselod" demo "$work/demo" --quiet
+if [ -n "$shared" ] && [ -f "$shared/Soldier.glb" ]; then
+  mkdir -p "$work/shared"
+  "$poselod" bake "$shared/Soldier.glb" -o "$work/shared/Soldier_lods.glb" --lods 0.5,0.2,0.05 \
+    --stream "$work/shared/Soldier.plod" --quiet
+  cp "$shared/Soldier.glb" "$work/shared/Soldier.glb"
+  exec node "$here/browser_test.mjs" --poselod "$poselod" --dir "$work/demo" --out "$work/screenshots" --shared "$work/shared"
+fi
+echo "shared models absent ($shared): the real-character session is skipped"
 exec node "$here/browser_test.mjs" --poselod "$poselod" --dir "$work/demo" --out "$work/screenshots"

@@ -62,15 +62,14 @@ export function drawnMeshes(root) {
   return out;
 }
 
-// Bind-pose bounds of a root (skinned meshes at their bind pose, i.e. before any clip plays).
+// Bounds of what a root draws in its current pose (world space, skinned vertices where they are
+// drawn): before any clip plays, the bind pose, in the units the bake measured its errors in.
 export function bindBounds(root) {
   root.updateMatrixWorld(true);
-  const box = new THREE.Box3();
-  root.traverse((o) => {
-    if (!o.isMesh || !o.layers.isEnabled(0)) return;
-    const g = o.geometry;
-    if (!g.boundingBox) g.computeBoundingBox();
-    box.union(g.boundingBox.clone().applyMatrix4(o.isSkinnedMesh ? new THREE.Matrix4() : o.matrixWorld));
-  });
+  const box = new THREE.Box3(), v = new THREE.Vector3();
+  for (const mesh of drawnMeshes(root)) {
+    const n = mesh.geometry.attributes.position.count;
+    for (let i = 0; i < n; ++i) box.expandByPoint(mesh.getVertexPosition(i, v).applyMatrix4(mesh.matrixWorld));
+  }
   return box;
 }
