@@ -5,6 +5,8 @@
 // (figure.glb, figure_lods.glb, figure.plod, figure_dsd.glb). For each of three `poselod view`
 // sessions (an LOD chain with its stream, a stream alone, a single-level bake) it loads the page,
 // moves the level slider and checks the triangle counts and errors against the files themselves,
+// lets the camera choose the level and zooms out with the mouse wheel (fewer triangles, the
+// chain's level the one the file's errors give),
 // plays a clip and checks that the picture moves, checks that the canvas is drawn in both panes
 // (also in wireframe, face-area colouring and overlay), that nothing was logged as an error, and
 // saves screenshots into OUTDIR. With --shared, a fourth session shows a real textured character
@@ -217,6 +219,34 @@ const originalTriangles = sceneTriangles(original);
   c = await coverage(page);
   check(c.all > 0.02, `overlay drawn: ${JSON.stringify(c)}`);
   await page.screenshot({ path: join(args.out, 'viewer_overlay.png') });
+
+  // The level from the camera: zooming out with the mouse wheel lowers the level; the chain's
+  // choice is the coarsest level whose error in the file is within the allowed error.
+  await page.selectOption('#layout', 'side');
+  await page.check('#auto-level');
+  check(await page.locator('#level').isDisabled(), 'the slider is off while the camera chooses');
+  const near = await info(page);
+  check(near.auto && near.allowed > 0 && near.level.label.startsWith('camera:'), `camera choice: ${JSON.stringify(near.level)}`);
+  check(near.level.error <= near.allowed * (1 + 1e-6), `camera choice within the allowed error: ${near.level.error} > ${near.allowed}`);
+  const nearTriangles = await number(page, '#tri-baked');
+  await page.mouse.move(640, 360);
+  for (let k = 0; k < 12; ++k) {
+    await page.mouse.wheel(0, 400);
+    await page.waitForTimeout(30);
+  }
+  await page.waitForTimeout(200);
+  const far = await info(page);
+  const farTriangles = await number(page, '#tri-baked');
+  check(far.distance > 2 * near.distance, `the wheel moved the camera out (${near.distance} -> ${far.distance})`);
+  check(far.allowed > near.allowed && farTriangles < nearTriangles, `farther, fewer triangles: ${nearTriangles} -> ${farTriangles}`);
+  check(far.level.error <= far.allowed * (1 + 1e-6), `far camera choice within the allowed error: ${far.level.error} > ${far.allowed}`);
+  await page.selectOption('#source', 'glb');
+  const chosen = await info(page), errors = lods.nodes.find((n) => n.extensions?.MSFT_lod).extras.poselod_lod_errors;
+  let want = 0;
+  for (let k = errors.length - 1; k >= 0; --k) if (errors[k] <= chosen.allowed) { want = k; break; }
+  check(await number(page, '#tri-baked') === expected[want].triangles,
+        `chain from the camera: ${await number(page, '#tri-baked')} triangles, level ${want} of the file has ${expected[want].triangles}`);
+  await page.screenshot({ path: join(args.out, 'viewer_camera_choice.png') });
   check(problems.length === 0, `chain + stream: ${problems.join('; ')}`);
   await page.close();
   view.child.kill('SIGTERM');

@@ -43,11 +43,29 @@ export class LodChain {
   // Level k: 0 the full meshes, k the k-th level (nodes with fewer levels show their last).
   setLevel(k) {
     this.level = Math.max(0, Math.min(this.levelCount - 1, Math.round(k)));
+    this.chosen = null;
     for (const e of this.entries) {
       const j = Math.min(this.level, e.levels.length);
       for (const m of e.primitives) setMeshShown(m, j === 0);
       e.levels.forEach((level, i) => { level.visible = i + 1 === j; });
     }
+  }
+
+  // Per node, the coarsest level whose measured error is at most `allowed` (model units): the
+  // choice an engine makes from the camera. Nodes without recorded errors show the full mesh.
+  // Returns the levels chosen, one per chained node.
+  setLevelForError(allowed) {
+    const chosen = [];
+    for (const e of this.entries) {
+      let j = 0;
+      if (e.errors) for (let k = e.levels.length; k >= 0; --k) if (e.errors[k] <= allowed) { j = k; break; }
+      for (const m of e.primitives) setMeshShown(m, j === 0);
+      e.levels.forEach((level, i) => { level.visible = i + 1 === j; });
+      chosen.push(j);
+    }
+    this.level = Math.max(0, ...chosen);
+    this.chosen = chosen;
+    return chosen;
   }
 
   // The worst measured error of the shown level over the chained nodes (model units), null if the
@@ -56,7 +74,8 @@ export class LodChain {
     let worst = null;
     for (const e of this.entries) {
       if (!e.errors) return null;
-      worst = Math.max(worst ?? 0, e.errors[Math.min(this.level, e.levels.length)]);
+      const j = this.chosen ? this.chosen[this.entries.indexOf(e)] : Math.min(this.level, e.levels.length);
+      worst = Math.max(worst ?? 0, e.errors[j]);
     }
     return worst;
   }

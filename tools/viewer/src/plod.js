@@ -431,6 +431,19 @@ export class PlodPlayback {
     return t[lo].error + f * (t[hi].error - t[lo].error);
   }
 
+  // Fewest splits whose measured error (levelErrorAt) is at most `allowed`: the level an engine
+  // draws for that error budget (select_splits without hysteresis).
+  splitsForLevelError(allowed) {
+    if (this.mesh.levels.length === 0) return this.mesh.splitCount;
+    let lo = 0, hi = this.mesh.splitCount;
+    while (lo < hi) {
+      const mid = (lo + hi) >> 1;
+      if (this.levelErrorAt(mid) <= allowed) hi = mid;
+      else lo = mid + 1;
+    }
+    return lo;
+  }
+
   // Most splits whose level has at most `triangles` triangles.
   splitsForTriangles(triangles) {
     let lo = 0, hi = this.mesh.splitCount;

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
 // The poselod viewer page: an original character and its bake, side by side or overlaid, playing
 // the same clip at the same time, with a level slider over the bake's levels (a glTF LOD chain's
-// MSFT_lod levels, or every level of a .plod stream), the triangle counts, the level's error
-// measured at bake, wireframe and face-area colouring.
+// MSFT_lod levels, or every level of a .plod stream) or the level chosen from the camera (the
+// coarsest whose measured error projects to at most N pixels), the triangle counts, the level's
+// error measured at bake, wireframe and face-area colouring.
 //
 // Files come from `config.json` (written by `poselod view`), from the query string
 // (?original=URL&baked=URL&stream=URL), from the file pickers or by dropping files on the page.
@@ -65,6 +66,10 @@ const view = {
   areaScale: null,
   diagonal: 1,
   position: 0,  // the level slider's position
+  auto: false,  // the level chosen from the camera instead of the slider
+  autoPixels: 1,
+  allowed: null,  // the error the camera allows (model units), in auto mode
+  center: new THREE.Vector3(),
 };
 
 function kindOf(name) {
@@ -224,6 +229,7 @@ function setupSlider() {
     s.max = String(levels - 1);
     s.disabled = levels < 2;
   }
+  if (view.auto) s.disabled = true;
   view.position = Number(s.max);  // full detail first
   s.value = String(view.position);
   if (view.panes.baked) view.panes.baked.root.visible = view.source === 'glb';
@@ -244,12 +250,20 @@ function formatError(e) {
   return `${e.toPrecision(3)} (${((100 * e) / view.diagonal).toFixed(3)}% of the diagonal)`;
 }
 
+// The error (model units) that projects to `autoPixels` pixels at the character's distance, as
+// allowed_error in lod_select.h: e * H / (2 d tan(fov / 2)) <= pixels.
+function allowedError() {
+  const d = Math.max(1e-6, camera.position.distanceTo(view.center));
+  return (view.autoPixels * 2 * d * Math.tan(THREE.MathUtils.degToRad(camera.fov / 2))) / Math.max(1, canvas.clientHeight);
+}
+
 function applyLevel() {
   let label = '-', error = null;
+  view.allowed = view.auto ? allowedError() : null;
   if (view.source === 'stream' && view.panes.stream) {
     let splits = 0, total = 0;
     for (const m of view.panes.stream.meshes) {
-      m.setSplits(streamSplits(m, view.position));
+      m.setSplits(view.auto ? m.playback.splitsForLevelError(view.allowed) : streamSplits(m, view.position));
       splits += m.splits;
       total += m.playback.splitCount;
       const e = m.playback.levelErrorAt(m.splits);
@@ -258,11 +272,17 @@ function applyLevel() {
     label = `${splits.toLocaleString('en-US')} of ${total.toLocaleString('en-US')} splits`;
   } else if (view.chain) {
     const last = view.chain.levelCount - 1;
-    view.chain.setLevel(last - view.position);
-    const k = view.chain.level;
-    label = last === 0 ? 'single level' : k === 0 ? `LOD 0 of ${last} (full)` : `LOD ${k} of ${last}`;
+    if (view.auto && last > 0) {
+      const chosen = [...new Set(view.chain.setLevelForError(view.allowed))];
+      label = `LOD ${chosen.join(', ')} of ${last}`;
+    } else {
+      view.chain.setLevel(last - view.position);
+      const k = view.chain.level;
+      label = last === 0 ? 'single level' : k === 0 ? `LOD 0 of ${last} (full)` : `LOD ${k} of ${last}`;
+    }
     error = view.chain.error();
   }
+  if (view.auto) label = `camera: ${label}`;
   $('level-label').textContent = label;
   $('level-error').textContent = formatError(error);
   api.level = { label, error };
@@ -394,6 +414,7 @@ function frameCamera() {
   if (box.isEmpty()) return;
   const center = box.getCenter(new THREE.Vector3()), size = box.getSize(new THREE.Vector3());
   view.diagonal = size.length() || 1;
+  view.center.copy(center);
   const radius = 0.5 * view.diagonal;
   const distance = radius / Math.sin(THREE.MathUtils.degToRad(camera.fov / 2)) * 1.05;
   camera.near = distance / 100;
@@ -451,6 +472,7 @@ function frame(timestamp) {
       view.time += dt * view.speed;
       applyTime();
     }
+    if (view.auto && Math.abs(allowedError() - view.allowed) > 1e-3 * view.allowed) applyLevel();  // the camera moved
     render();
   }
   requestAnimationFrame(frame);
@@ -485,6 +507,7 @@ api.setLevel = (position) => {
 api.info = () => ({
   status: api.status, source: view.source, layout: view.layout, clip: view.clip, time: view.time,
   position: view.position, maxPosition: Number($('level').max), level: api.level, triangles: api.triangles,
+  auto: view.auto, allowed: view.allowed, distance: camera.position.distanceTo(view.center),
   clips: clipNames(), levels: view.chain ? view.chain.levelCount : 0,
   streamMeshes: view.panes.stream ? view.panes.stream.meshes.map((m) => ({ name: m.mesh.name, splits: m.splits, splitCount: m.playback.splitCount, triangles: m.playback.triangleCount })) : [],
 });
@@ -494,6 +517,15 @@ api.info = () => ({
 $('level').addEventListener('input', (e) => {
   view.position = Number(e.target.value);
   applyLevel();
+});
+$('auto-level').addEventListener('change', (e) => {
+  view.auto = e.target.checked;
+  setupSlider();
+  applyLevel();
+});
+$('auto-pixels').addEventListener('input', (e) => {
+  view.autoPixels = Math.max(0.01, Number(e.target.value) || 1);
+  if (view.auto) applyLevel();
 });
 $('source').addEventListener('change', (e) => {
   view.source = e.target.value;
