@@ -3,7 +3,8 @@
 // The viewer page in a real browser: headless Chromium (/usr/bin/chromium, or $CHROMIUM) driven
 // by Playwright (playwright-core from tools/viewer's npm packages). DIR holds the demo's outputs
 // (figure.glb, figure_lods.glb, figure.plod, figure_dsd.glb). For each of three `poselod view`
-// sessions (an LOD chain with its stream, a stream alone, a single-level bake) it loads the page,
+// sessions (an LOD chain with its stream, a stream alone read at 1 MB/s to watch it refine as the
+// bytes arrive, a single-level bake) it loads the page,
 // moves the level slider and checks the triangle counts and errors against the files themselves,
 // lets the camera choose the level and zooms out with the mouse wheel (fewer triangles, the
 // chain's level the one the file's errors give),
@@ -252,10 +253,25 @@ const originalTriangles = sceneTriangles(original);
   view.child.kill('SIGTERM');
 }
 
-// 2. A stream alone (`poselod view figure.plod --original figure.glb`).
+// 2. A stream alone (`poselod view figure.plod --original figure.glb`), read at 1 MB/s.
 {
   const view = await startView([join(dir, 'figure.plod'), '--original', join(dir, 'figure.glb')]);
-  const { page, problems } = await openPage(view.url, 'stream alone');
+  // Read at 1 MB/s: drawn from its base on, refining as the bytes arrive, to the full mesh.
+  const { page, problems } = await openPage(`${view.url}?rate=1024`, 'stream alone');
+  const first = await info(page);
+  check(first.stream && !first.stream.complete && first.stream.splits < first.stream.splitCount,
+        `stream alone: drawn before it is all in (${JSON.stringify(first.stream)})`);
+  let seen = [await number(page, '#tri-baked')];
+  while (!(await info(page)).stream.complete && seen.length < 200) {
+    await page.waitForTimeout(250);
+    seen.push(await number(page, '#tri-baked'));
+  }
+  check(seen.every((t, k) => k === 0 || t >= seen[k - 1]) && seen[seen.length - 1] > seen[0],
+        `stream alone: the triangles grow as the bytes arrive (${seen.join(' ')})`);
+  check(seen.length > 3, `stream alone: refined in ${seen.length} steps`);
+  await page.waitForTimeout(100);
+  check(await number(page, '#tri-baked') === originalTriangles, `stream alone: complete at ${await number(page, '#tri-baked')} triangles`);
+  check((await page.textContent('#stream-state')).startsWith('stream complete'), 'stream alone: the page says the stream is complete');
   const s = await info(page);
   check(s.source === 'stream' && s.streamMeshes.length === 1, `stream alone: ${JSON.stringify(s.streamMeshes)}`);
   await slide(page, 300);

@@ -4,11 +4,12 @@
 // C++ decoder's levels dumped by tests/tools/test_viewer_page.cpp into DUMPS (levels.txt lists
 // "mesh splits file"): every listed level, visited finest first and then in a shuffled order,
 // must give byte-identical packed indices and vertex data. Also: the level table's triangle
-// counts and measured errors (interpolated as error_for_splits does), a stream cut at several places (meshes as far as the last complete chunk, never an
+// counts and measured errors (interpolated as error_for_splits does), the stream fed in pieces of
+// 1 byte to 64 KiB (the same meshes, a playback following the refinement), a stream cut at several places (meshes as far as the last complete chunk, never an
 // exception), and a flipped byte (a PlodError). Exit code 0 and "levels match" when all hold.
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { parsePlod, PlodPlayback, PlodError } from '../../tools/viewer/src/plod.js';
+import { parsePlod, PlodPlayback, PlodReader, PlodError } from '../../tools/viewer/src/plod.js';
 
 const [file, dumps] = process.argv.slice(2);
 if (!file || !dumps) {
@@ -110,6 +111,38 @@ for (const fraction of [0.001, 0.01, 0.1, 0.37, 0.5, 0.99]) {
     fail(`cut at ${cut} bytes: ${e.message}`);
   }
 }
+// Fed in pieces (PlodReader, as the viewer reads a download): the same stream in the end, splits
+// never going back, and a playback made as soon as a mesh's base arrived, kept at the finest
+// level received, ends on the full mesh byte for byte.
+for (const pieceSize of [1, 7, 1000, 4096, 65537]) {
+  if (pieceSize === 1 && bytes.length > 300000) continue;  // a byte at a time only for small streams
+  const reader = new PlodReader();
+  const followers = [];
+  let last = stream.meshes.map(() => 0);
+  for (let at = 0; at < bytes.length; at += pieceSize) {
+    reader.feed(bytes.subarray(at, Math.min(bytes.length, at + pieceSize)));
+    reader.result.meshes.forEach((m, k) => {
+      if (!m) return;
+      if (m.splitCount < last[k]) fail(`pieces of ${pieceSize}: mesh ${k} went back`);
+      last[k] = m.splitCount;
+      if (m.hasBase && !followers[k]) followers[k] = new PlodPlayback(m);
+      if (followers[k]) followers[k].setSplits(m.splitCount);
+    });
+  }
+  if (!reader.result.complete) fail(`pieces of ${pieceSize}: not complete`);
+  stream.meshes.forEach((m, k) => {
+    const whole = new PlodPlayback(m);
+    whole.setSplits(m.splitCount);
+    if (!followers[k] || !sameBytes(levelBytes(followers[k]), levelBytes(whole))) fail(`pieces of ${pieceSize}: mesh ${k} differs from the whole stream's`);
+  });
+  try {
+    reader.feed(new Uint8Array([0]));
+    fail(`pieces of ${pieceSize}: a byte after END was accepted`);
+  } catch (e) {
+    if (!(e instanceof PlodError)) fail(`pieces of ${pieceSize}: a byte after END gave ${e.message}`);
+  }
+}
+
 // A flipped byte inside a chunk payload: a checksum error.
 const corrupt = bytes.slice();
 corrupt[Math.floor(bytes.length / 2)] ^= 0x40;

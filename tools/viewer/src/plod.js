@@ -2,11 +2,12 @@
 // The `.plod` progressive stream (runtime/docs/plod_format.md) in JavaScript: a reader and a
 // playback, for the viewer page and for scripts (no three.js, no DOM; runs in browsers and Node).
 //
-// parsePlod(bytes) reads a whole or a truncated stream (ArrayBuffer or Uint8Array). It checks the
-// header and every chunk's CRC-32, size and counts the way PlodDecoder does, and every split's
-// indices and slots before the split is kept, so a PlodPlayback never reads or writes outside its
-// arrays. A truncated stream gives the meshes as far as the last complete chunk
-// (`complete: false`); anything corrupt throws PlodError naming the chunk and the problem.
+// PlodReader takes a stream's bytes as they arrive, in pieces of any size; parsePlod(bytes) reads a
+// whole or a truncated stream (ArrayBuffer or Uint8Array) at once. Both check the header and every
+// chunk's CRC-32, size and counts the way PlodDecoder does, and every split's indices and slots
+// before the split is kept, so a PlodPlayback never reads or writes outside its arrays. A
+// truncated stream gives the meshes as far as the last complete chunk (`complete: false`);
+// anything corrupt throws PlodError naming the chunk and the problem.
 //
 // PlodPlayback(mesh) holds one mesh's current level: an index buffer (material regions, as in
 // ProgressivePlayback), vertex floats, joints and weights for all vertices. setSplits(n) moves
@@ -294,80 +295,135 @@ function readSplits(r, m) {
   m.splitCount = e;
 }
 
-// Reads a stream; returns { version, flags, skins, meshes, complete, bytes }.
-export function parsePlod(input) {
-  const bytes = input instanceof Uint8Array ? input : new Uint8Array(input);
-  if (bytes.length < 48) {
-    if (bytes.length >= 4 && textDecoder.decode(bytes.subarray(0, 4)) !== 'PLOD') throw new PlodError('not a .plod stream (bad magic)');
-    return { version: 0, flags: 0, skins: [], meshes: [], complete: false, bytes: bytes.length };
+// Reads a stream as its bytes arrive: feed() takes pieces of any size and reads every chunk that
+// is complete; `result` ({ version, flags, skins, meshes, complete, bytes, totalBytes, chunks,
+// chunkCount }) holds what arrived so far, its meshes refined chunk by chunk (a PlodPlayback made
+// before sees the new splits). A corrupt stream throws PlodError, and the reader keeps that error.
+export class PlodReader {
+  constructor() {
+    this.pending = new Uint8Array(0);  // bytes received and not read yet
+    this.header = null;
+    this.error = null;
+    this.result = { version: 0, flags: 0, skins: [], meshes: [], complete: false, bytes: 0, totalBytes: 0, chunks: 0, chunkCount: 0 };
   }
-  const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
-  if (textDecoder.decode(bytes.subarray(0, 4)) !== 'PLOD') throw new PlodError('not a .plod stream (bad magic)');
-  if (crc32(bytes.subarray(0, 44)) !== view.getUint32(44, true)) throw new PlodError('header checksum mismatch');
-  const version = view.getUint16(4, true), flags = view.getUint16(6, true);
-  if (version !== 1) throw new PlodError(`unsupported .plod version ${version}`);
-  if (view.getUint32(8, true) !== 48) throw new PlodError('bad header size');
-  const meshCount = view.getUint32(12, true), skinCount = view.getUint32(16, true);
-  const chunkCount = view.getUint32(20, true), maxChunk = view.getUint32(24, true), total = view.getUint32(28, true);
-  if (meshCount > kMaxMeshes || skinCount > kMaxSkins || maxChunk > 2 ** 30) throw new PlodError('header counts out of range');
-  const result = { version, flags, skins: [], meshes: new Array(meshCount).fill(null), complete: false, bytes: bytes.length };
-  let pos = 48, chunks = 0;
-  while (pos + 16 <= bytes.length) {
-    const type = view.getUint32(pos, true), mesh = view.getUint32(pos + 4, true);
-    const size = view.getUint32(pos + 8, true), crc = view.getUint32(pos + 12, true);
-    const what = `chunk ${chunks + 1}`;
-    if (size > maxChunk) throw new PlodError(`${what}: larger than the header's max_chunk_bytes`);
-    if (pos + 16 + align4(size) > bytes.length) break;  // not all here yet
-    const payload = bytes.subarray(pos + 16, pos + 16 + size);
-    if (++chunks > chunkCount) throw new PlodError('more chunks than the header declares');
-    if (crc32(payload) !== crc) throw new PlodError(`${what}: checksum mismatch`);
-    for (let k = pos + 16 + size; k < pos + 16 + align4(size); ++k) if (bytes[k] !== 0) throw new PlodError(`${what}: nonzero padding`);
-    if (type < ChunkType.SKINS || type > ChunkType.END) throw new PlodError(`${what}: unknown type ${type}`);
-    const fileLevel = type === ChunkType.SKINS || type === ChunkType.END;
-    if (fileLevel ? mesh !== kAllMeshes : mesh >= meshCount) throw new PlodError(`${what}: bad mesh index`);
-    if ((chunks === 1) !== (type === ChunkType.SKINS)) throw new PlodError('the SKINS chunk must come first, and only once');
-    const r = new Reader(payload, what);
-    const m = fileLevel ? null : result.meshes[mesh];
-    switch (type) {
-      case ChunkType.SKINS:
-        for (let s = 0; s < skinCount; ++s) {
-          const joints = r.u32();
-          if (joints > kMaxJoints) throw new PlodError(`${what}: bad skin joint count`);
-          const names = [];
-          for (let j = 0; j < joints; ++j) names.push(r.string());
-          const inverseBind = new Float32Array(joints * 16);
-          r.words(inverseBind, 0, joints * 16);
-          if (!allFinite(inverseBind)) throw new PlodError(`${what}: bad inverse bind matrices`);
-          result.skins.push({ joints: names, inverseBind });
-        }
-        r.end();
-        break;
-      case ChunkType.MESH:
-        if (m !== null) throw new PlodError(`${what}: second MESH chunk for a mesh`);
-        result.meshes[mesh] = readMesh(r, result.skins);
-        break;
-      case ChunkType.LEVELS:
-        if (m === null || m.levelsRead) throw new PlodError(`${what}: LEVELS chunk out of order`);
-        readLevels(r, m);
-        m.levelsRead = true;
-        break;
-      case ChunkType.BASE:
-        if (m === null || m.hasBase) throw new PlodError(`${what}: BASE chunk out of order`);
-        readBase(r, m);
-        break;
-      case ChunkType.SPLITS:
-        if (m === null || !m.hasBase) throw new PlodError(`${what}: SPLITS chunk before the mesh's base`);
-        readSplits(r, m);
-        break;
-      case ChunkType.END:
-        if (chunks !== chunkCount) throw new PlodError('END before all declared chunks');
-        if (pos + 16 !== total || bytes.length !== total) throw new PlodError("stream size differs from the header's total_bytes");
-        result.complete = true;
-        break;
+
+  // Returns the number of chunks the piece completed.
+  feed(input) {
+    if (this.error) throw this.error;
+    try {
+      return this.read(input instanceof Uint8Array ? input : new Uint8Array(input));
+    } catch (e) {
+      this.error = e;
+      throw e;
     }
-    pos += 16 + align4(size);
   }
-  return result;
+
+  read(piece) {
+    const result = this.result;
+    if (piece.length > 0 && result.complete) throw new PlodError('bytes after the END chunk');
+    result.bytes += piece.length;
+    let bytes = piece;
+    if (this.pending.length > 0) {
+      bytes = new Uint8Array(this.pending.length + piece.length);
+      bytes.set(this.pending);
+      bytes.set(piece, this.pending.length);
+    }
+    if (this.header === null) {
+      if (bytes.length >= 4 && textDecoder.decode(bytes.subarray(0, 4)) !== 'PLOD') throw new PlodError('not a .plod stream (bad magic)');
+      if (bytes.length < 48) {
+        this.pending = bytes.slice();
+        return 0;
+      }
+      this.readHeader(bytes.subarray(0, 48));
+      bytes = bytes.subarray(48);
+    }
+    const { meshCount, skinCount, chunkCount, maxChunk, total } = this.header;
+    const view = new DataView(bytes.buffer, bytes.byteOffset, bytes.byteLength);
+    let pos = 0, read = 0;
+    while (pos + 16 <= bytes.length) {
+      const type = view.getUint32(pos, true), mesh = view.getUint32(pos + 4, true);
+      const size = view.getUint32(pos + 8, true), crc = view.getUint32(pos + 12, true);
+      const what = `chunk ${result.chunks + 1}`;
+      if (size > maxChunk) throw new PlodError(`${what}: larger than the header's max_chunk_bytes`);
+      if (pos + 16 + align4(size) > bytes.length) break;  // not all here yet
+      const payload = bytes.subarray(pos + 16, pos + 16 + size);
+      if (++result.chunks > chunkCount) throw new PlodError('more chunks than the header declares');
+      if (crc32(payload) !== crc) throw new PlodError(`${what}: checksum mismatch`);
+      for (let k = pos + 16 + size; k < pos + 16 + align4(size); ++k) if (bytes[k] !== 0) throw new PlodError(`${what}: nonzero padding`);
+      if (type < ChunkType.SKINS || type > ChunkType.END) throw new PlodError(`${what}: unknown type ${type}`);
+      const fileLevel = type === ChunkType.SKINS || type === ChunkType.END;
+      if (fileLevel ? mesh !== kAllMeshes : mesh >= meshCount) throw new PlodError(`${what}: bad mesh index`);
+      if ((result.chunks === 1) !== (type === ChunkType.SKINS)) throw new PlodError('the SKINS chunk must come first, and only once');
+      const r = new Reader(payload, what);
+      const m = fileLevel ? null : result.meshes[mesh];
+      switch (type) {
+        case ChunkType.SKINS:
+          for (let s = 0; s < skinCount; ++s) {
+            const joints = r.u32();
+            if (joints > kMaxJoints) throw new PlodError(`${what}: bad skin joint count`);
+            const names = [];
+            for (let j = 0; j < joints; ++j) names.push(r.string());
+            const inverseBind = new Float32Array(joints * 16);
+            r.words(inverseBind, 0, joints * 16);
+            if (!allFinite(inverseBind)) throw new PlodError(`${what}: bad inverse bind matrices`);
+            result.skins.push({ joints: names, inverseBind });
+          }
+          r.end();
+          break;
+        case ChunkType.MESH:
+          if (m !== null) throw new PlodError(`${what}: second MESH chunk for a mesh`);
+          result.meshes[mesh] = readMesh(r, result.skins);
+          break;
+        case ChunkType.LEVELS:
+          if (m === null || m.levelsRead) throw new PlodError(`${what}: LEVELS chunk out of order`);
+          readLevels(r, m);
+          m.levelsRead = true;
+          break;
+        case ChunkType.BASE:
+          if (m === null || m.hasBase) throw new PlodError(`${what}: BASE chunk out of order`);
+          readBase(r, m);
+          break;
+        case ChunkType.SPLITS:
+          if (m === null || !m.hasBase) throw new PlodError(`${what}: SPLITS chunk before the mesh's base`);
+          readSplits(r, m);
+          break;
+        case ChunkType.END:
+          if (result.chunks !== chunkCount) throw new PlodError('END before all declared chunks');
+          if (result.bytes - (bytes.length - pos - 16 - align4(size)) !== total) throw new PlodError("stream size differs from the header's total_bytes");
+          result.complete = true;
+          break;
+      }
+      pos += 16 + align4(size);
+      ++read;
+      if (result.complete && pos < bytes.length) throw new PlodError('bytes after the END chunk');
+    }
+    this.pending = bytes.slice(pos);
+    return read;
+  }
+
+  readHeader(h) {
+    const view = new DataView(h.buffer, h.byteOffset, 48);
+    if (crc32(h.subarray(0, 44)) !== view.getUint32(44, true)) throw new PlodError('header checksum mismatch');
+    const version = view.getUint16(4, true), flags = view.getUint16(6, true);
+    if (version !== 1) throw new PlodError(`unsupported .plod version ${version}`);
+    if (view.getUint32(8, true) !== 48) throw new PlodError('bad header size');
+    const header = {
+      meshCount: view.getUint32(12, true), skinCount: view.getUint32(16, true), chunkCount: view.getUint32(20, true),
+      maxChunk: view.getUint32(24, true), total: view.getUint32(28, true),
+    };
+    if (header.meshCount > kMaxMeshes || header.skinCount > kMaxSkins || header.maxChunk > 2 ** 30)
+      throw new PlodError('header counts out of range');
+    this.header = header;
+    Object.assign(this.result, { version, flags, meshes: new Array(header.meshCount).fill(null), totalBytes: header.total,
+                                 chunkCount: header.chunkCount });
+  }
+}
+
+// Reads a whole or a cut stream at once (see PlodReader).
+export function parsePlod(input) {
+  const reader = new PlodReader();
+  reader.feed(input);
+  return reader.result;
 }
 
 // One mesh's level, played split by split (see the top of the file).

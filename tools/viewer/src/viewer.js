@@ -6,13 +6,15 @@
 // error measured at bake, wireframe and face-area colouring.
 //
 // Files come from `config.json` (written by `poselod view`), from the query string
-// (?original=URL&baked=URL&stream=URL), from the file pickers or by dropping files on the page.
+// (?original=URL&baked=URL&stream=URL; &rate=KB/s reads the stream at that speed), from the file
+// pickers or by dropping files on the page. A stream is drawn as soon as its base meshes are in
+// and refines as its bytes arrive.
 // `window.poselodViewer` exposes the state for scripts and tests: status ('loading', 'ready',
 // 'error'), error, warnings, info(), setLevel(position), coverage().
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
-import { parsePlod } from './plod.js';
+import { PlodReader } from './plod.js';
 import { LodChain } from './lod_chain.js';
 import { PlodMesh } from './plod_mesh.js';
 import { areaGeometry, areaScale } from './face_area.js';
@@ -70,6 +72,8 @@ const view = {
   autoPixels: 1,
   allowed: null,  // the error the camera allows (model units), in auto mode
   center: new THREE.Vector3(),
+  rate: 0,  // KB/s a stream is read at (0: as fast as it comes)
+  generation: 0,  // loads started; a stream of an earlier load stops
 };
 
 function kindOf(name) {
@@ -137,7 +141,67 @@ function clearScenes() {
   fetched.clear();
 }
 
+// Feeds a stream's bytes to `reader` as they arrive (at most view.rate KB/s when set, to watch it
+// refine). `based` resolves once every mesh's base is in (or the stream ended); `done` when the
+// stream ended. A corrupt chunk stops it with a warning: the meshes keep the last good level.
+function streamBytes(source, reader, generation) {
+  let markBased;
+  const based = new Promise((resolve) => { markBased = resolve; });
+  const done = (async () => {
+    try {
+      let body;
+      if (source.file) {
+        body = source.file.stream().getReader();
+      } else {
+        const r = await fetch(source.url);
+        if (!r.ok) throw new Error(`${source.name}: HTTP ${r.status}`);
+        body = r.body.getReader();
+      }
+      const start = performance.now();
+      let fed = 0;
+      for (;;) {
+        const { value, done: end } = await body.read();
+        if (end || generation !== view.generation) break;
+        const step = view.rate > 0 ? 16384 : value.length;
+        for (let at = 0; at < value.length; at += step) {
+          const piece = value.subarray(at, Math.min(value.length, at + step));
+          if (view.rate > 0) {
+            const wait = ((fed + piece.length) / (view.rate * 1024)) * 1000 - (performance.now() - start);
+            if (wait > 0) await new Promise((resolve) => setTimeout(resolve, wait));
+          }
+          fed += piece.length;
+          if (reader.feed(piece) > 0) {
+            const meshes = reader.result.meshes;
+            if (meshes.length > 0 && meshes.every((m) => m && m.hasBase)) markBased();
+            if (generation === view.generation && api.status === 'ready') refined();
+          }
+        }
+      }
+    } catch (e) {
+      if (generation === view.generation)
+        warn(`${source.name}: ${e.message || e}${reader.result.chunks > 0 ? '; the meshes stay at the last good level' : ''}`);
+    }
+    markBased();
+  })();
+  return { based, done };
+}
+
+// New splits arrived: the levels move (a slider at its right end follows the finest level).
+function refined() {
+  const p = view.panes.stream;
+  if (!p) return;
+  applyLevel();
+  const s = p.stream;
+  let received = 0, total = 0;
+  for (const m of s.meshes) if (m) { received += m.splitCount; total += m.declaredSplitCount; }
+  const kb = (n) => `${(n / 1024).toFixed(0)} KB`;
+  $('stream-state').textContent = s.complete ? `stream complete: ${kb(s.bytes)}, ${total.toLocaleString('en-US')} splits`
+    : `stream: ${kb(s.bytes)} of ${kb(s.totalBytes)}, ${received.toLocaleString('en-US')} of ${total.toLocaleString('en-US')} splits`;
+  api.stream = { bytes: s.bytes, totalBytes: s.totalBytes, complete: s.complete, splits: received, splitCount: total };
+}
+
 async function loadAll(sources) {
+  const generation = ++view.generation;
   api.status = 'loading';
   setStatus('loading');
   clearScenes();
@@ -163,11 +227,15 @@ async function loadAll(sources) {
     if (sources.stream) {
       const host = sources.original || sources.baked;
       if (!host) throw new Error('a .plod stream needs the original glTF (or a baked one) for its skeleton and clips');
-      const stream = parsePlod(await fetchBytes(sources.stream));
-      if (!stream.complete) warn(`${sources.stream.name}: the stream is not complete; showing the levels received`);
       const hostGltf = await loadGltf(host);
+      // The stream refines as its bytes arrive: drawn once every mesh's base is in.
+      const reader = new PlodReader();
+      const loading = streamBytes(sources.stream, reader, generation);
+      await loading.based;
+      const stream = reader.result;
       const p = pane(sources.stream.name, hostGltf);
       p.stream = stream;
+      p.reader = reader;
       p.meshes = [];
       for (let k = 0; k < stream.meshes.length; ++k) {
         if (!stream.meshes[k] || !stream.meshes[k].hasBase) continue;
@@ -180,6 +248,11 @@ async function loadAll(sources) {
       view.panes.stream = p;
       right.add(p.root);
       names.push(`stream: ${sources.stream.name}`);
+      loading.done.then(() => {
+        if (generation !== view.generation) return;
+        if (!stream.complete) warn(`${sources.stream.name}: the stream ended before its END chunk; showing the levels received`);
+        refined();
+      });
     }
     if (!view.panes.original && !view.panes.baked && !view.panes.stream) throw new Error('no file to show');
     $('file-names').textContent = names.join(' \u00b7 ');
@@ -191,6 +264,7 @@ async function loadAll(sources) {
     applyTime();
     api.status = 'ready';
     setStatus('ready', 'ready');
+    if (view.panes.stream) refined();
   } catch (e) {
     api.status = 'error';
     api.error = String(e.message || e);
@@ -509,6 +583,7 @@ api.info = () => ({
   position: view.position, maxPosition: Number($('level').max), level: api.level, triangles: api.triangles,
   auto: view.auto, allowed: view.allowed, distance: camera.position.distanceTo(view.center),
   clips: clipNames(), levels: view.chain ? view.chain.levelCount : 0,
+  stream: api.stream || null,
   streamMeshes: view.panes.stream ? view.panes.stream.meshes.map((m) => ({ name: m.mesh.name, splits: m.splits, splitCount: m.playback.splitCount, triangles: m.playback.triangleCount })) : [],
 });
 
@@ -533,6 +608,10 @@ $('source').addEventListener('change', (e) => {
   applyLevel();
 });
 $('layout').addEventListener('change', (e) => { view.layout = e.target.value; });
+$('rate').addEventListener('change', (e) => {
+  view.rate = Number(e.target.value);
+  if (current.stream) loadAll({ ...current });
+});
 $('clip').addEventListener('change', (e) => {
   view.clip = e.target.value;
   view.time = 0;
@@ -599,6 +678,17 @@ async function initialSources() {
     // a page opened from a plain static server: no config
   }
   const query = new URLSearchParams(window.location.search);
+  if (query.get('rate')) {
+    view.rate = Math.max(0, Number(query.get('rate')) || 0);
+    const select = $('rate');
+    if (![...select.options].some((o) => Number(o.value) === view.rate)) {
+      const o = document.createElement('option');
+      o.value = String(view.rate);
+      o.textContent = `${view.rate} KB/s`;
+      select.appendChild(o);
+    }
+    select.value = String(view.rate);
+  }
   for (const role of ['original', 'baked', 'stream']) {
     const url = query.get(role);
     if (url) sources[role] = { url, name: decodeURIComponent(url.split('/').pop()) };
