@@ -89,6 +89,6 @@ endif()
 if(NOT POSELOD_SANITIZE)
 add_test(NAME viewer_browser
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/viewer/run_browser_test.sh $<TARGET_FILE:poselod> ${CMAKE_CURRENT_BINARY_DIR}/viewer
-    ${CMAKE_SOURCE_DIR}/../shared/models)
-set_tests_properties(viewer_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+    ${CMAKE_SOURCE_DIR}/../shared/models ${CMAKE_CURRENT_BINARY_DIR}/fuzz/gltf_seeds/leg_morph.glb)
+set_tests_properties(viewer_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 FIXTURES_REQUIRED gltf_seeds)
 endif()

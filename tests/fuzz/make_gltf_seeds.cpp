@@ -6,12 +6,17 @@
 //  - leg.glb: the skinned, animated leg (one skin, inverse bind matrices, an animation clip);
 //  - leg.gltf: the same as JSON with the buffer in a base64 data URI;
 //  - figure.glb: the procedural figure at its smallest resolution (a humanoid skeleton, clips);
-//  - leg_static.glb: the leg with its skin, joints and animation removed (a static mesh).
+//  - leg_static.glb: the leg with its skin, joints and animation removed (a static mesh);
+//  - leg_morph.glb: the leg with one morph target (a swelling of its cross-section) and a clip
+//    "Swell" that animates its weight from 0 to 1 (also the viewer's browser test input).
 // Exits 1 with a message on stderr if a seed cannot be made or grows past the size cap.
+#include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include "gltf/gltf_io.h"
 #include "procedural/procedural_gltf.h"
@@ -33,6 +38,71 @@ bool write(const tinygltf::Model& m, const std::string& path) {
                  kMaxSeedBytes);
     return false;
   }
+  return true;
+}
+
+// Appends floats to buffer 0 as a new view and accessor (with min/max); its index.
+int add_floats(tinygltf::Model* m, const std::vector<float>& values, int type, int components) {
+  tinygltf::Buffer& buffer = m->buffers[0];
+  while (buffer.data.size() % 4) buffer.data.push_back(0);
+  tinygltf::BufferView view;
+  view.buffer = 0;
+  view.byteOffset = buffer.data.size();
+  view.byteLength = values.size() * 4;
+  buffer.data.resize(buffer.data.size() + view.byteLength);
+  std::memcpy(buffer.data.data() + view.byteOffset, values.data(), view.byteLength);
+  m->bufferViews.push_back(view);
+  tinygltf::Accessor a;
+  a.bufferView = int(m->bufferViews.size()) - 1;
+  a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  a.type = type;
+  a.count = values.size() / size_t(components);
+  a.minValues.assign(size_t(components), 1e30);
+  a.maxValues.assign(size_t(components), -1e30);
+  for (size_t i = 0; i < values.size(); ++i) {
+    a.minValues[i % size_t(components)] = std::min(a.minValues[i % size_t(components)], double(values[i]));
+    a.maxValues[i % size_t(components)] = std::max(a.maxValues[i % size_t(components)], double(values[i]));
+  }
+  m->accessors.push_back(a);
+  return int(m->accessors.size()) - 1;
+}
+
+// The leg with a morph target that swells its cross-section by half (the axis of its longest
+// extent kept) and a clip that animates the target's weight from 0 to 1 over a second.
+bool add_swell(tinygltf::Model* m, std::string* error) {
+  if (m->meshes.size() != 1 || m->meshes[0].primitives.size() != 1) return *error = "one primitive expected", false;
+  tinygltf::Primitive& prim = m->meshes[0].primitives[0];
+  const tinygltf::Accessor& pa = m->accessors[size_t(prim.attributes.at("POSITION"))];
+  const tinygltf::BufferView& pv = m->bufferViews[size_t(pa.bufferView)];
+  const size_t stride = pv.byteStride ? pv.byteStride : 12;
+  std::vector<float> p(pa.count * 3);
+  for (size_t v = 0; v < pa.count; ++v)
+    std::memcpy(&p[v * 3], m->buffers[size_t(pv.buffer)].data.data() + pv.byteOffset + pa.byteOffset + v * stride, 12);
+  float lo[3] = {1e30f, 1e30f, 1e30f}, hi[3] = {-1e30f, -1e30f, -1e30f};
+  for (size_t i = 0; i < p.size(); ++i) lo[i % 3] = std::min(lo[i % 3], p[i]), hi[i % 3] = std::max(hi[i % 3], p[i]);
+  int axis = 0;
+  for (int k = 1; k < 3; ++k)
+    if (hi[k] - lo[k] > hi[axis] - lo[axis]) axis = k;
+  std::vector<float> delta(p.size());
+  for (size_t i = 0; i < p.size(); ++i) delta[i] = int(i % 3) == axis ? 0.0f : 0.5f * (p[i] - 0.5f * (lo[i % 3] + hi[i % 3]));
+  prim.targets = {{{"POSITION", add_floats(m, delta, TINYGLTF_TYPE_VEC3, 3)}}};
+  m->meshes[0].weights = {0.0};
+  int node = -1;
+  for (size_t n = 0; n < m->nodes.size(); ++n)
+    if (m->nodes[n].mesh == 0) node = int(n);
+  tinygltf::Animation swell;
+  swell.name = "Swell";
+  tinygltf::AnimationSampler sampler;
+  sampler.input = add_floats(m, {0.0f, 1.0f}, TINYGLTF_TYPE_SCALAR, 1);
+  sampler.output = add_floats(m, {0.0f, 1.0f}, TINYGLTF_TYPE_SCALAR, 1);
+  sampler.interpolation = "LINEAR";
+  swell.samplers.push_back(sampler);
+  tinygltf::AnimationChannel channel;
+  channel.sampler = 0;
+  channel.target_node = node;
+  channel.target_path = "weights";
+  swell.channels.push_back(channel);
+  m->animations = {swell};
   return true;
 }
 
@@ -72,7 +142,12 @@ int main(int argc, char** argv) {
       p.attributes.erase("JOINTS_0");
       p.attributes.erase("WEIGHTS_0");
     }
+  tinygltf::Model morph = leg;
+  if (!add_swell(&morph, &error)) {
+    std::fprintf(stderr, "make_gltf_seeds: leg_morph: %s\n", error.c_str());
+    return 1;
+  }
   const bool ok = write(leg, dir + "/leg.glb") && write(leg, dir + "/leg.gltf") && write(figure, dir + "/figure.glb") &&
-                  write(still, dir + "/leg_static.glb");
+                  write(still, dir + "/leg_static.glb") && write(morph, dir + "/leg_morph.glb");
   return ok ? 0 : 1;
 }

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// node browser_test.mjs --poselod BIN --dir DIR --out OUTDIR [--shared SHAREDDIR]
+// node browser_test.mjs --poselod BIN --dir DIR --out OUTDIR [--morph MORPHDIR] [--shared SHAREDDIR]
 // The viewer page in a real browser: headless Chromium (/usr/bin/chromium, or $CHROMIUM) driven
 // by Playwright (playwright-core from tools/viewer's npm packages). DIR holds the demo's outputs
 // (figure.glb, figure_lods.glb, figure.plod, figure_dsd.glb). For each of three `poselod view`
@@ -10,7 +10,9 @@
 // chain's level the one the file's errors give),
 // plays a clip and checks that the picture moves, checks that the canvas is drawn in both panes
 // (also in wireframe, face-area colouring and overlay), that nothing was logged as an error, and
-// saves screenshots into OUTDIR. With --shared, a fourth session shows a real textured character
+// saves screenshots into OUTDIR. The stream at full detail must draw the same pixels as the
+// original beside it. With --morph (leg_morph.glb and its stream leg_morph.plod), the stream's
+// morph target must follow the clip as the original's does. With --shared, a session shows a real textured character
 // (SHAREDDIR: Soldier.glb, its LOD chain Soldier_lods.glb and stream Soldier.plod). Exit code 0 when all holds, 1 on a failure, 77 when Chromium or
 // playwright-core is missing (the test then skips).
 import { spawn } from 'node:child_process';
@@ -149,6 +151,14 @@ const originalTriangles = sceneTriangles(original);
   // The stream at full detail is the original mesh; at the slider's left end its base mesh.
   check(await number(page, '#tri-baked') === originalTriangles, `full stream: ${await number(page, '#tri-baked')} triangles`);
   check((await page.textContent('#level-error')).startsWith('0'), 'full stream error is 0');
+  // At full detail the stream is the original mesh: the two panes draw the same pixels, in any pose.
+  await page.click('#play');  // pause
+  for (const t of ['0', '333', '750']) {
+    await page.locator('#time').fill(t);
+    const d = await page.evaluate(() => window.poselodViewer.paneDifference());
+    check(d < 1e-3, `full stream at clip time ${t}/1000: ${d} of the pixels differ from the original's`);
+  }
+  await page.click('#play');  // play again
   const drawnFull = await coverage(page);
   check(drawnFull.left > 0.02 && drawnFull.right > 0.02, `canvas drawn at full detail: ${JSON.stringify(drawnFull)}`);
   await page.screenshot({ path: join(args.out, 'viewer_stream_full.png') });
@@ -168,6 +178,8 @@ const originalTriangles = sceneTriangles(original);
   const drawnBase = await coverage(page);
   check(drawnBase.right > 0.002, `canvas drawn at the base level: ${JSON.stringify(drawnBase)}`);
   await slide(page, 400);
+  const dMid = await page.evaluate(() => window.poselodViewer.paneDifference());
+  check(dMid > 0.005, `a coarse level draws differently from the original (${dMid} of the pixels)`);
   await page.screenshot({ path: join(args.out, 'viewer_stream_mid.png') });
 
   // The glTF LOD chain: every level, triangles and errors as the file gives them.
@@ -301,7 +313,30 @@ const originalTriangles = sceneTriangles(original);
   view.child.kill('SIGTERM');
 }
 
-// 4. A real character (the shared Soldier: two meshes, textures, four clips), when present.
+// 4. Morph targets: the leg's "Swell" clip animates a target's weight from 0 to 1; the stream's
+// mesh follows it exactly as the original does (full detail, same pixels), and the swelling shows.
+if (args.morph) {
+  const view = await startView([join(args.morph, 'leg_morph.plod'), '--original', join(args.morph, 'leg_morph.glb')]);
+  const { page, problems } = await openPage(view.url, 'morph');
+  const s = await info(page);
+  check(s.clips.includes('Swell'), `morph: clips ${s.clips}`);
+  await page.waitForFunction(() => window.poselodViewer.info().stream?.complete);
+  await page.click('#play');
+  await page.locator('#time').fill('0');
+  const flat = await pixels(page);
+  const d0 = await page.evaluate(() => window.poselodViewer.paneDifference());
+  await page.locator('#time').fill('990');
+  const swollen = await pixels(page);
+  const d1 = await page.evaluate(() => window.poselodViewer.paneDifference());
+  check(!flat.equals(swollen), 'morph: the clip changes the picture');
+  check(d0 < 1e-3 && d1 < 1e-3, `morph: the stream draws like the original with the target at 0 (${d0}) and at 1 (${d1})`);
+  await page.screenshot({ path: join(args.out, 'viewer_morph.png') });
+  check(problems.length === 0, `morph: ${problems.join('; ')}`);
+  await page.close();
+  view.child.kill('SIGTERM');
+}
+
+// 5. A real character (the shared Soldier: two meshes, textures, four clips), when present.
 if (args.shared) {
   const shared = args.shared;
   const view = await startView([join(shared, 'Soldier_lods.glb'), '--original', join(shared, 'Soldier.glb'), '--stream', join(shared, 'Soldier.plod')]);
@@ -313,6 +348,8 @@ if (args.shared) {
   // The stream's full level drops only faces with no area, if any.
   const full = await number(page, '#tri-baked');
   check(full <= sceneTriangles(soldier) && full > 0.95 * sceneTriangles(soldier), `Soldier: full stream ${full} triangles`);
+  const same = await page.evaluate(() => window.poselodViewer.paneDifference());
+  check(same < 1e-3, `Soldier: the full stream draws like the original (${same} of the pixels differ)`);
   await slide(page, 500);
   const mid = await number(page, '#tri-baked');
   check(mid < full / 2, `Soldier: stream at 500: ${mid} triangles`);

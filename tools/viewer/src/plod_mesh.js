@@ -5,7 +5,8 @@
 // matrices. The host is a loaded glTF of the same character (the original): the stream carries no
 // node hierarchy or animation. The host node's own meshes are hidden and this one drawn instead.
 // three.js skins with four influences: with eight, each vertex uses its four strongest
-// (renormalized), for display only.
+// (renormalized), for display only. Morph targets (the stream's TARGETt/ attributes) are applied
+// with the host mesh's weights, so the host's clips drive them.
 import * as THREE from 'three';
 import { PlodPlayback, AttributeKind } from './plod.js';
 import { nodeIndexByName, nodeObject, primitiveMeshes, setMeshShown } from './scene_util.js';
@@ -50,17 +51,37 @@ export class PlodMesh {
       if (name === 'tangent' && a.componentCount !== 4) continue;
       geometry.setAttribute(name, new THREE.InterleavedBufferAttribute(interleaved, a.componentCount, a.offset));
     }
+    // Morph targets (glTF's TARGETt/POSITION, /NORMAL, /TANGENT deltas, relative to the base).
+    const targets = [];
+    for (const a of mesh.attributes) {
+      const m = /^TARGET(\d+)\/(POSITION|NORMAL|TANGENT)$/.exec(a.name);
+      if (!m) continue;
+      const t = Number(m[1]);
+      targets[t] = targets[t] || {};
+      targets[t][m[2]] = new THREE.InterleavedBufferAttribute(interleaved, Math.min(3, a.componentCount), a.offset);
+    }
+    const morphs = targets.length;
+    if (morphs > 0) {
+      if ([...targets].every((t) => t && t.POSITION)) {
+        geometry.morphAttributes.position = targets.map((t) => t.POSITION);
+        if (targets.every((t) => t.NORMAL)) geometry.morphAttributes.normal = targets.map((t) => t.NORMAL);
+        geometry.morphTargetsRelative = true;
+      } else {
+        warnings.push(`mesh '${mesh.name}': a morph target without positions; its morph targets are not shown`);
+      }
+    }
     const index = new THREE.BufferAttribute(playback.indices, 1);
     index.setUsage(THREE.DynamicDrawUsage);
     geometry.setIndex(index);
 
     // The host node: its materials (one per primitive, in order) and its place in the scene.
     const nodeIndex = nodeIndexByName(host, mesh.node);
-    let node = null, materials = [];
+    let node = null, materials = [], hostPrimitive = null;
     if (nodeIndex >= 0) {
       node = await nodeObject(host, nodeIndex);
       const prims = primitiveMeshes(host, node);
       materials = prims.map((p) => p.material);
+      hostPrimitive = prims[0] || null;
       for (const p of prims) setMeshShown(p, false);
     } else {
       warnings.push(`the host file has no node '${mesh.node}'; mesh '${mesh.name}' is drawn at the scene root`);
@@ -94,6 +115,14 @@ export class PlodMesh {
       object = new THREE.Mesh(geometry, materials);
     }
     object.name = `${mesh.name} (stream)`;
+    if (geometry.morphAttributes.position) {
+      object.updateMorphTargets();
+      // The host's (hidden) mesh is what the clips animate: share its weights array.
+      if (hostPrimitive && hostPrimitive.morphTargetInfluences && hostPrimitive.morphTargetInfluences.length === morphs) {
+        object.morphTargetInfluences = hostPrimitive.morphTargetInfluences;
+        object.morphTargetDictionary = hostPrimitive.morphTargetDictionary;
+      }
+    }
     object.frustumCulled = false;  // the bounds change with the level and the pose
     (node || host.scene).add(object);
     const result = new PlodMesh(mesh, playback, object, geometry, warnings);

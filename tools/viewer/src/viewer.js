@@ -573,6 +573,22 @@ api.coverage = () => {
   const half = (w * h) / 2;
   return { left: drawn[0] / half, right: drawn[1] / half, all: (drawn[0] + drawn[1]) / (w * h) };
 };
+// Share of the pixels of the left pane that differ (by more than `tolerance` summed over RGB)
+// from the same pixel of the right pane, in the side-by-side layout: 0 when both draw the same.
+api.paneDifference = (tolerance = 24) => {
+  render();
+  const gl = renderer.getContext();
+  const w = gl.drawingBufferWidth, h = gl.drawingBufferHeight, half = Math.floor(w / 2);
+  const pixels = new Uint8Array(w * h * 4);
+  gl.readPixels(0, 0, w, h, gl.RGBA, gl.UNSIGNED_BYTE, pixels);
+  let differ = 0;
+  for (let y = 0; y < h; ++y)
+    for (let x = 0; x < half; ++x) {
+      const a = (y * w + x) * 4, b = (y * w + x + (w - half)) * 4;
+      if (Math.abs(pixels[a] - pixels[b]) + Math.abs(pixels[a + 1] - pixels[b + 1]) + Math.abs(pixels[a + 2] - pixels[b + 2]) > tolerance) ++differ;
+    }
+  return differ / (half * h);
+};
 api.setLevel = (position) => {
   const s = $('level');
   s.value = String(position);
