@@ -12,11 +12,12 @@
 // (also in wireframe, face-area colouring and overlay), that nothing was logged as an error, and
 // saves screenshots into OUTDIR. The stream at full detail must draw the same pixels as the
 // original beside it. With --morph (leg_morph.glb and its stream leg_morph.plod), the stream's
-// morph target must follow the clip as the original's does. With --shared, a session shows a real textured character
+// morph target must follow the clip as the original's does, and two broken copies of that stream
+// must give an error or a warning that names the problem. With --shared, a session shows a real textured character
 // (SHAREDDIR: Soldier.glb, its LOD chain Soldier_lods.glb and stream Soldier.plod). Exit code 0 when all holds, 1 on a failure, 77 when Chromium or
 // playwright-core is missing (the test then skips).
 import { spawn } from 'node:child_process';
-import { existsSync, mkdirSync, readFileSync } from 'node:fs';
+import { existsSync, mkdirSync, readFileSync, writeFileSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
 
@@ -334,6 +335,29 @@ if (args.morph) {
   check(problems.length === 0, `morph: ${problems.join('; ')}`);
   await page.close();
   view.child.kill('SIGTERM');
+
+  // Bad streams: a wrong magic is an error that names it; a flipped byte in the last SPLITS
+  // chunk leaves the mesh at the last good level with a warning that names the chunk.
+  const good = readFileSync(join(args.morph, 'leg_morph.plod'));
+  const cases = [
+    { name: 'bad_magic.plod', edit: (b) => { b[0] = 0x58; }, status: 'error', text: /^bad_magic\.plod: not a \.plod stream \(bad magic\)/ },
+    { name: 'bad_chunk.plod', edit: (b) => { b[b.length - 40] ^= 0x10; }, status: 'ready', text: /checksum mismatch; the meshes stay at the last good level/ },
+  ];
+  for (const c of cases) {
+    const bytes = Buffer.from(good);
+    c.edit(bytes);
+    writeFileSync(join(args.out, c.name), bytes);
+    const bad = await startView([join(args.out, c.name), '--original', join(args.morph, 'leg_morph.glb')]);
+    const badPage = await browser.newPage({ viewport: { width: 800, height: 480 } });
+    await badPage.goto(bad.url);
+    await badPage.waitForFunction(() => window.poselodViewer && ['ready', 'error'].includes(window.poselodViewer.status), null, { timeout: 60000 });
+    if (c.status === 'ready') await badPage.waitForFunction(() => window.poselodViewer.warnings.length > 0, null, { timeout: 20000 }).catch(() => {});
+    const state = await badPage.evaluate(() => ({ status: window.poselodViewer.status, error: window.poselodViewer.error, warnings: window.poselodViewer.warnings }));
+    const said = `${state.error || ''} ${state.warnings.join(' ')} ${await badPage.textContent('#status')} ${await badPage.textContent('#warnings')}`;
+    check(state.status === c.status && c.text.test(said), `${c.name}: ${JSON.stringify(state)}`);
+    await badPage.close();
+    bad.child.kill('SIGTERM');
+  }
 }
 
 // 5. A real character (the shared Soldier: two meshes, textures, four clips), when present.

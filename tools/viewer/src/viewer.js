@@ -137,7 +137,9 @@ function clearScenes() {
   view.chain = null;
   view.areaScale = null;
   api.warnings = [];
+  api.stream = null;
   $('warnings').textContent = '';
+  $('stream-state').textContent = '';
   fetched.clear();
 }
 
@@ -243,14 +245,15 @@ async function loadAll(sources) {
         mesh.warnings.forEach(warn);
         p.meshes.push(mesh);
       }
-      if (p.meshes.length === 0) throw new Error(`${sources.stream.name}: no mesh of the stream can be drawn`);
+      if (p.meshes.length === 0)
+        throw new Error(`${sources.stream.name}: ${reader.error ? reader.error.message : 'no mesh of the stream can be drawn'}`);
       p.bind = recordBind(hostGltf.scene);
       view.panes.stream = p;
       right.add(p.root);
       names.push(`stream: ${sources.stream.name}`);
       loading.done.then(() => {
         if (generation !== view.generation) return;
-        if (!stream.complete) warn(`${sources.stream.name}: the stream ended before its END chunk; showing the levels received`);
+        if (!stream.complete && !reader.error) warn(`${sources.stream.name}: the stream ended before its END chunk; showing the levels received`);
         refined();
       });
     }
