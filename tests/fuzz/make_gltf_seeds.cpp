@@ -18,6 +18,7 @@
 #include <system_error>
 #include <vector>
 
+#include "gltf/gltf_accessors.h"
 #include "gltf/gltf_io.h"
 #include "procedural/procedural_gltf.h"
 
@@ -41,30 +42,14 @@ bool write(const tinygltf::Model& m, const std::string& path) {
   return true;
 }
 
-// Appends floats to buffer 0 as a new view and accessor (with min/max); its index.
-int add_floats(tinygltf::Model* m, const std::vector<float>& values, int type, int components) {
-  tinygltf::Buffer& buffer = m->buffers[0];
-  while (buffer.data.size() % 4) buffer.data.push_back(0);
-  tinygltf::BufferView view;
-  view.buffer = 0;
-  view.byteOffset = buffer.data.size();
-  view.byteLength = values.size() * 4;
-  buffer.data.resize(buffer.data.size() + view.byteLength);
-  std::memcpy(buffer.data.data() + view.byteOffset, values.data(), view.byteLength);
-  m->bufferViews.push_back(view);
-  tinygltf::Accessor a;
-  a.bufferView = int(m->bufferViews.size()) - 1;
-  a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-  a.type = type;
-  a.count = values.size() / size_t(components);
-  a.minValues.assign(size_t(components), 1e30);
-  a.maxValues.assign(size_t(components), -1e30);
-  for (size_t i = 0; i < values.size(); ++i) {
-    a.minValues[i % size_t(components)] = std::min(a.minValues[i % size_t(components)], double(values[i]));
-    a.maxValues[i % size_t(components)] = std::max(a.maxValues[i % size_t(components)], double(values[i]));
-  }
-  m->accessors.push_back(a);
-  return int(m->accessors.size()) - 1;
+// Appends floats to buffer 0 as a new view and float accessor with min/max (AccessorWriter,
+// continuing the buffer's bytes); its index.
+int add_floats(tinygltf::Model* m, const std::vector<float>& values, int type) {
+  AccessorWriter writer;
+  writer.bytes() = std::move(m->buffers[0].data);
+  const int index = writer.add_floats(m, values, type, TINYGLTF_COMPONENT_TYPE_FLOAT, false, true, 0);
+  m->buffers[0].data = std::move(writer.bytes());
+  return index;
 }
 
 // The leg with a morph target that swells its cross-section by half (the axis of its longest
@@ -85,7 +70,7 @@ bool add_swell(tinygltf::Model* m, std::string* error) {
     if (hi[k] - lo[k] > hi[axis] - lo[axis]) axis = k;
   std::vector<float> delta(p.size());
   for (size_t i = 0; i < p.size(); ++i) delta[i] = int(i % 3) == axis ? 0.0f : 0.5f * (p[i] - 0.5f * (lo[i % 3] + hi[i % 3]));
-  prim.targets = {{{"POSITION", add_floats(m, delta, TINYGLTF_TYPE_VEC3, 3)}}};
+  prim.targets = {{{"POSITION", add_floats(m, delta, TINYGLTF_TYPE_VEC3)}}};
   m->meshes[0].weights = {0.0};
   int node = -1;
   for (size_t n = 0; n < m->nodes.size(); ++n)
@@ -93,8 +78,8 @@ bool add_swell(tinygltf::Model* m, std::string* error) {
   tinygltf::Animation swell;
   swell.name = "Swell";
   tinygltf::AnimationSampler sampler;
-  sampler.input = add_floats(m, {0.0f, 1.0f}, TINYGLTF_TYPE_SCALAR, 1);
-  sampler.output = add_floats(m, {0.0f, 1.0f}, TINYGLTF_TYPE_SCALAR, 1);
+  sampler.input = add_floats(m, {0.0f, 1.0f}, TINYGLTF_TYPE_SCALAR);
+  sampler.output = add_floats(m, {0.0f, 1.0f}, TINYGLTF_TYPE_SCALAR);
   sampler.interpolation = "LINEAR";
   swell.samplers.push_back(sampler);
   tinygltf::AnimationChannel channel;

@@ -222,6 +222,7 @@ int run_bake(const BakeOptions& options, std::string* failure) {
       std::vector<uint32_t> lod_splits;
       for (const LodReport& lod : rep.lods) lod_splits.push_back(lod.splits);
       lod_meshes[i] = level_meshes(chains[i], lod_splits, false);  // one playback for all levels
+      if (!rep.lods.empty()) lod_errors[i].push_back(0.0);  // LOD 0, the full mesh
       for (size_t k = 0; k < rep.lods.size(); ++k) {
         LodReport& lod = rep.lods[k];
         lod.error = error_for_splits(tables[i], lod.splits);
@@ -233,7 +234,6 @@ int run_bake(const BakeOptions& options, std::string* failure) {
                              : kMaxCoverage;
         previous = std::min(previous, std::min(kMaxCoverage, c));
         coverages[i].push_back(previous);
-        if (k == 0) lod_errors[i].push_back(0.0);
         lod_errors[i].push_back(lod.error);
       }
       if (!rep.lods.empty()) coverages[i].push_back(0.0);

@@ -334,10 +334,14 @@ void HttpServer::State::handle(int fd) const {
     ::close(fd);
 }
 
-std::string content_type_for(const std::string& path) {
+std::string extension_of(const std::string& path) {
   const size_t slash = path.rfind('/');
   const size_t dot = path.rfind('.');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "application/octet-stream";
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return std::string();
+  return lower(path.substr(dot + 1));
+}
+
+std::string content_type_for(const std::string& path) {
   static const std::pair<const char*, const char*> kTypes[] = {
       {"html", "text/html; charset=utf-8"}, {"js", "text/javascript"},
       {"mjs", "text/javascript"},          {"css", "text/css"},
@@ -347,7 +351,7 @@ std::string content_type_for(const std::string& path) {
       {"jpg", "image/jpeg"},               {"jpeg", "image/jpeg"},
       {"wasm", "application/wasm"},        {"svg", "image/svg+xml"},
       {"ktx2", "image/ktx2"},              {"webp", "image/webp"}};
-  const std::string ext = lower(path.substr(dot + 1));
+  const std::string ext = extension_of(path);
   for (const auto& t : kTypes)
     if (ext == t.first) return t.second;
   return "application/octet-stream";

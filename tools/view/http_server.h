@@ -31,6 +31,9 @@
 
 namespace poselod {
 
+// The file name's extension after its last '.', lower-cased; empty when it has none.
+std::string extension_of(const std::string& path);
+
 // "text/html; charset=utf-8" for .html, ... (case-insensitive); application/octet-stream for
 // anything unknown.
 std::string content_type_for(const std::string& path);

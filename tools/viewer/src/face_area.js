@@ -6,17 +6,7 @@
 // copy of a geometry is non-indexed: three corners per drawn triangle, with every attribute
 // (skin influences included) copied, and the draw groups packed in order.
 import * as THREE from 'three';
-
-// The drawn triangles of a geometry as [first index position, count] ranges with their group.
-function drawnRanges(g) {
-  const total = g.index ? g.index.count : g.attributes.position.count;
-  const start = g.drawRange.start, end = Math.min(total, start + g.drawRange.count);
-  if (g.groups.length === 0) return [{ start, count: Math.max(0, end - start), materialIndex: 0 }];
-  return g.groups.map((group) => {
-    const a = Math.max(start, group.start), b = Math.min(end, group.start + group.count);
-    return { start: a, count: Math.max(0, b - a), materialIndex: group.materialIndex };
-  });
-}
+import { drawnRanges } from './scene_util.js';
 
 function component(attr, v, c) {
   return c === 0 ? attr.getX(v) : c === 1 ? attr.getY(v) : c === 2 ? attr.getZ(v) : attr.getW(v);

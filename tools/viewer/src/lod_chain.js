@@ -9,7 +9,7 @@ import { nodeObject, primitiveMeshes, setMeshShown } from './scene_util.js';
 export class LodChain {
   // Use LodChain.load(gltf); a file without MSFT_lod gives a chain of one level.
   constructor(entries) {
-    this.entries = entries;  // [{ base, levels: [Object3D], errors: [number] | null, coverage: [number] | null, name }]
+    this.entries = entries;  // [{ base, primitives, levels: [Object3D], errors: [number] | null }]
     this.levelCount = 1 + Math.max(0, ...entries.map((e) => e.levels.length));
     this.level = 0;
   }
@@ -30,10 +30,9 @@ export class LodChain {
         (base.parent || gltf.scene).add(level);
         levels.push(level);
       }
-      const extras = nodes[n].extras || {};
-      const numbers = (a) => (Array.isArray(a) && a.length === ids.length + 1 && a.every(Number.isFinite) ? a : null);
-      entries.push({ base, levels, name: nodes[n].name || `node ${n}`, errors: numbers(extras.poselod_lod_errors),
-                     coverage: numbers(extras.MSFT_screencoverage), primitives: primitiveMeshes(gltf, base) });
+      const errors = nodes[n].extras?.poselod_lod_errors;
+      const valid = Array.isArray(errors) && errors.length === ids.length + 1 && errors.every(Number.isFinite);
+      entries.push({ base, primitives: primitiveMeshes(gltf, base), levels, errors: valid ? errors : null });
     }
     const chain = new LodChain(entries);
     chain.setLevel(0);

@@ -289,7 +289,8 @@ function readSplits(r, m) {
   for (let k = u0 * slots; k < u1 * slots; ++k)
     if (m.updateFineJoints[k] >= m.jointCount) throw new PlodError(`${r.what}: joint past the skin`);
   if (!allFinite(m.vertexFloats, (bv + v0) * stride, (bv + v1) * stride) ||
-      !allFinite(m.updateFineFloats, u0 * stride, u1 * stride) || !allFinite(m.vertexWeights) || !allFinite(m.updateFineWeights))
+      !allFinite(m.updateFineFloats, u0 * stride, u1 * stride) || !allFinite(m.vertexWeights, (bv + v0) * slots, (bv + v1) * slots) ||
+      !allFinite(m.updateFineWeights, u0 * slots, u1 * slots))
     throw new PlodError(`${r.what}: split data not finite`);
   m.regionCounts = counts;
   m.splitCount = e;
@@ -457,7 +458,6 @@ export class PlodPlayback {
   get vertexCount() { return this.mesh.baseVertexCount + this.mesh.splitVertexOffsets[this.splits]; }
   get triangleCount() { return this.triangles; }
   materialTriangleCount(material) { return this.counts[material]; }
-  materialOffset(material) { return this.mesh.materialOffsets[material]; }
 
   trianglesAt(splits) {
     const m = this.mesh;

@@ -30,18 +30,21 @@ export function primitiveMeshes(gltf, object) {
   return object.children.filter((c) => c.isMesh && gltf.parser.associations.get(c)?.primitives !== undefined);
 }
 
-// Triangles drawn by one mesh: its index (or vertex) range, cut by the draw range and the groups.
-export function drawnTriangles(mesh) {
-  const g = mesh.geometry;
+// What a geometry draws: its index (or vertex) positions, cut by the draw range and the groups,
+// as { start, count, materialIndex } ranges (one when it has no groups).
+export function drawnRanges(g) {
   const total = g.index ? g.index.count : g.attributes.position.count;
   const start = g.drawRange.start, end = Math.min(total, start + g.drawRange.count);
-  if (g.groups.length === 0) return Math.max(0, end - start) / 3;
-  let n = 0;
-  for (const group of g.groups) {
+  if (g.groups.length === 0) return [{ start, count: Math.max(0, end - start), materialIndex: 0 }];
+  return g.groups.map((group) => {
     const a = Math.max(start, group.start), b = Math.min(end, group.start + group.count);
-    if (b > a) n += b - a;
-  }
-  return n / 3;
+    return { start: a, count: Math.max(0, b - a), materialIndex: group.materialIndex };
+  });
+}
+
+// Triangles drawn by one mesh.
+export function drawnTriangles(mesh) {
+  return drawnRanges(mesh.geometry).reduce((n, r) => n + r.count, 0) / 3;
 }
 
 // Triangles a root draws: visible meshes on the drawn layer.

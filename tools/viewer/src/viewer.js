@@ -220,9 +220,8 @@ async function loadAll(sources) {
     }
     if (sources.baked) {
       const gltf = await loadGltf(sources.baked);
-      view.panes.baked = pane(sources.baked.name, gltf);
       view.chain = await LodChain.load(gltf);
-      view.panes.baked.bind = recordBind(gltf.scene);  // the level nodes included
+      view.panes.baked = pane(sources.baked.name, gltf);  // after the chain: its level nodes included
       right.add(view.panes.baked.root);
       names.push(`baked: ${sources.baked.name}`);
     }
@@ -235,19 +234,16 @@ async function loadAll(sources) {
       const loading = streamBytes(sources.stream, reader, generation);
       await loading.based;
       const stream = reader.result;
-      const p = pane(sources.stream.name, hostGltf);
-      p.stream = stream;
-      p.reader = reader;
-      p.meshes = [];
+      const meshes = [];
       for (let k = 0; k < stream.meshes.length; ++k) {
         if (!stream.meshes[k] || !stream.meshes[k].hasBase) continue;
         const mesh = await PlodMesh.create(stream, k, hostGltf);
         mesh.warnings.forEach(warn);
-        p.meshes.push(mesh);
+        meshes.push(mesh);
       }
-      if (p.meshes.length === 0)
+      if (meshes.length === 0)
         throw new Error(`${sources.stream.name}: ${reader.error ? reader.error.message : 'no mesh of the stream can be drawn'}`);
-      p.bind = recordBind(hostGltf.scene);
+      const p = Object.assign(pane(sources.stream.name, hostGltf), { stream, meshes });
       view.panes.stream = p;
       right.add(p.root);
       names.push(`stream: ${sources.stream.name}`);
@@ -262,7 +258,6 @@ async function loadAll(sources) {
     setupSource();
     setupClips();
     frameCamera();
-    view.areaScale = null;
     applyLevel();
     applyTime();
     api.status = 'ready';
