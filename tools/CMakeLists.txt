@@ -53,7 +53,9 @@ add_library(poselod_commands STATIC
   bake/demo_command.cpp
   measure/measure_command.cpp
   preview/preview_command.cpp
+  view/http_request.cpp
   view/http_server.cpp
+  view/served_files.cpp
   view/view_command.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(poselod_commands PUBLIC poselod_bake poselod_measure poselod_preview poselod_procedural

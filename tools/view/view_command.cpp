@@ -2,15 +2,18 @@
 #include "view_command.h"
 
 #include <fcntl.h>
+#include <sys/random.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <climits>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -67,6 +70,11 @@ bool is_file(const std::string& path) {
   return ::stat(path.c_str(), &st) == 0 && S_ISREG(st.st_mode);
 }
 
+bool is_dir(const std::string& path) {
+  struct stat st;
+  return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+
 // Empty when `path` is a readable regular file, else the problem.
 std::string file_problem(const std::string& path) {
   struct stat st;
@@ -87,7 +95,105 @@ std::string executable_folder() {
 
 nlohmann::json role_json(const Role& r, const char* role) {
   if (r.path.empty()) return nullptr;
-  return {{"url", std::string("/files/") + role + "/" + percent_encode(r.name)}, {"name", r.name}, {"kind", r.kind}};
+  return {{"url", std::string("files/") + role + "/" + percent_encode(r.name)}, {"name", r.name}, {"kind", r.kind}};
+}
+
+// 128 random bits as 32 hex digits, for the address's token; empty when the system has none.
+std::string random_token() {
+  unsigned char bytes[16];
+  size_t got = 0;
+  while (got < sizeof(bytes)) {
+    const ssize_t n = ::getrandom(bytes + got, sizeof(bytes) - got, 0);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return std::string();
+    got += size_t(n);
+  }
+  static const char* kHex = "0123456789abcdef";
+  std::string token;
+  for (unsigned char b : bytes) {
+    token += kHex[b >> 4];
+    token += kHex[b & 15];
+  }
+  return token;
+}
+
+// The glTF JSON of a .gltf, or of a .glb's JSON chunk; null when it cannot be read (the page then
+// reports the file's problem itself).
+nlohmann::json gltf_json(const Role& r) {
+  constexpr uint64_t kMaxJson = 256ull << 20;
+  std::ifstream in(r.path, std::ios::binary);
+  std::string text;
+  if (r.kind == "glb") {
+    unsigned char header[20];
+    if (!in.read(reinterpret_cast<char*>(header), sizeof(header)) || std::memcmp(header, "glTF", 4) != 0 ||
+        std::memcmp(header + 16, "JSON", 4) != 0)
+      return nullptr;
+    const uint64_t length = uint64_t(header[12]) | uint64_t(header[13]) << 8 | uint64_t(header[14]) << 16 |
+                            uint64_t(header[15]) << 24;
+    if (length > kMaxJson) return nullptr;
+    text.resize(size_t(length));
+    if (!in.read(&text[0], std::streamsize(length))) return nullptr;
+  } else {
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (text.size() > kMaxJson) return nullptr;
+  }
+  return nlohmann::json::parse(text, nullptr, false);
+}
+
+// A glTF URI as the relative path the browser asks for ("a/./b%20c.png" -> "a/b c.png"); empty
+// when it is no plain relative path (a data: URI, another scheme, absolute, "..").
+std::string relative_uri(const std::string& uri) {
+  const size_t colon = uri.find(':'), slash = uri.find('/');
+  if (uri.empty() || uri[0] == '/' || (colon != std::string::npos && (slash == std::string::npos || colon < slash)))
+    return std::string();
+  std::string decoded;
+  for (size_t i = 0; i < uri.size(); ++i) {
+    const auto hex = [](char c) {
+      return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
+    };
+    if (uri[i] == '%' && i + 2 < uri.size() && hex(uri[i + 1]) >= 0 && hex(uri[i + 2]) >= 0) {
+      decoded += char(hex(uri[i + 1]) * 16 + hex(uri[i + 2]));
+      i += 2;
+    } else if (uri[i] == '?' || uri[i] == '#') {
+      break;
+    } else {
+      decoded += uri[i];
+    }
+  }
+  std::string out;
+  size_t start = 0;
+  for (;;) {
+    const size_t end = decoded.find('/', start);
+    const std::string part = decoded.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    if (part == ".." || part.find('\\') != std::string::npos || part.find('\0') != std::string::npos) return std::string();
+    if (!part.empty() && part != ".") out += (out.empty() ? "" : "/") + part;
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return out;
+}
+
+// The relative buffer and image URIs of the role's glTF that resolve to files inside its folder.
+std::vector<std::string> referenced_files(const Role& r) {
+  std::vector<std::string> out;
+  if (r.kind != "glb" && r.kind != "gltf") return out;
+  const nlohmann::json doc = gltf_json(r);
+  if (!doc.is_object()) return out;
+  const std::string folder = real_path(folder_of(r.path));
+  for (const char* list : {"buffers", "images"}) {
+    const auto it = doc.find(list);
+    if (it == doc.end() || !it->is_array()) continue;
+    for (const nlohmann::json& item : *it) {
+      if (!item.is_object() || !item.contains("uri") || !item["uri"].is_string()) continue;
+      const std::string rel = relative_uri(item["uri"].get<std::string>());
+      if (rel.empty() || folder.empty()) continue;
+      const std::string resolved = real_path(folder + "/" + rel);
+      if (resolved.size() <= folder.size() + 1 || resolved.compare(0, folder.size() + 1, folder + "/") != 0) continue;
+      if (!is_file(resolved) || std::find(out.begin(), out.end(), rel) != out.end()) continue;
+      out.push_back(rel);
+    }
+  }
+  return out;
 }
 
 }  // namespace
@@ -176,27 +282,34 @@ int view_main(ArgReader& args) {
   const nlohmann::json config = {
       {"baked", role_json(baked, "baked")}, {"original", role_json(original, "original")}, {"stream", role_json(stream, "stream")}};
 
+  const std::string token = random_token();
+  if (token.empty()) return failure(std::string("no random numbers for the address's token: ") + std::strerror(errno));
   HttpServer server;
   server.set_verbose(verbose);
+  server.set_token(token);
   std::string error;
-  server.add_file("/", page + "/index.html");
-  server.add_file("/index.html", page + "/index.html");
+  // The page's own files: the page, its style and scripts, and three.js's modules.
+  if (!server.add_file("/", page + "/index.html", &error) || !server.add_file("/index.html", page + "/index.html", &error) ||
+      !server.add_directory("/node_modules/three/build/", page + "/node_modules/three/build", &error))
+    return failure(error);
+  if (is_file(page + "/viewer.css") && !server.add_file("/viewer.css", page + "/viewer.css", &error)) return failure(error);
+  for (const char* folder : {"/src/", "/node_modules/three/examples/jsm/"})
+    if (is_dir(page + folder) && !server.add_directory(folder, page + folder, &error)) return failure(error);
   server.add_memory("/config.json", config.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n",
                     "application/json");
+  // The named files, and the buffers and images their glTF refers to.
   const std::pair<const Role*, const char*> roles[] = {{&baked, "baked"}, {&original, "original"}, {&stream, "stream"}};
   for (const auto& [r, role] : roles) {
     if (r->path.empty()) continue;
     const std::string prefix = std::string("/files/") + role + "/";
-    // The file itself by its exact name (even one a directory route would refuse, such as a
-    // hidden name), and its folder for the files it refers to.
-    server.add_file(prefix + r->name, real_path(r->path));
-    if (!server.add_directory(prefix, folder_of(r->path), &error)) return failure(error);
+    if (!server.add_file(prefix + r->name, r->path, &error)) return failure(error);
+    for (const std::string& rel : referenced_files(*r))
+      if (rel != r->name && !server.add_file(prefix + rel, folder_of(r->path) + "/" + rel, &error)) return failure(error);
   }
-  if (!server.add_directory("/", page, &error)) return failure(error);
 
   if (!server.listen(int(port), &error))
     return failure(error + " (choose another port with --port, or --port 0 for any free one)");
-  std::printf("poselod: viewer at http://127.0.0.1:%d/ (Ctrl-C to stop)\n", server.port());
+  std::printf("poselod: viewer at http://127.0.0.1:%d/%s/ (Ctrl-C to stop)\n", server.port(), token.c_str());
   std::fflush(stdout);
   if (!server.serve(&error)) return failure(error);
   return 0;

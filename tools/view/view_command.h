@@ -12,14 +12,22 @@
 // <executable's folder>/../share/poselod/viewer, and the source tree's tools/viewer; it must also
 // hold node_modules/three/build/three.module.js (`npm ci --prefix DIR`).
 //
-// Routes: / and /index.html the page; /config.json
-//   {"baked": ROLE|null, "original": ROLE|null, "stream": ROLE|null},
-//   ROLE = {"url": "/files/ROLE/NAME", "name": "NAME", "kind": "glb"|"gltf"|"plod"}
-// (NAME the file's base name, percent-encoded in the url); /files/baked/..., /files/original/...
-// and /files/stream/... the folder holding that role's file (so a .gltf's relative buffers and
-// images load), restricted to it; anything else the viewer directory, restricted to it.
+// Only the named files and the page's own files are served, all under a random token that the
+// printed address carries (http_server.h: requests without it are 403), so other local users,
+// who cannot see the address, read nothing:
+//   /TOKEN/ and /TOKEN/index.html the page, /TOKEN/viewer.css, /TOKEN/src/... (the page's
+//   scripts) and /TOKEN/node_modules/three/build/... and .../examples/jsm/... (three.js);
+//   /TOKEN/config.json
+//     {"baked": ROLE|null, "original": ROLE|null, "stream": ROLE|null},
+//     ROLE = {"url": "files/ROLE/NAME", "name": "NAME", "kind": "glb"|"gltf"|"plod"}
+//   (NAME the file's base name, percent-encoded in the url, which is relative to the page);
+//   /TOKEN/files/ROLE/NAME the role's file, and /TOKEN/files/ROLE/URI each relative buffer and
+//   image URI the role's glTF names (read from its JSON at start), when it resolves inside the
+//   glTF's folder (no "..", no absolute path, a symlink only when its target stays inside).
+// A named file is opened by name in its folder at each request without following a symlink
+// (a file baked anew is served anew; one swapped for a symlink is not served).
 //
-// Once listening it prints one line on stdout, "poselod: viewer at http://127.0.0.1:PORT/
+// Once listening it prints one line on stdout, "poselod: viewer at http://127.0.0.1:PORT/TOKEN/
 // (Ctrl-C to stop)"; requests are not logged unless --verbose. Exit codes: 1 for a missing or
 // unreadable file, no viewer page, or a port that cannot be bound; 2 for bad usage.
 
