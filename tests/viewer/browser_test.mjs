@@ -94,10 +94,10 @@ function startView(viewArgs) {
   return new Promise((resolvePromise, reject) => {
     const child = spawn(args.poselod, ['view', ...viewArgs, '--port', '0'], { stdio: ['ignore', 'pipe', 'pipe'] });
     let out = '', err = '';
-    const timer = setTimeout(() => reject(new Error(`poselod view printed no address: ${out} ${err}`)), 20000);
+    const timer = setTimeout(() => reject(new Error(`poselod view printed no address: ${out} ${err}`)), 60000);
     child.stdout.on('data', (d) => {
       out += d;
-      const m = /viewer at (http:\/\/127\.0\.0\.1:\d+\/)/.exec(out);
+      const m = /viewer at (http:\/\/127\.0\.0\.1:\d+\/[0-9a-f]{32}\/)/.exec(out);
       if (m) {
         clearTimeout(timer);
         resolvePromise({ child, url: m[1] });
@@ -202,9 +202,10 @@ const originalTriangles = sceneTriangles(original);
   // The clip plays: time advances and the picture changes.
   await page.selectOption('#clip', s.clips[0]);
   const t0 = (await info(page)).time;
-  await page.waitForTimeout(600);
+  const played = await page.waitForFunction((start) => window.poselodViewer.info().time !== start, t0, { timeout: 30000 })
+    .then(() => true, () => false);
   const t1 = (await info(page)).time;
-  check(t1 !== t0, `the clip plays (time ${t0} -> ${t1})`);
+  check(played && t1 !== t0, `the clip plays (time ${t0} -> ${t1})`);
   await page.click('#play');  // pause, then scrub
   await page.locator('#time').fill('0');
   const a = await pixels(page);
@@ -244,11 +245,13 @@ const originalTriangles = sceneTriangles(original);
   check(near.level.error <= near.allowed * (1 + 1e-6), `camera choice within the allowed error: ${near.level.error} > ${near.allowed}`);
   const nearTriangles = await number(page, '#tri-baked');
   await page.mouse.move(640, 360);
-  for (let k = 0; k < 12; ++k) {
-    await page.mouse.wheel(0, 400);
-    await page.waitForTimeout(30);
-  }
-  await page.waitForTimeout(200);
+  for (let k = 0; k < 12; ++k) await page.mouse.wheel(0, 400);
+  // The level follows the camera at the next frame: wait until the allowed error is the one of
+  // the camera's new distance (it is proportional to the distance).
+  await page.waitForFunction((n) => {
+    const i = window.poselodViewer.info();
+    return i.distance > 1.01 * n.distance && Math.abs(i.allowed / i.distance - n.allowed / n.distance) <= 1e-3 * (n.allowed / n.distance);
+  }, { distance: near.distance, allowed: near.allowed }, { timeout: 30000 }).catch(() => {});
   const far = await info(page);
   const farTriangles = await number(page, '#tri-baked');
   check(far.distance > 2 * near.distance, `the wheel moved the camera out (${near.distance} -> ${far.distance})`);
@@ -269,21 +272,21 @@ const originalTriangles = sceneTriangles(original);
 // 2. A stream alone (`poselod view figure.plod --original figure.glb`), read at 1 MB/s.
 {
   const view = await startView([join(dir, 'figure.plod'), '--original', join(dir, 'figure.glb')]);
-  // Read at 1 MB/s: drawn from its base on, refining as the bytes arrive, to the full mesh.
+  // Read at 1 MB/s: drawn from its base on (the page holds the rest until the base is drawn),
+  // refining chunk by chunk as the bytes arrive, to the full mesh. The page records each
+  // refinement it drew, so nothing here depends on how fast the page runs.
   const { page, problems } = await openPage(`${view.url}?rate=1024`, 'stream alone');
-  const first = await info(page);
-  check(first.stream && !first.stream.complete && first.stream.splits < first.stream.splitCount,
-        `stream alone: drawn before it is all in (${JSON.stringify(first.stream)})`);
-  let seen = [await number(page, '#tri-baked')];
-  while (!(await info(page)).stream.complete && seen.length < 200) {
-    await page.waitForTimeout(250);
-    seen.push(await number(page, '#tri-baked'));
-  }
-  check(seen.every((t, k) => k === 0 || t >= seen[k - 1]) && seen[seen.length - 1] > seen[0],
-        `stream alone: the triangles grow as the bytes arrive (${seen.join(' ')})`);
-  check(seen.length > 3, `stream alone: refined in ${seen.length} steps`);
-  await page.waitForTimeout(100);
-  check(await number(page, '#tri-baked') === originalTriangles, `stream alone: complete at ${await number(page, '#tri-baked')} triangles`);
+  await page.waitForFunction(() => window.poselodViewer.info().stream?.complete, null, { timeout: 120000 });
+  const steps = await page.evaluate(() => window.poselodViewer.refinements);
+  const drawn = steps.map((r) => r.triangles);
+  check(steps.length > 0 && !steps[0].complete && steps[0].splits < steps[steps.length - 1].splits,
+        `stream alone: drawn before it is all in (${JSON.stringify(steps[0])})`);
+  check(drawn.every((t, k) => k === 0 || t >= drawn[k - 1]) && drawn[drawn.length - 1] > drawn[0],
+        `stream alone: the triangles grow as the bytes arrive (${drawn.join(' ')})`);
+  check(steps.length > 10, `stream alone: refined in ${steps.length} steps`);
+  check(steps[steps.length - 1].complete && drawn[drawn.length - 1] === originalTriangles,
+        `stream alone: complete at ${drawn[drawn.length - 1]} triangles`);
+  check(await number(page, '#tri-baked') === originalTriangles, `stream alone: shows ${await number(page, '#tri-baked')} triangles`);
   check((await page.textContent('#stream-state')).startsWith('stream complete'), 'stream alone: the page says the stream is complete');
   const s = await info(page);
   check(s.source === 'stream' && s.streamMeshes.length === 1, `stream alone: ${JSON.stringify(s.streamMeshes)}`);
@@ -351,7 +354,7 @@ if (args.morph) {
     const badPage = await browser.newPage({ viewport: { width: 800, height: 480 } });
     await badPage.goto(bad.url);
     await badPage.waitForFunction(() => window.poselodViewer && ['ready', 'error'].includes(window.poselodViewer.status), null, { timeout: 60000 });
-    if (c.status === 'ready') await badPage.waitForFunction(() => window.poselodViewer.warnings.length > 0, null, { timeout: 20000 }).catch(() => {});
+    if (c.status === 'ready') await badPage.waitForFunction(() => window.poselodViewer.warnings.length > 0, null, { timeout: 60000 }).catch(() => {});
     const state = await badPage.evaluate(() => ({ status: window.poselodViewer.status, error: window.poselodViewer.error, warnings: window.poselodViewer.warnings }));
     const said = `${state.error || ''} ${state.warnings.join(' ')} ${await badPage.textContent('#status')} ${await badPage.textContent('#warnings')}`;
     check(state.status === c.status && c.text.test(said), `${c.name}: ${JSON.stringify(state)}`);

@@ -10,7 +10,8 @@
 // pickers or by dropping files on the page. A stream is drawn as soon as its base meshes are in
 // and refines as its bytes arrive.
 // `window.poselodViewer` exposes the state for scripts and tests: status ('loading', 'ready',
-// 'error'), error, warnings, info(), setLevel(position), coverage().
+// 'error'), error, warnings, refinements (the stream's splits and drawn triangles at each
+// refinement once drawn), info(), setLevel(position), coverage().
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
@@ -25,7 +26,7 @@ const kClearHex = 0x2a2f37;
 const kClear = new THREE.Color(kClearHex);
 const kStreamSteps = 1000;  // slider positions over a stream's levels (log-uniform in triangles)
 
-const api = { status: 'loading', error: null, warnings: [] };
+const api = { status: 'loading', error: null, warnings: [], refinements: [] };
 window.poselodViewer = api;
 
 const canvas = $('view');
@@ -138,6 +139,7 @@ function clearScenes() {
   view.areaScale = null;
   api.warnings = [];
   api.stream = null;
+  api.refinements = [];
   $('warnings').textContent = '';
   $('stream-state').textContent = '';
   fetched.clear();
@@ -145,10 +147,14 @@ function clearScenes() {
 
 // Feeds a stream's bytes to `reader` as they arrive (at most view.rate KB/s when set, to watch it
 // refine). `based` resolves once every mesh's base is in (or the stream ended); `done` when the
-// stream ended. A corrupt chunk stops it with a warning: the meshes keep the last good level.
+// stream ended. At a set speed the rest of the stream waits, once the bases are in, until the
+// caller calls `drawn()` (so the refinement is watched from the base mesh on, however long the
+// page took to draw it), and the speed is counted from then. A corrupt chunk stops it with a
+// warning: the meshes keep the last good level.
 function streamBytes(source, reader, generation) {
-  let markBased;
+  let markBased, markDrawn, hasBases = false, held = false;
   const based = new Promise((resolve) => { markBased = resolve; });
+  const drawn = new Promise((resolve) => { markDrawn = resolve; });
   const done = (async () => {
     try {
       let body;
@@ -159,7 +165,7 @@ function streamBytes(source, reader, generation) {
         if (!r.ok) throw new Error(`${source.name}: HTTP ${r.status}`);
         body = r.body.getReader();
       }
-      const start = performance.now();
+      let start = performance.now();
       let fed = 0;
       for (;;) {
         const { value, done: end } = await body.read();
@@ -174,8 +180,18 @@ function streamBytes(source, reader, generation) {
           fed += piece.length;
           if (reader.feed(piece) > 0) {
             const meshes = reader.result.meshes;
-            if (meshes.length > 0 && meshes.every((m) => m && m.hasBase)) markBased();
+            if (meshes.length > 0 && meshes.every((m) => m && m.hasBase)) {
+              hasBases = true;
+              markBased();
+            }
             if (generation === view.generation && api.status === 'ready') refined();
+          }
+          if (view.rate > 0 && hasBases && !held) {
+            held = true;
+            await drawn;
+            if (generation !== view.generation) break;
+            start = performance.now();
+            fed = 0;
           }
         }
       }
@@ -185,7 +201,7 @@ function streamBytes(source, reader, generation) {
     }
     markBased();
   })();
-  return { based, done };
+  return { based, done, drawn: markDrawn };
 }
 
 // New splits arrived: the levels move (a slider at its right end follows the finest level).
@@ -200,6 +216,7 @@ function refined() {
   $('stream-state').textContent = s.complete ? `stream complete: ${kb(s.bytes)}, ${total.toLocaleString('en-US')} splits`
     : `stream: ${kb(s.bytes)} of ${kb(s.totalBytes)}, ${received.toLocaleString('en-US')} of ${total.toLocaleString('en-US')} splits`;
   api.stream = { bytes: s.bytes, totalBytes: s.totalBytes, complete: s.complete, splits: received, splitCount: total };
+  api.refinements.push({ splits: received, triangles: api.triangles.baked, complete: s.complete });
 }
 
 async function loadAll(sources) {
@@ -207,6 +224,7 @@ async function loadAll(sources) {
   api.status = 'loading';
   setStatus('loading');
   clearScenes();
+  let streamDrawn = null;  // lets a stream read at a set speed go on past its base
   try {
     if (sources.baked && kindOf(sources.baked.name) === 'plod' && !sources.stream) {
       sources.stream = sources.baked;
@@ -232,6 +250,7 @@ async function loadAll(sources) {
       // The stream refines as its bytes arrive: drawn once every mesh's base is in.
       const reader = new PlodReader();
       const loading = streamBytes(sources.stream, reader, generation);
+      streamDrawn = loading.drawn;
       await loading.based;
       const stream = reader.result;
       const meshes = [];
@@ -263,7 +282,9 @@ async function loadAll(sources) {
     api.status = 'ready';
     setStatus('ready', 'ready');
     if (view.panes.stream) refined();
+    if (streamDrawn) streamDrawn();
   } catch (e) {
+    if (streamDrawn) streamDrawn();
     api.status = 'error';
     api.error = String(e.message || e);
     setStatus(`error: ${api.error}`, 'error');
@@ -683,7 +704,7 @@ window.addEventListener('drop', (e) => {
 async function initialSources() {
   const sources = {};
   try {
-    const r = await fetch('config.json', { cache: 'no-store' });
+    const r = await fetch('config.json', { cache: 'no-cache' });
     if (r.ok) {
       const config = await r.json();
       for (const role of ['original', 'baked', 'stream']) if (config[role]) sources[role] = { url: config[role].url, name: config[role].name };
