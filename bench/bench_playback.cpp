@@ -288,7 +288,7 @@ void bench_select(const std::vector<LevelError>& table, size_t count, int runs, 
     std::vector<double> tb, ts;
     for (int r = 0; r <= runs; ++r) {
       auto t0 = Clock::now();
-      for (int k = 0; k < reps; ++k) select_splits_batch(table, camera, threshold, hysteresis, distances, current, out);
+      for (int k = 0; k < reps; ++k) (void)select_splits_batch(table, camera, threshold, hysteresis, distances, current, out);
       auto t1 = Clock::now();
       checksum = mix(checksum, out[size_t(r) * 7919 % count]);
       if (r > 0) tb.push_back(seconds(t0, t1) / (double(reps) * count));
@@ -321,7 +321,7 @@ void bench_select(const std::vector<LevelError>& table, size_t count, int runs, 
   measure("random");  // current levels uniform over the splits: about every instance changes
   // Steady: the current levels are last frame's selection at the same distances.
   for (int frame = 0; frame < 2; ++frame) {
-    select_splits_batch(table, camera, threshold, hysteresis, distances, current, out);
+    if (select_splits_batch(table, camera, threshold, hysteresis, distances, current, out) != Status::kOk) return;
     current = out;
   }
   measure("steady");

@@ -16,6 +16,7 @@ add_executable(poselod_tests_build
   build/test_influences.cpp
   build/test_leg.cpp
   build/test_lod_select.cpp
+  build/test_playback_misuse.cpp
   build/test_plod.cpp
   build/test_pose_sampler.cpp
   build/test_progressive_mesh.cpp

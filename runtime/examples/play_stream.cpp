@@ -72,7 +72,7 @@ int main(int argc, char** argv) {
       // 4. Geomorph: where each vertex of the new level starts, to blend over a few frames.
       std::vector<uint32_t> target_vertex(playback.vertex_count());
       std::vector<float> start(size_t(playback.vertex_count()) * view.float_stride);
-      playback.geomorph(from, {target_vertex, start, {}, {}});
+      if (playback.geomorph(from, {target_vertex, start, {}, {}}) != Status::kOk) return 1;
       std::printf(", morphing from %u splits", from);
     }
     std::printf("\n");

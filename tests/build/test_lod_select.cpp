@@ -106,7 +106,7 @@ TEST_CASE("LOD selection: the batch form equals the one-instance form", "[lod]")
     distances[i] = 0.1f + float(rng() % 100000) / 500.0f;
     current[i] = rng() % 9001;
   }
-  select_splits_batch(t, camera, 1.5f, 0.1f, distances, current, out);
+  REQUIRE(select_splits_batch(t, camera, 1.5f, 0.1f, distances, current, out) == Status::kOk);
   for (size_t i = 0; i < n; ++i)
     REQUIRE(out[i] == select_splits(t, allowed_error(distances[i], camera, 1.5f), current[i], 0.1f));
 }
@@ -137,7 +137,7 @@ TEST_CASE("LOD selection: the batch form equals the one-instance form bit for bi
   for (const std::vector<LevelError>* t : std::initializer_list<const std::vector<LevelError>*>{&full, &one, &none, &dense, &wide, &zeros}) {
     REQUIRE(valid_level_table(*t, 1u << 30, 1u << 30));
     for (float threshold : {1.0f, 0.7f, 0.0f, -0.0f, -1.0f}) {
-      select_splits_batch(*t, camera, threshold, 0.1f, distances, current, out);
+      REQUIRE(select_splits_batch(*t, camera, threshold, 0.1f, distances, current, out) == Status::kOk);
       size_t differ = 0;
       for (size_t i = 0; i < n; ++i)
         differ += out[i] != select_splits(*t, allowed_error(distances[i], camera, threshold), current[i], 0.1f);

@@ -290,7 +290,7 @@ TEST_CASE("Progressive playback: lookups, errors and geomorph targets", "[build]
   p.set_split_count(view.split_count);
   const uint32_t coarse = view.split_count / 2;
   std::vector<uint32_t> target(p.vertex_count());
-  p.geomorph_targets(coarse, target);
+  REQUIRE(p.geomorph_targets(coarse, target) == Status::kOk);
   const uint32_t limit = view.base_vertex_count + view.split_vertex_offsets[coarse];
   for (uint32_t v = 0; v < p.vertex_count(); ++v) {
     CHECK(target[v] < limit);
@@ -317,7 +317,7 @@ TEST_CASE("Geomorph start data is the coarse level: fine triangles collapse onto
     std::vector<uint32_t> target(n);
     std::vector<float> floats(size_t(n) * view.float_stride), weights(size_t(n) * view.influence_count);
     std::vector<uint16_t> joints(size_t(n) * view.influence_count);
-    p.geomorph(coarse, {target, floats, joints, weights});
+    REQUIRE(p.geomorph(coarse, {target, floats, joints, weights}) == Status::kOk);
     // Each vertex starts at its target's data as the coarse level holds it.
     for (uint32_t v = 0; v < n; ++v) {
       REQUIRE(target[v] < q.vertex_count());

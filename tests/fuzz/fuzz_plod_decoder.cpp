@@ -82,7 +82,7 @@ void play(const ProgressiveMeshView& v) {
     }
   }
   std::vector<uint32_t> targets(p.vertex_count());
-  p.geomorph_targets(n / 2, targets);
+  FUZZ_CHECK(p.geomorph_targets(n / 2, targets) == Status::kOk);
   for (uint32_t t : targets) FUZZ_CHECK(t < p.vertex_count());
   FUZZ_CHECK(p.splits_for_triangles(p.triangle_count()) <= n);
   FUZZ_CHECK(p.splits_for_vertices(p.vertex_count()) <= n);

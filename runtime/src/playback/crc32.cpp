@@ -24,6 +24,7 @@ constexpr Tables kTables;
 }  // namespace
 
 uint32_t crc32(const uint8_t* data, size_t size, uint32_t crc) {
+  if (data == nullptr) return crc;
   const auto& t = kTables.t;
   crc = ~crc;
   for (; size >= 8; size -= 8, data += 8) {

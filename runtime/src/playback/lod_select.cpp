@@ -6,8 +6,18 @@
 
 namespace poselod {
 
+namespace {
+
+// A span with elements but no data is read as empty.
+template <class T>
+span<const T> or_empty(span<const T> s) {
+  return s.data() != nullptr ? s : span<const T>();
+}
+
+}  // namespace
+
 bool valid_level_table(span<const LevelError> levels, uint32_t split_count, uint32_t triangle_count) {
-  if (levels.size() > 65536) return false;
+  if (levels.size() > 65536 || (levels.data() == nullptr && !levels.empty())) return false;
   for (size_t i = 0; i < levels.size(); ++i) {
     const LevelError& e = levels[i];
     if (e.splits > split_count || e.triangles > triangle_count || !std::isfinite(e.error) || e.error < 0) return false;
@@ -17,7 +27,8 @@ bool valid_level_table(span<const LevelError> levels, uint32_t split_count, uint
 }
 
 double coverage_for_error(double radius, double error, float viewport_height, float pixel_threshold) {
-  return 2.0 * radius * double(pixel_threshold) / (error * double(viewport_height));
+  const double scale = error * double(viewport_height);
+  return scale > 0 ? 2.0 * radius * double(pixel_threshold) / scale : HUGE_VAL;
 }
 
 float allowed_error(float distance, const LodCamera& camera, float pixel_threshold) {
@@ -25,7 +36,8 @@ float allowed_error(float distance, const LodCamera& camera, float pixel_thresho
   return pixel_threshold * 2.0f * d * std::tan(0.5f * camera.vertical_fov) / camera.viewport_height;
 }
 
-float error_for_splits(span<const LevelError> levels, uint32_t splits) {
+float error_for_splits(span<const LevelError> table, uint32_t splits) {
+  const span<const LevelError> levels = or_empty(table);
   const size_t n = levels.size();
   if (n == 0) return 0.0f;
   if (splits <= levels[0].splits) return levels[0].error;
@@ -38,7 +50,9 @@ float error_for_splits(span<const LevelError> levels, uint32_t splits) {
     else
       hi = mid;
   }
-  const float t = float(splits - levels[lo].splits) / float(levels[hi].splits - levels[lo].splits);
+  // A table whose splits do not increase (not valid) gives lo's error rather than a 0 / 0.
+  const uint32_t span_splits = levels[hi].splits - levels[lo].splits;
+  const float t = span_splits > 0 ? float(splits - levels[lo].splits) / float(span_splits) : 0.0f;
   return levels[lo].error + t * (levels[hi].error - levels[lo].error);
 }
 
@@ -82,7 +96,8 @@ inline uint32_t interpolate_at(const LevelError* levels, size_t i, float allowed
   const float gap = lo.error - allowed;  // >= 0
   // Round towards detail: never above the allowed error. A flat stretch takes its finer end.
   const float s = gap > 0 ? float(lo.splits) + gap * slope : float(lo.splits);
-  const uint32_t splits = lo.error > hi.error && s < float(hi.splits) ? ceil_count(s) : hi.splits;
+  // (s >= 0 always in a valid table; the test keeps the conversion defined in any other.)
+  const uint32_t splits = lo.error > hi.error && s >= 0.0f && s < float(hi.splits) ? ceil_count(s) : hi.splits;
   return splits < hi.splits ? splits : hi.splits;
 }
 
@@ -113,7 +128,7 @@ class BucketFirst {
     if (!(lo > 0)) return false;
     key_lo_ = key(lo);
     const uint32_t key_hi = key(levels[0].error);
-    if (key_hi - key_lo_ + 1 > kMaxBuckets) return false;
+    if (key_hi < key_lo_ || key_hi - key_lo_ >= kMaxBuckets) return false;  // the first below: not a valid table
     count_ = key_hi - key_lo_ + 1;
     const float e_last = levels[n - 1].error;
     for (uint32_t b = 0; b < count_; ++b) {
@@ -182,46 +197,53 @@ struct Projection {
 // The batch loop for one way of finding entries.
 template <class First>
 void select_batch(const LevelError* levels, size_t levels_n, const First& first, const Projection& scale, float hysteresis,
-                  span<const float> distances, span<const uint32_t> current, span<uint32_t> out, size_t n) {
-  const size_t with_current = current.size() < n ? current.size() : n;
+                  const float* distances, const uint32_t* current, uint32_t* out, size_t n) {
   for (size_t i = 0; i < n; ++i) {
     const float d = distances[i] > 1e-6f ? distances[i] : 1e-6f;
     const float allowed = scale.pixels * 2.0f * d * scale.tangent / scale.viewport;
-    const uint32_t c = i < with_current ? current[i] : 0u;
-    out[i] = select_splits_n2(levels, levels_n, first, allowed, c, hysteresis);
+    out[i] = select_splits_n2(levels, levels_n, first, allowed, current[i], hysteresis);
   }
 }
 
 }  // namespace
 
-uint32_t splits_for_error(span<const LevelError> levels, float allowed) {
+uint32_t splits_for_error(span<const LevelError> table, float allowed) {
+  const span<const LevelError> levels = or_empty(table);
   if (levels.size() < 2) return levels.empty() ? 0u : levels[0].splits;
   return splits_for_error_n2(levels.data(), levels.size(), SearchFirst{levels.data(), levels.size()}, allowed);
 }
 
-uint32_t select_splits(span<const LevelError> levels, float allowed, uint32_t current, float hysteresis) {
+uint32_t select_splits(span<const LevelError> table, float allowed, uint32_t current, float hysteresis) {
+  const span<const LevelError> levels = or_empty(table);
   if (levels.size() < 2) return levels.empty() ? 0u : levels[0].splits;  // nothing to choose from
   return select_splits_n2(levels.data(), levels.size(), SearchFirst{levels.data(), levels.size()}, allowed, current,
                           hysteresis);
 }
 
-void select_splits_batch(span<const LevelError> levels, const LodCamera& camera, float pixel_threshold, float hysteresis,
-                         span<const float> distances, span<const uint32_t> current, span<uint32_t> out) {
-  const size_t n = distances.size() < out.size() ? distances.size() : out.size();
+Status select_splits_batch(span<const LevelError> levels, const LodCamera& camera, float pixel_threshold,
+                           float hysteresis, span<const float> distances, span<const uint32_t> current,
+                           span<uint32_t> out) {
+  const size_t n = out.size();
+  if (distances.size() != n || current.size() != n) return Status::kInvalidArgument;
+  if (n == 0) return Status::kOk;
+  if (!out.data() || !distances.data() || !current.data() || (levels.data() == nullptr && !levels.empty()))
+    return Status::kInvalidArgument;
   const size_t levels_n = levels.size();
   if (levels_n < 2) {
-    for (size_t i = 0; i < n; ++i) out[i] = levels_n == 0 ? 0u : levels[0].splits;
-    return;
+    const uint32_t only = levels_n == 0 ? 0u : levels[0].splits;
+    for (size_t i = 0; i < n; ++i) out[i] = only;
+    return Status::kOk;
   }
   // allowed_error with the tangent taken once; the same operations in the same order, so the
   // result is bit for bit what select_splits(levels, allowed_error(...), ...) returns.
   const Projection scale{pixel_threshold, std::tan(0.5f * camera.vertical_fov), camera.viewport_height};
   BucketFirst buckets;
   if (n >= 64 && buckets.init(levels.data(), levels_n))
-    select_batch(levels.data(), levels_n, buckets, scale, hysteresis, distances, current, out, n);
+    select_batch(levels.data(), levels_n, buckets, scale, hysteresis, distances.data(), current.data(), out.data(), n);
   else
-    select_batch(levels.data(), levels_n, SearchFirst{levels.data(), levels_n}, scale, hysteresis, distances, current,
-                 out, n);
+    select_batch(levels.data(), levels_n, SearchFirst{levels.data(), levels_n}, scale, hysteresis, distances.data(),
+                 current.data(), out.data(), n);
+  return Status::kOk;
 }
 
 }  // namespace poselod

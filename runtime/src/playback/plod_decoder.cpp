@@ -86,11 +86,21 @@ Status PlodDecoder::fail(Status s, std::string message) {
   return status_;
 }
 
+const PlodMeshInfo& PlodDecoder::mesh_info(uint32_t mesh) const {
+  static const PlodMeshInfo none;
+  return mesh < meshes_.size() ? meshes_[mesh].info : none;
+}
+
 Status PlodDecoder::feed(const uint8_t* data, size_t size) {
   if (phase_ == kFailed) return status_;
+  if (data == nullptr && size > 0) return fail(Status::kInvalidArgument, "feed() given null data with a nonzero size");
   while (size > 0) {
     if (phase_ == kDone) return fail(Status::kCorruptData, "bytes after the END chunk");
-    if (staging_.empty()) staging_.resize(48);  // the header; resized to the largest chunk by header()
+    if (staging_.size() < need_) {
+      // Only before the header (resized to the largest chunk by header()), unless moved from.
+      if (phase_ != kHeader || have_ > 0) return fail(Status::kInvalidArgument, "decoder used after being moved from");
+      staging_.resize(48);
+    }
     const size_t take = need_ - have_ < size ? need_ - have_ : size;
     std::memcpy(staging_.data() + have_, data, take);
     have_ += take;
@@ -122,22 +132,24 @@ Status PlodDecoder::feed(const uint8_t* data, size_t size) {
 Status PlodDecoder::header() {
   const uint8_t* h = staging_.data();
   if (std::memcmp(h, "PLOD", 4) != 0) return fail(Status::kCorruptData, "not a .plod stream (bad magic)");
+  if (crc32(h, 44) != load_u32(h + 44)) return fail(Status::kCorruptData, "header checksum mismatch");
+  // Known from here on (also for an unsupported version); the counts only once they are accepted.
   version_ = uint32_t(h[4] | h[5] << 8);
   flags_ = uint32_t(h[6] | h[7] << 8);
-  if (crc32(h, 44) != load_u32(h + 44)) return fail(Status::kCorruptData, "header checksum mismatch");
   if (version_ != kPlodVersion) return fail(Status::kUnsupportedVersion, "unsupported .plod version " + std::to_string(version_));
   if (load_u32(h + 8) != 48) return fail(Status::kCorruptData, "bad header size");
-  const uint32_t meshes = load_u32(h + 12), skins = load_u32(h + 16);
-  chunk_count_ = load_u32(h + 20);
-  max_chunk_ = load_u32(h + 24);
-  total_ = load_u32(h + 28);
-  if (meshes > kMaxMeshes || skins > kMaxSkins || max_chunk_ > kMaxChunk)
+  const uint32_t meshes = load_u32(h + 12), skins = load_u32(h + 16), max_chunk = load_u32(h + 24);
+  if (meshes > kMaxMeshes || skins > kMaxSkins || max_chunk > kMaxChunk)
     return fail(Status::kCorruptData, "header counts out of range");
-  if (size_t(align4(max_chunk_)) + 64 > limit_) return fail(Status::kOutOfMemory, "stream chunks exceed the memory limit");
+  if (size_t(align4(max_chunk)) + 64 > limit_) return fail(Status::kOutOfMemory, "stream chunks exceed the memory limit");
+  chunk_count_ = load_u32(h + 20);
+  max_chunk_ = max_chunk;
+  total_ = load_u32(h + 28);
   staging_.assign(std::max<size_t>(align4(max_chunk_), 48), 0);
   used_ += staging_.size();
   meshes_.assign(meshes, Mesh());
   skins_.resize(skins);
+  header_ = true;
   phase_ = kChunkHeader;
   have_ = 0;
   need_ = 16;
@@ -164,7 +176,8 @@ Status PlodDecoder::chunk() {
   switch (PlodChunk(chunk_type_)) {
     case PlodChunk::kSkins: {
       Reader r{p, n};
-      for (PlodSkin& skin : skins_) {
+      std::vector<PlodSkin> skins(skins_.size());  // kept only if the whole chunk is good
+      for (PlodSkin& skin : skins) {
         const uint32_t joints = r.u32();
         if (!r.ok || joints > kMaxJoints) return fail(Status::kCorruptData, "bad skin joint count");
         // A joint: its matrix, its name's bytes (at most the payload) and the string object.
@@ -180,6 +193,7 @@ Status PlodDecoder::chunk() {
       }
       used_ += n;  // joint names
       if (r.pos != n) return fail(Status::kCorruptData, "SKINS chunk longer than its skins");
+      skins_ = std::move(skins);
       return Status::kOk;
     }
     case PlodChunk::kMesh: return mesh_chunk(meshes_[chunk_mesh_], p, n);
@@ -189,15 +203,16 @@ Status PlodDecoder::chunk() {
       Reader r{p, n};
       const uint32_t count = r.u32();
       if (!r.ok || count > 65536 || !r.need(size_t(count) * 12)) return fail(Status::kCorruptData, "bad level table");
-      m.info.levels.resize(count);
-      for (LevelError& e : m.info.levels) {
+      std::vector<LevelError> levels(count);  // kept only if the whole table is good
+      for (LevelError& e : levels) {
         e.splits = r.u32();
         e.triangles = r.u32();
         e.error = r.f32();
       }
-      if (!valid_level_table(m.info.levels, m.info.split_count, m.info.triangle_count))
+      if (!valid_level_table(levels, m.info.split_count, m.info.triangle_count))
         return fail(Status::kCorruptData, "bad level table entry");
       if (r.pos != n) return fail(Status::kCorruptData, "LEVELS chunk longer than its table");
+      m.info.levels = std::move(levels);
       m.levels = true;
       return Status::kOk;
     }
@@ -215,7 +230,7 @@ Status PlodDecoder::chunk() {
 Status PlodDecoder::mesh_chunk(Mesh& m, const uint8_t* p, size_t n) {
   if (m.declared) return fail(Status::kCorruptData, "second MESH chunk for a mesh");
   Reader r{p, n};
-  PlodMeshInfo& i = m.info;
+  PlodMeshInfo i;  // becomes m.info once the whole chunk is accepted
   r.string(&i.name);
   r.string(&i.node);
   i.skin = r.i32();
@@ -293,6 +308,7 @@ Status PlodDecoder::mesh_chunk(Mesh& m, const uint8_t* p, size_t n) {
   d.float_stride = i.float_stride;
   d.influence_count = i.influence_count;
   d.joint_count = i.joint_count;
+  m.info = std::move(i);
   m.declared = true;
   return Status::kOk;
 }

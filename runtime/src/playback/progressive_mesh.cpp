@@ -54,6 +54,59 @@ uint32_t last_at_most(span<const uint32_t> offsets, uint32_t value) {
   return lo;
 }
 
+// Null data behind a non-empty span.
+template <class T>
+bool missing(span<const T> s) {
+  return s.data() == nullptr && !s.empty();
+}
+
+// The O(1) checks: counts in range, array sizes consistent with the counts and with the last
+// offset of each CSR (the CSRs' entries themselves are not read beyond the last), no null data.
+bool shape_ok(const ProgressiveMeshView& v) {
+  if (v.material_count == 0 || v.material_count > 256) return false;
+  if (v.influence_count != 0 && v.influence_count != 4 && v.influence_count != 8) return false;
+  if (v.influence_count != 0 && v.joint_count == 0) return false;
+  if (v.float_stride < 3 || v.float_stride > 256) return false;
+  if (v.base_vertex_count > v.vertex_count) return false;
+  if (missing(v.material_offsets) || missing(v.base_triangle_counts) || missing(v.base_indices) ||
+      missing(v.vertex_floats) || missing(v.vertex_joints) || missing(v.vertex_weights) ||
+      missing(v.split_vertex_offsets) || missing(v.vertex_parent) || missing(v.split_triangle_offsets) ||
+      missing(v.added_triangle_slots) || missing(v.added_triangle_indices) || missing(v.split_corner_offsets) ||
+      missing(v.corner_index) || missing(v.corner_coarse) || missing(v.corner_fine) || missing(v.split_update_offsets) ||
+      missing(v.update_vertex) || missing(v.update_coarse_floats) || missing(v.update_fine_floats) ||
+      missing(v.update_coarse_joints) || missing(v.update_fine_joints) || missing(v.update_coarse_weights) ||
+      missing(v.update_fine_weights) || missing(v.split_error))
+    return false;
+  if (v.material_offsets.size() != size_t(v.material_count) + 1 || v.base_triangle_counts.size() != v.material_count)
+    return false;
+  if (uint64_t(v.material_offsets[v.material_count]) * 3 > 0xffffffffull) return false;
+  if (v.vertex_floats.size() != uint64_t(v.vertex_count) * v.float_stride) return false;
+  const uint64_t slots = uint64_t(v.vertex_count) * v.influence_count;
+  if (v.vertex_joints.size() != slots || v.vertex_weights.size() != slots) return false;
+  const size_t offsets = size_t(v.split_count) + 1;
+  if (v.split_vertex_offsets.size() != offsets || v.split_triangle_offsets.size() != offsets ||
+      v.split_corner_offsets.size() != offsets || v.split_update_offsets.size() != offsets)
+    return false;
+  if (v.split_vertex_offsets[v.split_count] != v.vertex_parent.size() ||
+      v.split_triangle_offsets[v.split_count] != v.added_triangle_slots.size() ||
+      v.split_corner_offsets[v.split_count] != v.corner_index.size() ||
+      v.split_update_offsets[v.split_count] != v.update_vertex.size())
+    return false;
+  if (uint64_t(v.base_vertex_count) + v.vertex_parent.size() > v.vertex_count) return false;
+  if (v.added_triangle_indices.size() != v.added_triangle_slots.size() * 3) return false;
+  if (v.corner_coarse.size() != v.corner_index.size() || v.corner_fine.size() != v.corner_index.size()) return false;
+  const uint64_t updates = v.update_vertex.size();
+  if (v.update_coarse_floats.size() != updates * v.float_stride || v.update_fine_floats.size() != updates * v.float_stride)
+    return false;
+  if (v.update_coarse_joints.size() != updates * v.influence_count ||
+      v.update_fine_joints.size() != updates * v.influence_count)
+    return false;
+  if (v.update_coarse_weights.size() != updates * v.influence_count ||
+      v.update_fine_weights.size() != updates * v.influence_count)
+    return false;
+  return v.split_error.size() == v.split_count;
+}
+
 }  // namespace
 
 uint32_t ProgressiveMeshView::base_triangle_count() const {
@@ -64,17 +117,10 @@ uint32_t ProgressiveMeshView::base_triangle_count() const {
 
 Status ProgressiveMeshView::validate_base() const {
   const Status bad = Status::kCorruptData;
-  if (material_count == 0 || material_count > 256) return bad;
-  if (influence_count != 0 && influence_count != 4 && influence_count != 8) return bad;
-  if (influence_count != 0 && joint_count == 0) return bad;
-  if (float_stride < 3 || float_stride > 256) return bad;
-  if (base_vertex_count > vertex_count) return bad;
-  if (material_offsets.size() != size_t(material_count) + 1 || material_offsets[0] != 0) return bad;
+  if (!shape_ok(*this)) return bad;
+  if (material_offsets[0] != 0) return bad;
   for (uint32_t m = 0; m < material_count; ++m)
     if (material_offsets[m] > material_offsets[m + 1]) return bad;
-  const uint64_t triangles = material_offsets[material_count];
-  if (triangles * 3 > 0xffffffffull) return bad;
-  if (base_triangle_counts.size() != material_count) return bad;
   uint64_t base_triangles = 0;
   for (uint32_t m = 0; m < material_count; ++m) {
     if (base_triangle_counts[m] > material_offsets[m + 1] - material_offsets[m]) return bad;
@@ -83,9 +129,6 @@ Status ProgressiveMeshView::validate_base() const {
   if (base_indices.size() != base_triangles * 3) return bad;
   for (uint32_t i : base_indices)
     if (i >= base_vertex_count) return bad;
-  if (vertex_floats.size() != uint64_t(vertex_count) * float_stride) return bad;
-  const uint64_t slots = uint64_t(vertex_count) * influence_count;
-  if (vertex_joints.size() != slots || vertex_weights.size() != slots) return bad;
   // Vertex data of vertices not yet received is not checked here (validate_splits does).
   if (!finite(vertex_floats.data(), size_t(base_vertex_count) * float_stride) ||
       !finite(vertex_weights.data(), size_t(base_vertex_count) * influence_count) ||
@@ -94,27 +137,25 @@ Status ProgressiveMeshView::validate_base() const {
 
   const uint32_t n = split_count;
   if (!csr_ok(split_vertex_offsets, n, vertex_parent.size())) return bad;
-  if (uint64_t(base_vertex_count) + vertex_parent.size() > vertex_count) return bad;
   if (!csr_ok(split_triangle_offsets, n, added_triangle_slots.size())) return bad;
-  if (added_triangle_indices.size() != added_triangle_slots.size() * 3) return bad;
   if (!csr_ok(split_corner_offsets, n, corner_index.size())) return bad;
-  if (corner_coarse.size() != corner_index.size() || corner_fine.size() != corner_index.size()) return bad;
   if (!csr_ok(split_update_offsets, n, update_vertex.size())) return bad;
-  const uint64_t updates = update_vertex.size();
-  if (update_coarse_floats.size() != updates * float_stride || update_fine_floats.size() != updates * float_stride) return bad;
-  if (update_coarse_joints.size() != updates * influence_count || update_fine_joints.size() != updates * influence_count)
-    return bad;
-  if (update_coarse_weights.size() != updates * influence_count || update_fine_weights.size() != updates * influence_count)
-    return bad;
-  if (split_error.size() != n) return bad;
   return Status::kOk;
 }
 
 Status ProgressiveMeshView::validate_splits(uint32_t begin, uint32_t end, uint32_t* counts) const {
+  if (counts == nullptr) return Status::kInvalidArgument;
   const Status bad = Status::kCorruptData;
-  if (begin > end || end > split_count) return bad;
+  if (begin > end || end > split_count || !shape_ok(*this)) return bad;
   const uint32_t triangles = material_offsets[material_count];
   for (uint32_t s = begin; s < end; ++s) {
+    // The split's lists: non-decreasing offsets that end inside their arrays.
+    if (split_vertex_offsets[s] > split_vertex_offsets[s + 1] || split_vertex_offsets[s + 1] > vertex_parent.size() ||
+        split_triangle_offsets[s] > split_triangle_offsets[s + 1] ||
+        split_triangle_offsets[s + 1] > added_triangle_slots.size() ||
+        split_corner_offsets[s] > split_corner_offsets[s + 1] || split_corner_offsets[s + 1] > corner_index.size() ||
+        split_update_offsets[s] > split_update_offsets[s + 1] || split_update_offsets[s + 1] > update_vertex.size())
+      return bad;
     if (!std::isfinite(split_error[s]) || split_error[s] < 0) return bad;
     if (s > 0 && split_error[s] > split_error[s - 1]) return bad;
     const uint32_t before = base_vertex_count + split_vertex_offsets[s];
@@ -164,23 +205,45 @@ Status ProgressiveMeshView::validate() const {
   return validate_splits(0, split_count, counts);
 }
 
+namespace {
+
+// Why `buffers` cannot take `view`'s levels, or null if they can.
+const char* buffers_problem(const ProgressiveMeshView& view, const PlaybackBuffers& buffers) {
+  if (missing<uint32_t>(buffers.indices) || missing<float>(buffers.floats) || missing<uint16_t>(buffers.joints) ||
+      missing<float>(buffers.weights))
+    return "a playback buffer has a size but no data";
+  if (buffers.indices.size() < view.index_buffer_size()) return "index buffer smaller than triangle_count() * 3";
+  if (!buffers.floats.empty() && buffers.floats.size() < view.float_buffer_size())
+    return "float buffer smaller than vertex_count * float_stride";
+  if (!buffers.joints.empty() && buffers.joints.size() < view.influence_buffer_size())
+    return "joint buffer smaller than vertex_count * influence_count";
+  if (!buffers.weights.empty() && buffers.weights.size() < view.influence_buffer_size())
+    return "weight buffer smaller than vertex_count * influence_count";
+  return nullptr;
+}
+
+}  // namespace
+
 Status ProgressivePlayback::reset(const ProgressiveMeshView& view, const PlaybackBuffers& buffers) {
-  if (view.validate() != Status::kOk) return Status::kInvalidArgument;
-  if (buffers.indices.size() < size_t(view.triangle_count()) * 3) return Status::kInvalidArgument;
-  const bool with_floats = !buffers.floats.empty();
-  if (with_floats && buffers.floats.size() < size_t(view.vertex_count) * view.float_stride) return Status::kInvalidArgument;
-  if (!buffers.joints.empty() && buffers.joints.size() < size_t(view.vertex_count) * view.influence_count)
+  *this = ProgressivePlayback();  // empty unless everything checks out
+  if (view.validate() != Status::kOk) {
+    message_ = "the view does not validate";
     return Status::kInvalidArgument;
-  if (!buffers.weights.empty() && buffers.weights.size() < size_t(view.vertex_count) * view.influence_count)
+  }
+  if (const char* problem = buffers_problem(view, buffers)) {
+    message_ = problem;
     return Status::kInvalidArgument;
+  }
   view_ = view;
   buffers_ = buffers;
-  splits_ = 0;
-  triangles_ = 0;
+  ready_ = true;
+  vertices_ = view.base_vertex_count;
   size_t src = 0;
   for (uint32_t m = 0; m < view.material_count; ++m) {
     const uint32_t count = view.base_triangle_counts[m];
-    std::memcpy(&buffers.indices[size_t(view.material_offsets[m]) * 3], &view.base_indices[src], size_t(count) * 3 * 4);
+    if (count > 0)
+      std::memcpy(buffers.indices.data() + size_t(view.material_offsets[m]) * 3, view.base_indices.data() + src,
+                  size_t(count) * 3 * 4);
     src += size_t(count) * 3;
     material_counts_[m] = count;
     triangles_ += count;
@@ -267,32 +330,46 @@ void ProgressivePlayback::set_split_count(uint32_t split_count) {
   if (split_count > splits_) apply_splits(splits_, split_count);
   if (split_count < splits_) undo_splits(split_count, splits_);
   splits_ = split_count;
+  if (ready_) vertices_ = view_.base_vertex_count + view_.split_vertex_offsets[splits_];
 }
-
-uint32_t ProgressivePlayback::vertex_count() const { return view_.base_vertex_count + view_.split_vertex_offsets[splits_]; }
 
 uint32_t ProgressivePlayback::material_triangle_count(uint32_t material) const {
   return material < view_.material_count ? material_counts_[material] : 0;
 }
 
-uint32_t ProgressiveMeshView::triangles_at(uint32_t splits) const {
-  return base_triangle_count() + split_triangle_offsets[splits < split_count ? splits : split_count];
+namespace {
+
+// The offsets of splits [0, split_count] that `offsets` holds (all of them in a view that validates).
+span<const uint32_t> level_offsets(span<const uint32_t> offsets, uint32_t split_count) {
+  return offsets.subspan(0, offsets.size() <= split_count ? offsets.size() : size_t(split_count) + 1);
 }
 
-float ProgressiveMeshView::error_at(uint32_t splits) const { return splits < split_count ? split_error[splits] : 0.0f; }
+}  // namespace
+
+uint32_t ProgressiveMeshView::triangles_at(uint32_t splits) const {
+  const span<const uint32_t> offsets = level_offsets(split_triangle_offsets, split_count);
+  const uint32_t added = offsets.empty() ? 0 : offsets[splits < offsets.size() ? splits : offsets.size() - 1];
+  return base_triangle_count() + added;
+}
+
+float ProgressiveMeshView::error_at(uint32_t splits) const {
+  return splits < split_count && splits < split_error.size() ? split_error[splits] : 0.0f;
+}
 
 uint32_t ProgressiveMeshView::splits_for_triangles(uint32_t triangle_count) const {
+  const span<const uint32_t> offsets = level_offsets(split_triangle_offsets, split_count);
   const uint32_t base = base_triangle_count();
-  return triangle_count <= base ? 0 : last_at_most(split_triangle_offsets, triangle_count - base);
+  return triangle_count <= base || offsets.empty() ? 0 : last_at_most(offsets, triangle_count - base);
 }
 
 uint32_t ProgressiveMeshView::splits_for_vertices(uint32_t vertices) const {
-  return vertices <= base_vertex_count ? 0 : last_at_most(split_vertex_offsets, vertices - base_vertex_count);
+  const span<const uint32_t> offsets = level_offsets(split_vertex_offsets, split_count);
+  return vertices <= base_vertex_count || offsets.empty() ? 0 : last_at_most(offsets, vertices - base_vertex_count);
 }
 
 uint32_t ProgressiveMeshView::splits_for_error(float error) const {
   // Fewest splits s whose level error (split_error[s], 0 at full detail) is <= error.
-  uint32_t lo = 0, hi = split_count;
+  uint32_t lo = 0, hi = split_count < split_error.size() ? split_count : uint32_t(split_error.size());
   while (lo < hi) {
     const uint32_t mid = lo + (hi - lo) / 2;
     if (split_error[mid] <= error)
@@ -303,35 +380,36 @@ uint32_t ProgressiveMeshView::splits_for_error(float error) const {
   return lo;
 }
 
-void ProgressivePlayback::geomorph_targets(uint32_t coarse, span<uint32_t> out_target) const {
+Status ProgressivePlayback::geomorph_targets(uint32_t coarse, span<uint32_t> out_target) const {
+  const uint32_t n = vertices_;
+  if (!ready_ || out_target.size() < n || out_target.data() == nullptr) return Status::kInvalidArgument;
   if (coarse > splits_) coarse = splits_;
   const uint32_t limit = view_.base_vertex_count + view_.split_vertex_offsets[coarse];
-  const uint32_t n = vertex_count();
-  for (uint32_t v = 0; v < n && v < out_target.size(); ++v) {
-    if (v < limit) {
-      out_target[v] = v;
-    } else {
-      const uint32_t parent = view_.vertex_parent[v - view_.base_vertex_count];  // parent < v
-      out_target[v] = out_target[parent];
-    }
-  }
+  uint32_t* target = out_target.data();
+  for (uint32_t v = 0; v < limit; ++v) target[v] = v;
+  for (uint32_t v = limit; v < n; ++v) target[v] = target[view_.vertex_parent[v - view_.base_vertex_count]];  // parent < v
+  return Status::kOk;
 }
 
-void ProgressivePlayback::geomorph(uint32_t coarse, const GeomorphBuffers& out) const {
-  if (coarse > splits_) coarse = splits_;
-  const uint32_t n = vertex_count();
-  if (out.target.size() < n) return;
-  geomorph_targets(coarse, out.target);
+Status ProgressivePlayback::geomorph(uint32_t coarse, const GeomorphBuffers& out) const {
+  const uint32_t n = vertices_;
   const ProgressiveMeshView& w = view_;
-  const uint32_t limit = w.base_vertex_count + w.split_vertex_offsets[coarse];
   const size_t stride = w.float_stride, slots = w.influence_count;
-  const bool floats = out.floats.size() >= size_t(n) * stride;
-  const bool joints = slots > 0 && out.joints.size() >= size_t(n) * slots;
-  const bool weights = slots > 0 && out.weights.size() >= size_t(n) * slots;
+  // Each optional buffer: empty (skipped) or large enough.
+  auto usable = [](const auto& buffer, size_t need) { return buffer.empty() || (buffer.size() >= need && buffer.data()); };
+  if (!ready_ || !usable(out.floats, size_t(n) * stride) || !usable(out.joints, size_t(n) * slots) ||
+      !usable(out.weights, size_t(n) * slots))
+    return Status::kInvalidArgument;
+  if (Status s = geomorph_targets(coarse, out.target); s != Status::kOk) return s;
+  if (coarse > splits_) coarse = splits_;
+  const uint32_t limit = w.base_vertex_count + w.split_vertex_offsets[coarse];
+  const bool floats = !out.floats.empty();
+  const bool joints = slots > 0 && !out.joints.empty();
+  const bool weights = slots > 0 && !out.weights.empty();
   // The data of every vertex at level `coarse`: as it entered, then the updates before `coarse`.
-  if (floats) std::memcpy(out.floats.data(), w.vertex_floats.data(), size_t(limit) * stride * 4);
-  if (joints) std::memcpy(out.joints.data(), w.vertex_joints.data(), size_t(limit) * slots * 2);
-  if (weights) std::memcpy(out.weights.data(), w.vertex_weights.data(), size_t(limit) * slots * 4);
+  if (floats && limit > 0) std::memcpy(out.floats.data(), w.vertex_floats.data(), size_t(limit) * stride * 4);
+  if (joints && limit > 0) std::memcpy(out.joints.data(), w.vertex_joints.data(), size_t(limit) * slots * 2);
+  if (weights && limit > 0) std::memcpy(out.weights.data(), w.vertex_weights.data(), size_t(limit) * slots * 4);
   for (uint32_t k = 0; k < w.split_update_offsets[coarse]; ++k) {
     const size_t v = w.update_vertex[k];  // < the vertex count before its split <= limit
     if (floats) std::memcpy(&out.floats[v * stride], &w.update_fine_floats[k * stride], stride * 4);
@@ -345,6 +423,7 @@ void ProgressivePlayback::geomorph(uint32_t coarse, const GeomorphBuffers& out) 
     if (joints) std::memcpy(&out.joints[size_t(v) * slots], &out.joints[t * slots], slots * 2);
     if (weights) std::memcpy(&out.weights[size_t(v) * slots], &out.weights[t * slots], slots * 4);
   }
+  return Status::kOk;
 }
 
 }  // namespace poselod

@@ -8,6 +8,8 @@
 
 namespace poselod {
 
+// The CRC of `size` bytes at `data`, continuing `crc` (the CRC of the bytes before them; 0 to
+// start). Null `data` is read as no bytes, whatever `size`: the result is `crc`.
 uint32_t crc32(const uint8_t* data, size_t size, uint32_t crc = 0);
 
 }  // namespace poselod

@@ -12,6 +12,11 @@
 // counts), never per feed otherwise, and never beyond `memory_limit_bytes`. A corrupt, truncated
 // or unsupported chunk stops the decoder with an error (status(), message()); the meshes stay at
 // the last good level. Not thread-safe; one decoder per stream.
+//
+// Every call is safe in every state: before any byte, part way, after an error. Accessors of what
+// has not arrived (or was refused) give empty or zero values, and mesh indices out of range are
+// answered as for a mesh that has not arrived. A chunk that fails leaves nothing of itself
+// behind: skins(), mesh_info() and view() only ever show accepted chunks.
 
 #include <cstddef>
 #include <cstdint>
@@ -56,27 +61,37 @@ class PlodDecoder {
   explicit PlodDecoder(size_t memory_limit_bytes = size_t(4) << 30) : limit_(memory_limit_bytes) {}
 
   // Consumes the bytes. Returns kOk while the stream is good so far (complete or not), else the
-  // first error (kCorruptData, kUnsupportedVersion, kOutOfMemory), which stays.
+  // first error (kCorruptData, kUnsupportedVersion, kOutOfMemory), which stays: later calls
+  // return it and read nothing. Null `data` with a nonzero `size` is such an error too
+  // (kInvalidArgument, consuming nothing), as is feeding a decoder that was moved from part way;
+  // an empty feed (size 0, any data) does nothing.
   Status feed(const uint8_t* data, size_t size);
 
   Status status() const { return status_; }
-  const std::string& message() const { return message_; }
-  bool header_received() const { return phase_ > kHeader; }
+  const std::string& message() const { return message_; }  // empty while status() is kOk
+  // True once a header has been accepted (not after a header that failed).
+  bool header_received() const { return header_; }
   bool complete() const { return phase_ == kDone; }
+  // The header's version and flags once its checksum matched (also when the version is
+  // unsupported), else 0.
   uint32_t version() const { return version_; }
   uint32_t flags() const { return flags_; }
   uint32_t chunks_received() const { return chunks_; }
-  uint32_t chunk_count() const { return chunk_count_; }  // declared in the header
+  uint32_t chunk_count() const { return chunk_count_; }  // declared in the header; 0 before it
   uint64_t bytes_received() const { return consumed_; }
-  uint64_t total_bytes() const { return total_; }  // declared in the header
+  uint64_t total_bytes() const { return total_; }  // declared in the header; 0 before it
 
+  // The skins: empty ones (as many as the header declares) until the SKINS chunk is accepted.
   const std::vector<PlodSkin>& skins() const { return skins_; }
-  uint32_t mesh_count() const { return uint32_t(meshes_.size()); }
-  const PlodMeshInfo& mesh_info(uint32_t mesh) const { return meshes_[mesh].info; }
-  // True once the mesh's base has arrived: view() can be played back.
+  uint32_t mesh_count() const { return uint32_t(meshes_.size()); }  // declared in the header; 0 before it
+  // The mesh's MESH chunk (levels: its LEVELS chunk). A default PlodMeshInfo (counts 0, no
+  // levels) until they arrive, and for `mesh` >= mesh_count().
+  const PlodMeshInfo& mesh_info(uint32_t mesh) const;
+  // True once the mesh's base has arrived: view() can be played back. False out of range.
   bool mesh_ready(uint32_t mesh) const { return mesh < meshes_.size() && meshes_[mesh].base; }
   uint32_t splits_received(uint32_t mesh) const { return mesh < meshes_.size() ? meshes_[mesh].splits : 0; }
-  // The mesh with the splits received so far (valid only when mesh_ready()).
+  // The mesh with the splits received so far, which validates. A default-constructed view (which
+  // does not validate: ProgressivePlayback::reset refuses it) until mesh_ready(), and out of range.
   ProgressiveMeshView view(uint32_t mesh) const;
 
  private:
@@ -102,6 +117,7 @@ class PlodDecoder {
 
   size_t limit_, used_ = 0;
   Phase phase_ = kHeader;
+  bool header_ = false;
   Status status_ = Status::kOk;
   std::string message_;
   std::vector<uint8_t> staging_;

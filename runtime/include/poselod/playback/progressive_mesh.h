@@ -68,10 +68,16 @@ struct ProgressiveMeshView {
   span<const float> split_error;  // split_count: error of the level before split s (model units),
                                   // non-increasing with s; the full mesh has error 0
 
-  uint32_t triangle_count() const { return material_offsets.empty() ? 0 : material_offsets[material_count]; }
+  // Triangles at full detail: material_offsets[material_count] (0 if material_offsets does not
+  // have that entry).
+  uint32_t triangle_count() const {
+    return material_count < material_offsets.size() ? material_offsets[material_count] : 0;
+  }
   uint32_t base_triangle_count() const;
 
   // Level lookups (binary searches, O(log splits)); split counts are clamped to split_count.
+  // Meant for a view that validates; on any other (a default-constructed one included) they stay
+  // inside the arrays, clamping to what the arrays hold, and return 0 when there is nothing.
   uint32_t splits_for_triangles(uint32_t triangle_count) const;  // most splits with <= that many
   uint32_t splits_for_vertices(uint32_t vertices) const;         // most splits with <= that many
   uint32_t splits_for_error(float error) const;                  // fewest splits with error <= it
@@ -83,19 +89,25 @@ struct ProgressiveMeshView {
   size_t float_buffer_size() const { return size_t(vertex_count) * float_stride; }
   size_t influence_buffer_size() const { return size_t(vertex_count) * influence_count; }
 
-  // Fails with kCorruptData if a size, offset or index is inconsistent or out of range, a CSR is
-  // not non-decreasing, a split adds a triangle slot out of order or a vertex not at the end of
-  // the prefix, a joint index is not below joint_count, a float or weight is not finite, or an
-  // error is not finite and non-increasing. It checks bounds, so playback never reads or writes
-  // out of bounds; that each corner_coarse and update_coarse_* equals the data the level before
-  // the split holds is the producer's guarantee (build_progressive_mesh and PlodDecoder, which
-  // reconstructs them, give it).
+  // Fails with kCorruptData if a size, offset or index is inconsistent or out of range, an array
+  // has elements but no data (a null pointer), a CSR is not non-decreasing, a split adds a
+  // triangle slot out of order or a vertex not at the end of the prefix, a joint index is not
+  // below joint_count, a float or weight is not finite, or an error is not finite and
+  // non-increasing. It checks bounds, so playback never reads or writes out of bounds; that each
+  // corner_coarse and update_coarse_* equals the data the level before the split holds is the
+  // producer's guarantee (build_progressive_mesh and PlodDecoder, which reconstructs them, give
+  // it). Any view may be validated, a default-constructed one included (it fails).
   Status validate() const;
 
   // The checks validate() makes on everything but the splits.
   Status validate_base() const;
   // The per-split checks for splits [begin, end), given per material the triangle count before
-  // `begin` (updated to the count after `end`). Lets a decoder check each new chunk in O(chunk).
+  // `begin` (updated to the count after `end`). Lets a decoder check each new chunk in O(chunk):
+  // meant for a view whose validate_base() passed. Whatever the view, it reads only inside its
+  // arrays: it fails with kCorruptData if the array sizes disagree with the counts (checked in
+  // O(1)), an offset of the splits in [begin, end) decreases or points past its array, or
+  // begin > end or end > split_count. Fails with kInvalidArgument, touching nothing, if
+  // `material_counts` is null. Precondition: `material_counts` holds material_count entries.
   Status validate_splits(uint32_t begin, uint32_t end, uint32_t* material_counts) const;
 };
 
@@ -116,36 +128,56 @@ struct PlaybackBuffers {
   span<float> weights;      // vertex_count * influence_count (may be empty)
 };
 
+// Every call is safe on any playback: a default-constructed one, or one whose last reset() failed,
+// is empty (no mesh: every count 0, level changes do nothing, geomorphs fail). Calls that can fail
+// return a Status and change nothing when they do; the others clamp their arguments. Not
+// thread-safe for a call that changes the level; the const calls may run concurrently.
 class ProgressivePlayback {
  public:
-  // Writes the base level into `buffers` (indices and, when given, vertex data). Fails with
-  // kInvalidArgument if the view does not validate or a buffer is too small. Keeps pointers to
-  // the view's arrays and the buffers: both must outlive the playback.
+  // Writes the base level into `buffers` (indices and, when given, vertex data). Keeps pointers to
+  // the view's arrays and the buffers: both must outlive the playback (or the next reset()).
+  // Fails with kInvalidArgument (message() says why) if the view does not validate, a buffer is
+  // too small (indices below triangle_count() * 3 entries; floats, joints or weights non-empty
+  // but below vertex_count * float_stride or vertex_count * influence_count), or a buffer has a
+  // size but no data. On failure nothing is written and the playback is empty.
   Status reset(const ProgressiveMeshView& view, const PlaybackBuffers& buffers);
+
+  // False before the first successful reset() and after a failed one.
+  bool ready() const { return ready_; }
+  // Why the last reset() failed: a static string, empty before any reset() and after a
+  // successful one.
+  const char* message() const { return message_; }
 
   // Moves to `split_count` splits (clamped to the view's splits), incrementally: one pass over the
   // concatenated lists of the splits crossed, O(what they change), block copies for the vertices
-  // and (with one material) the triangles they add.
+  // and (with one material) the triangles they add. On an empty playback it does nothing (the
+  // view has no splits: the count clamps to 0).
   void set_split_count(uint32_t split_count);
 
+  // The current level: 0 each on an empty playback.
   uint32_t split_count() const { return splits_; }
-  uint32_t vertex_count() const;
+  uint32_t vertex_count() const { return vertices_; }
   uint32_t triangle_count() const { return triangles_; }
   // Triangles of material m at the current level: draw indices [offset*3, offset*3 + count*3).
+  // 0 for a material the view does not have (and on an empty playback).
   uint32_t material_triangle_count(uint32_t material) const;
 
-  // The view's level lookups (ProgressiveMeshView), for the view being played.
+  // The view's level lookups (ProgressiveMeshView), for the view being played; 0 on an empty
+  // playback.
   uint32_t splits_for_triangles(uint32_t triangle_count) const { return view_.splits_for_triangles(triangle_count); }
   uint32_t splits_for_vertices(uint32_t vertex_count) const { return view_.splits_for_vertices(vertex_count); }
   uint32_t splits_for_error(float error) const { return view_.splits_for_error(error); }
   uint32_t triangles_at(uint32_t split_count) const { return view_.triangles_at(split_count); }
   float error_at(uint32_t split_count) const { return view_.error_at(split_count); }
 
-  // Geomorph targets for a transition from level `coarse` (fewer splits) to the current level:
-  // for every vertex v of the current level, out_target[v] is the index of the vertex it merges
-  // into at level `coarse`, so an engine can blend position(v) -> position(out_target[v]).
-  // `out_target` holds vertex_count() entries. Work proportional to the splits in between.
-  void geomorph_targets(uint32_t coarse, span<uint32_t> out_target) const;
+  // Geomorph targets for a transition from level `coarse` (fewer splits; clamped to the current
+  // level) to the current level: for every vertex v of the current level, out_target[v] is the
+  // index of the vertex it merges into at level `coarse`, so an engine can blend position(v) ->
+  // position(out_target[v]). Writes the first vertex_count() entries of `out_target` (it may be
+  // longer). Work proportional to the splits in between. Fails with kInvalidArgument, writing
+  // nothing, on an empty playback or if `out_target` holds fewer than vertex_count() entries (or
+  // has a size but no data).
+  Status geomorph_targets(uint32_t coarse, span<uint32_t> out_target) const;
 
   // Geomorph start data for a transition from level `coarse` to the current level: for every
   // vertex v of the current level, target[v] as above and, in floats/joints/weights, the data
@@ -154,7 +186,11 @@ class ProgressivePlayback {
   // current vertex data over a few frames; for skinned meshes skin both ends with their own
   // influences and blend the posed positions. Reads only the view, so it works whatever the
   // playback buffers hold. Work: O(vertices * stride + vertex updates before `coarse`).
-  void geomorph(uint32_t coarse, const GeomorphBuffers& out) const;
+  // `out.target` is required; floats, joints and weights may each be empty (not written), else
+  // they must hold vertex_count() vertices (joints and weights are not written when the view has
+  // no influences). Fails with kInvalidArgument, writing nothing, on an empty playback or if a
+  // buffer is too small or has a size but no data.
+  Status geomorph(uint32_t coarse, const GeomorphBuffers& out) const;
 
  private:
   void apply_splits(uint32_t begin, uint32_t end);  // splits [begin, end), fine-ward
@@ -163,7 +199,10 @@ class ProgressivePlayback {
 
   ProgressiveMeshView view_;
   PlaybackBuffers buffers_;
+  bool ready_ = false;
+  const char* message_ = "";
   uint32_t splits_ = 0;
+  uint32_t vertices_ = 0;
   uint32_t triangles_ = 0;
   static constexpr uint32_t kMaxMaterials = 256;
   uint32_t material_counts_[kMaxMaterials] = {};

@@ -34,8 +34,10 @@ struct ProgressiveMeshStorage {
 
   // All splits.
   ProgressiveMeshView view() const { return view(split_count); }
-  // The first `splits` splits (<= split_count; the CSR arrays must already hold their offsets):
-  // what a stream decoder exposes while the rest is still arriving.
+  // The first `splits` splits (clamped to split_count; the CSR arrays must already hold their
+  // offsets): what a stream decoder exposes while the rest is still arriving. Never reads past
+  // an array: one shorter than the counts give (a default-constructed storage, say) is cut to
+  // what it holds, and the view then fails validate().
   ProgressiveMeshView view(uint32_t splits) const;
 };
 
