@@ -321,10 +321,14 @@ const originalTriangles = sceneTriangles(original);
 // mesh follows it exactly as the original does (full detail, same pixels), and the swelling shows.
 if (args.morph) {
   const view = await startView([join(args.morph, 'leg_morph.plod'), '--original', join(args.morph, 'leg_morph.glb')]);
-  const { page, problems } = await openPage(view.url, 'morph');
+  // Read at 2 KB/s: the base is drawn first and the splits follow, so the morph targets must
+  // follow the refinement too (the GPU's copy of them is refreshed when splits change vertices).
+  const { page, problems } = await openPage(`${view.url}?rate=2`, 'morph');
   const s = await info(page);
   check(s.clips.includes('Swell'), `morph: clips ${s.clips}`);
-  await page.waitForFunction(() => window.poselodViewer.info().stream?.complete);
+  await page.waitForFunction(() => window.poselodViewer.info().stream?.complete, null, { timeout: 120000 });
+  const refinements = await page.evaluate(() => window.poselodViewer.refinements.length);
+  check(refinements > 2, `morph: the stream was drawn at ${refinements} levels as it arrived`);
   await page.click('#play');
   await page.locator('#time').fill('0');
   const flat = await pixels(page);

@@ -151,6 +151,10 @@ export class PlodMesh {
       g.attributes.skinIndex.needsUpdate = true;
       g.attributes.skinWeight.needsUpdate = true;
     }
+    // three.js packs morph targets into a texture built once per geometry (WebGLMorphtargets) and
+    // never refreshed when the data changes; a split adds vertices and moves others, so the
+    // texture is dropped here (a geometry's 'dispose' event) and rebuilt at the next render.
+    if (g.morphAttributes.position) g.dispose();
     g.computeBoundingSphere();
   }
 }

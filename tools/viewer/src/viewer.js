@@ -74,6 +74,7 @@ const view = {
   allowed: null,  // the error the camera allows (model units), in auto mode
   center: new THREE.Vector3(),
   rate: 0,  // KB/s a stream is read at (0: as fast as it comes)
+  onDrawn: null,  // called once after the next render (a stream at a set speed waits for it)
   generation: 0,  // loads started; a stream of an earlier load stops
 };
 
@@ -140,6 +141,8 @@ function clearScenes() {
   api.warnings = [];
   api.stream = null;
   api.refinements = [];
+  if (view.onDrawn) view.onDrawn();  // a stream of the last load waiting for its base to be drawn ends
+  view.onDrawn = null;
   $('warnings').textContent = '';
   $('stream-state').textContent = '';
   fetched.clear();
@@ -170,7 +173,9 @@ function streamBytes(source, reader, generation) {
       for (;;) {
         const { value, done: end } = await body.read();
         if (end || generation !== view.generation) break;
-        const step = view.rate > 0 ? 16384 : value.length;
+        // At a set speed, pieces of 1/16 s of it (64 B to 16 KB), so that even a small stream
+        // arrives in steps.
+        const step = view.rate > 0 ? Math.max(64, Math.min(16384, Math.round((view.rate * 1024) / 16))) : value.length;
         for (let at = 0; at < value.length; at += step) {
           const piece = value.subarray(at, Math.min(value.length, at + step));
           if (view.rate > 0) {
@@ -282,7 +287,7 @@ async function loadAll(sources) {
     api.status = 'ready';
     setStatus('ready', 'ready');
     if (view.panes.stream) refined();
-    if (streamDrawn) streamDrawn();
+    view.onDrawn = streamDrawn;  // called after the next render
   } catch (e) {
     if (streamDrawn) streamDrawn();
     api.status = 'error';
@@ -567,6 +572,11 @@ function frame(timestamp) {
     }
     if (view.auto && Math.abs(allowedError() - view.allowed) > 1e-3 * view.allowed) applyLevel();  // the camera moved
     render();
+    if (view.onDrawn) {
+      const drawn = view.onDrawn;
+      view.onDrawn = null;
+      drawn();
+    }
   }
   requestAnimationFrame(frame);
 }
