@@ -2,10 +2,12 @@
 // The bad-input matrix: malformed containers, JSON, accessors, topology, skins and animations, each
 // generated here from the procedural leg. Every case has a documented outcome, checked through the
 // `poselod bake` command:
-//  - rejected: exit code 1, one line "poselod: error: ..." containing a word that names the problem,
-//    no output file (nor any temporary file) left behind, and an output that was there before
-//    left as it was;
-//  - accepted: the input is odd but valid; exit code 0 and a readable output with triangles.
+//  - rejected: exit code 1, one line "poselod: error: ..." containing the words that name the
+//    problem, printable (no control characters, no bytes that are not UTF-8, whatever the input
+//    holds), no output file (nor any temporary file) left behind, and an output that was there
+//    before left as it was;
+//  - accepted: the input is odd but valid; exit code 0 and a readable output with triangles (and,
+//    where the case names one, a warning with the given words).
 // No case may crash, hang or be killed (run_poselod returns -1 for a signal).
 #include <catch2/catch.hpp>
 
@@ -17,6 +19,7 @@
 #include <cstring>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "gltf/gltf_io.h"
 #include "support/gltf_edit.h"
@@ -146,9 +149,90 @@ std::vector<uint32_t> indices_of(Glb& g) {
 
 struct Case {
   const char* name;
-  const char* expect;  // a word the one-line error must contain; nullptr: the bake must succeed
+  // Words the one-line error must contain, separated by '|'; nullptr: the bake must succeed.
+  const char* expect;
   std::function<std::string(const std::string& dir)> make;  // writes the input in dir, returns its path
+  const char* warning = nullptr;  // accepted cases: words one "warning:" line must contain, '|'-separated
 };
+
+std::vector<std::string> words(const char* list) {
+  std::vector<std::string> out;
+  std::string w;
+  for (const char* p = list; *p; ++p) {
+    if (*p == '|') {
+      out.push_back(w);
+      w.clear();
+    } else {
+      w += *p;
+    }
+  }
+  out.push_back(w);
+  return out;
+}
+
+bool contains_all(const std::string& text, const char* list) {
+  for (const std::string& w : words(list))
+    if (text.find(w) == std::string::npos) return false;
+  return true;
+}
+
+// One line of text: printable ASCII or well-formed UTF-8 (no C0 or C1 control), ending in '\n'.
+bool printable_line(const std::string& s) {
+  if (s.empty() || s.back() != '\n') return false;
+  for (size_t i = 0; i + 1 < s.size();) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    if (c >= 0x20 && c < 0x7f) {
+      ++i;
+      continue;
+    }
+    const size_t n = c >= 0xc2 && c < 0xe0 ? 2 : c >= 0xe0 && c < 0xf0 ? 3 : c >= 0xf0 && c < 0xf5 ? 4 : 0;
+    if (n == 0 || i + n > s.size() - 1) return false;
+    for (size_t k = 1; k < n; ++k)
+      if ((static_cast<unsigned char>(s[i + k]) & 0xc0) != 0x80) return false;
+    if (c == 0xc2 && static_cast<unsigned char>(s[i + 1]) < 0xa0) return false;  // C1 control
+    i += n;
+  }
+  return true;
+}
+
+// The leg's inverse bind matrices as floats (16 per joint, column-major).
+std::vector<float> inverse_binds(Glb& g) {
+  const int a = g.doc["skins"][0]["inverseBindMatrices"].get<int>();
+  const size_t count = accessor(g, a)["count"].get<size_t>();
+  std::vector<float> m(count * 16);
+  std::memcpy(m.data(), g.bin.data() + element_at(g, a, 0, 64), m.size() * 4);
+  return m;
+}
+
+// Replaces a float accessor's data (tightly packed) by `values`, in a new buffer view.
+void set_floats(Glb& g, int accessor_index, const std::vector<float>& values) {
+  accessor(g, accessor_index)["bufferView"] = add_view(g, raw(values));
+  accessor(g, accessor_index)["byteOffset"] = 0;
+}
+
+// Adds "Helper", a zero-scale child of the leg's last joint, to the skin, with an all-zero (singular)
+// inverse bind matrix; no vertex is weighted to it.
+void add_zero_scale_helper(Glb& g) {
+  json& skin = g.doc["skins"][0];
+  const size_t parent = skin["joints"].back().get<size_t>();
+  g.doc["nodes"].push_back({{"name", "Helper"}, {"translation", {0, -0.25, 0}}, {"scale", {0, 0, 0}}});
+  const size_t helper = g.doc["nodes"].size() - 1;
+  g.doc["nodes"][parent]["children"].push_back(helper);
+  std::vector<float> m = inverse_binds(g);
+  m.resize(m.size() + 16, 0.0f);
+  skin["joints"].push_back(helper);
+  const int a = skin["inverseBindMatrices"].get<int>();
+  set_floats(g, a, m);
+  accessor(g, a)["count"] = m.size() / 16;
+}
+
+// Extensions listed as used and required.
+void require(Glb& g, const std::vector<std::string>& extensions) {
+  for (const std::string& e : extensions) {
+    g.doc["extensionsUsed"].push_back(e);
+    g.doc["extensionsRequired"].push_back(e);
+  }
+}
 
 // Writes `bytes` as dir/in.glb.
 std::function<std::string(const std::string&)> glb_file(std::function<std::string()> bytes) {
@@ -177,29 +261,57 @@ const std::vector<Case>& cases() {
   static const std::vector<Case> list = {
       // --- the file
       {"missing file", "cannot open", [](const std::string& dir) { return dir + "/in.glb"; }},
-      {"text file named .glb", "not a readable glTF",
+      {"text file named .glb", "not a glTF file|JSON object|glTF",
        glb_file([] { return std::string("hello, I am not a model\n"); })},
       // --- the container
-      {"glb cut inside its header", "not a readable glTF", glb_file([] { return leg_bytes().substr(0, 10); })},
-      {"glb cut inside the JSON chunk", "not a readable glTF",
+      {"glb cut inside its header", "cut short|has 10 bytes", glb_file([] { return leg_bytes().substr(0, 10); })},
+      {"glb cut inside the JSON chunk", "cut short",
        glb_file([] { return leg_bytes().substr(0, 20 + read_u32(leg_bytes(), 12) / 2); })},
-      {"glb cut inside the BIN chunk", "not a readable glTF",
+      {"glb cut inside the BIN chunk", "cut short",
        glb_file([] { return leg_bytes().substr(0, leg_bytes().size() - 64); })},
-      {"glb with a wrong magic", "not a readable glTF",
+      {"the first 1000 bytes of a glb", "cut short|the file has 1000 bytes",
+       glb_file([] { REQUIRE(leg_bytes().size() > 1000); return leg_bytes().substr(0, 1000); })},
+      {"glb with a wrong magic", "not a glTF file",
        glb_file([] { std::string b = leg_bytes(); b[3] = 'X'; return b; })},
       {"glb version 1", "version 1 (only version 2",
        glb_file([] { std::string b = leg_bytes(); b[4] = 1; return b; })},
-      {"glb total length past the file", "not a readable glTF",
+      {"glb total length past the file", "cut short",
        glb_file([] { std::string b = leg_bytes(); const uint32_t n = uint32_t(b.size() + 4096); std::memcpy(&b[8], &n, 4); return b; })},
-      {"glb JSON chunk length past the file", "not a readable glTF",
+      {"glb JSON chunk length past the file", "JSON chunk|runs past",
        glb_file([] { std::string b = leg_bytes(); const uint32_t n = 0x7ffffff0u; std::memcpy(&b[12], &n, 4); return b; })},
       {"glb BIN chunk shorter than its buffer", "not a readable glTF",
        glb_file([] { Glb g = leg(); g.doc["buffers"][0]["byteLength"] = g.bin.size() + 4096; return pack(g); })},
-      {"empty file", "not a readable glTF", glb_file([] { return std::string(); })},
+      {"empty file", "not a glTF file|empty", glb_file([] { return std::string(); })},
+      {"text file named .gltf", "not a glTF file|JSON object", gltf_file("mesh: leg\nvertices: 120\n")},
+      {"binary file that is neither JSON nor glb", "not a glTF file",
+       glb_file([] {
+         std::string b;
+         for (int i = 0; i < 4096; ++i) b += char((i * 73 + 11) & 0xff);  // every byte value, control ones too
+         return b;
+       })},
+      {"glb whose JSON chunk holds binary bytes", "invalid JSON",
+       glb_file([] {
+         std::string j = "{\"asset\": {\"version\": \"2.0\"}, \"x\": ";
+         for (int i = 0; i < 64; ++i) j += char(0x80 + i);  // not UTF-8, not JSON
+         return pack(j + "}", "");
+       })},
       // --- the JSON
-      {"JSON syntax error", "not a readable glTF", gltf_file(R"({"asset": {"version": "2.0"}, "meshes": [)")},
-      {"JSON that is not glTF", "not a readable glTF", gltf_file(R"({"hello": "world", "answer": 42})")},
-      {"JSON array at the top", "not a readable glTF", gltf_file("[1, 2, 3]")},
+      {"JSON syntax error", "invalid JSON", gltf_file(R"({"asset": {"version": "2.0"}, "meshes": [)")},
+      {"JSON with bytes that are not UTF-8", "invalid JSON",
+       gltf_file("{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [{\"name\": \"\xff\xfe\x1b[2J\"}]}")},
+      {"JSON that is not glTF", "\"asset\"", gltf_file(R"({"hello": "world", "answer": 42})")},
+      {"JSON array at the top", "not a glTF file|JSON object", gltf_file("[1, 2, 3]")},
+      // --- asset version
+      {"glTF 1.0", "version 1.0|2.x|gltf-pipeline",
+       edited([](Glb& g) { g.doc["asset"]["version"] = "1.0"; })},
+      {"glTF 3.0", "version 3.0|2.x", edited([](Glb& g) { g.doc["asset"]["version"] = "3.0"; })},
+      {"asset.minVersion 2.1", "minVersion|2.1", edited([](Glb& g) { g.doc["asset"]["minVersion"] = "2.1"; })},
+      {"asset.version not MAJOR.MINOR", "asset.version|MAJOR.MINOR",
+       edited([](Glb& g) { g.doc["asset"]["version"] = "2.0.0"; })},
+      {"asset without a version", "\"asset\"|version", edited([](Glb& g) { g.doc["asset"].erase("version"); })},
+      {"glTF 2.1 that a 2.0 reader may read (no minVersion)", nullptr,
+       edited([](Glb& g) { g.doc["asset"]["version"] = "2.1"; })},
+      {"asset.minVersion 2.0", nullptr, edited([](Glb& g) { g.doc["asset"]["minVersion"] = "2.0"; })},
       {"glTF without meshes", "no triangles", gltf_file(R"({"asset": {"version": "2.0"}})")},
       {"JSON nested 100000 deep", "nested",
        gltf_file(R"({"asset": {"version": "2.0"}, "extras": )" + std::string(100000, '[') + std::string(100000, ']') + "}")},
@@ -208,8 +320,14 @@ const std::vector<Case>& cases() {
          return pack(R"({"asset": {"version": "2.0"}, "extras": )" + std::string(100000, '[') + std::string(100000, ']') + "}",
                      "");
        })},
-      {"mesh without primitives", "no triangles",
+      {"mesh without primitives", "mesh 0|no primitives",
        edited([](Glb& g) { g.doc["meshes"][0]["primitives"] = json::array(); })},
+      {"unused second mesh without primitives (was written back as null)", "mesh 1 'empty'|no primitives",
+       edited([](Glb& g) { g.doc["meshes"].push_back({{"name", "empty"}, {"primitives", json::array()}}); })},
+      {"mesh whose primitives member is missing", "mesh 0|no primitives",
+       edited([](Glb& g) { g.doc["meshes"][0].erase("primitives"); })},
+      {"primitive without attributes (tinygltf drops it)", "primitive 1|no attributes",
+       edited([](Glb& g) { g.doc["meshes"][0]["primitives"].push_back({{"mode", 4}}); })},
       {"primitive without POSITION", "no triangles",
        edited([](Glb& g) { prim(g)["attributes"].erase("POSITION"); })},
       {"mesh node refers to a missing mesh", "refers to mesh 7, which does not exist",
@@ -358,7 +476,7 @@ const std::vector<Case>& cases() {
       {"joint past the skin", "joint",
        edited([](Glb& g) { g.bin[element_at(g, attribute(g, "JOINTS_0"), 7, 4)] = 9; })},
       {"JOINTS without WEIGHTS", "WEIGHTS_0", edited([](Glb& g) { prim(g)["attributes"].erase("WEIGHTS_0"); })},
-      {"skin without joints", "the skin has 0 joints", edited([](Glb& g) { g.doc["skins"][0]["joints"] = json::array(); })},
+      {"skin without joints", "skin 0|no joints", edited([](Glb& g) { g.doc["skins"][0]["joints"] = json::array(); })},
       {"skin joint that is not a node", "joint node 500, which does not exist", edited([](Glb& g) { g.doc["skins"][0]["joints"][0] = 500; })},
       {"skin joint outside the scene", "not in the scene",
        edited([](Glb& g) {
@@ -374,12 +492,32 @@ const std::vector<Case>& cases() {
          const size_t j1 = g.doc["skins"][0]["joints"][1].get<size_t>();
          g.doc["nodes"][j1]["children"].push_back(j0);
        })},
+      {"zero-scale helper joint no vertex uses (singular inverse bind matrix)", nullptr, edited(add_zero_scale_helper),
+       "'Helper'|singular inverse bind matrix|no vertex"},
+      {"singular inverse bind matrix of a joint vertices use", "'Shin'|singular inverse bind matrix|vertices",
+       edited([](Glb& g) {
+         std::vector<float> m = inverse_binds(g);
+         std::fill(m.begin() + 16, m.begin() + 32, 0.0f);  // joint 1, the shin
+         set_floats(g, g.doc["skins"][0]["inverseBindMatrices"].get<int>(), m);
+       })},
       {"inverse bind matrices too short", "inverse",
        edited([](Glb& g) {
          const int a = g.doc["skins"][0]["inverseBindMatrices"].get<int>();
          accessor(g, a)["count"] = 1;
        })},
       // --- animations
+      {"animation without channels", "animation 0|no channels",
+       edited([](Glb& g) { g.doc["animations"][0]["channels"] = json::array(); })},
+      {"animation channel without a sampler (tinygltf drops it)", "animation 0|channel that cannot be read",
+       edited([](Glb& g) { g.doc["animations"][0]["channels"][0].erase("sampler"); })},
+      {"KHR_animation_pointer channel (tinygltf drops it)", "animation 0|KHR_animation_pointer",
+       edited([](Glb& g) {
+         g.doc["extensionsUsed"] = {"KHR_animation_pointer"};
+         json channel = g.doc["animations"][0]["channels"][0];
+         channel["target"] = {{"path", "pointer"},
+                              {"extensions", {{"KHR_animation_pointer", {{"pointer", "/nodes/1/rotation"}}}}}};
+         g.doc["animations"][0]["channels"].push_back(channel);
+       })},
       {"animation sampler with fewer outputs than inputs", "input keys",
        edited([](Glb& g) {
          const int out = g.doc["animations"][0]["samplers"][0]["output"].get<int>();
@@ -436,13 +574,70 @@ const std::vector<Case>& cases() {
          roots = kept;
        })},
       // --- extensions
-      {"Draco-compressed geometry", "KHR_draco_mesh_compression",
+      {"Draco-compressed geometry", "requires KHR_draco_mesh_compression|decompress|gltf-transform",
+       edited([](Glb& g) { require(g, {"KHR_draco_mesh_compression"}); })},
+      {"Draco-compressed geometry as exporters write it (accessors without buffer views)",
+       "requires KHR_draco_mesh_compression|decompress|gltf-transform",
        edited([](Glb& g) {
-         g.doc["extensionsUsed"] = {"KHR_draco_mesh_compression"};
-         g.doc["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+         require(g, {"KHR_draco_mesh_compression"});
+         json attributes = json::object();
+         int id = 0;
+         for (auto& kv : prim(g)["attributes"].items()) {
+           accessor(g, kv.value().get<int>()).erase("bufferView");
+           accessor(g, kv.value().get<int>()).erase("byteOffset");
+           attributes[kv.key()] = id++;
+         }
+         accessor(g, prim(g)["indices"].get<int>()).erase("bufferView");
+         prim(g)["extensions"]["KHR_draco_mesh_compression"] = {{"bufferView", add_view(g, std::string(64, '\x5a'))},
+                                                                {"attributes", attributes}};
        })},
-      {"meshopt-compressed buffers", "EXT_meshopt_compression",
+      {"meshopt-compressed buffers", "uses EXT_meshopt_compression|decompress|gltfpack",
        edited([](Glb& g) { g.doc["extensionsUsed"] = {"EXT_meshopt_compression"}; })},
+      {"meshopt compression required", "requires EXT_meshopt_compression|decompress|gltfpack",
+       edited([](Glb& g) { require(g, {"EXT_meshopt_compression"}); })},
+      {"KHR_meshopt_compression required", "requires KHR_meshopt_compression|decompress|gltfpack",
+       edited([](Glb& g) { require(g, {"KHR_meshopt_compression"}); })},
+      {"required extension poselod does not implement", "EXT_poselod_unknown|does not implement",
+       edited([](Glb& g) { require(g, {"KHR_texture_transform", "EXT_poselod_unknown"}); })},
+      {"required extension missing from extensionsUsed", "KHR_texture_transform|extensionsUsed",
+       edited([](Glb& g) { g.doc["extensionsRequired"] = {"KHR_texture_transform"}; })},
+      {"extensionsRequired that is not a list of names", "extensionsRequired",
+       edited([](Glb& g) { g.doc["extensionsRequired"] = {{"name", "KHR_texture_transform"}}; })},
+      {"unknown extension only used, not required", nullptr,
+       edited([](Glb& g) { g.doc["extensionsUsed"] = {"EXT_poselod_unknown"}; }), "EXT_poselod_unknown|kept as it is"},
+      {"required material and texture extensions (carried unchanged)", nullptr,
+       edited([](Glb& g) {
+         require(g, {"KHR_materials_emissive_strength", "KHR_texture_transform", "KHR_materials_unlit"});
+         g.doc["materials"][0]["extensions"]["KHR_materials_emissive_strength"] = {{"emissiveStrength", 4.0}};
+         g.doc["materials"][0]["extensions"]["KHR_materials_unlit"] = json::object();
+       })},
+      {"required KHR_mesh_quantization: positions as normalized shorts, texture coordinates as normalized "
+       "unsigned shorts",
+       nullptr,
+       edited([](Glb& g) {
+         require(g, {"KHR_mesh_quantization"});
+         for (const char* name : {"POSITION", "TEXCOORD_0"}) {
+           const int a = attribute(g, name);
+           const bool position = std::string(name) == "POSITION";
+           const size_t nc = position ? 3 : 2, count = accessor(g, a)["count"].get<size_t>();
+           const size_t stride = position ? 4 : 2;  // positions padded to 8 bytes: attributes are 4-aligned
+           std::vector<uint16_t> q(count * stride, 0);
+           for (size_t i = 0; i < count; ++i)
+             for (size_t c = 0; c < nc; ++c) {
+               float v = 0;
+               std::memcpy(&v, g.bin.data() + element_at(g, a, i, nc * 4) + c * 4, 4);
+               REQUIRE(std::fabs(v) <= 1.0f);  // the leg is 1 m long: every coordinate fits [-1, 1]
+               q[i * stride + c] =
+                   position ? uint16_t(int16_t(std::lround(v * 32767.0f))) : uint16_t(std::lround(v * 65535.0f));
+             }
+           const int view = add_view(g, raw(q));
+           if (position) g.doc["bufferViews"][size_t(view)]["byteStride"] = 8;
+           accessor(g, a)["bufferView"] = view;
+           accessor(g, a)["byteOffset"] = 0;
+           accessor(g, a)["componentType"] = position ? 5122 : 5123;
+           accessor(g, a)["normalized"] = true;
+         }
+       })},
       // --- external resources
       {"buffer URI outside the input folder", "outside the input file's folder",
        [](const std::string& dir) {
@@ -470,15 +665,18 @@ TEST_CASE("Bad-input matrix: every case is rejected with a named error or baked 
     const std::string dir = test::temp_dir(std::string("matrix_") + std::to_string(&c - cases().data()));
     const std::string in = c.make(dir);
     std::string output;
-    const int code = test::run_poselod({"bake", in, "-o", dir + "/out.glb", "--poses", "8", "--max-memory", "1G", "--quiet"}, &output);
+    std::vector<std::string> args = {"bake", in, "-o", dir + "/out.glb", "--poses", "8", "--max-memory", "1G"};
+    if (!c.warning) args.push_back("--quiet");
+    const int code = test::run_poselod(args, &output);
     CAPTURE(output);
     REQUIRE(code >= 0);  // not killed by a signal
     if (c.expect) {
       ++rejected;
       CHECK(code == 1);
       CHECK(output.rfind("poselod: error: ", 0) == 0);
-      CHECK(output.find(c.expect) != std::string::npos);
+      CHECK(contains_all(output, c.expect));
       CHECK(std::count(output.begin(), output.end(), '\n') == 1);
+      CHECK(printable_line(output));
       CHECK_FALSE(test::file_exists(dir + "/out.glb"));
       test::write_file(dir + "/old.glb", "previous output");
       CHECK(test::run_poselod({"bake", in, "-o", dir + "/old.glb", "--poses", "8", "--max-memory", "1G", "--quiet"}, &output) == 1);
@@ -494,6 +692,15 @@ TEST_CASE("Bad-input matrix: every case is rejected with a named error or baked 
         for (const tinygltf::Primitive& p : m.primitives)
           if (p.indices >= 0) triangles += size_t(out.accessors[size_t(p.indices)].count) / 3;
       CHECK(triangles > 0);
+      if (c.warning) {
+        size_t matching = 0;
+        for (size_t at = output.find("warning: "); at != std::string::npos; at = output.find("warning: ", at + 1)) {
+          const size_t end = output.find('\n', at);
+          const std::string line = output.substr(at, end == std::string::npos ? std::string::npos : end - at);
+          if (contains_all(line, c.warning)) ++matching;
+        }
+        CHECK(matching == 1);
+      }
     }
     for (const std::string& f : test::list_dir(dir))  // no temporary files left
       CHECK((f == "in.glb" || f == "in.gltf" || f == "out.glb" || f == "old.glb"));

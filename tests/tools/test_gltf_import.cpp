@@ -1,12 +1,18 @@
 // SPDX-License-Identifier: MIT
 // The glTF variants a bake must read and write back: 8 influences (JOINTS_1/WEIGHTS_1),
 // unsigned short joints and weights, non-indexed primitives, strips and fans, tangents, colours,
-// custom attributes, morph targets, and several skins in one file.
+// custom attributes, morph targets, several skins in one file, quantized positions and singular
+// inverse bind matrices; and the messages for a cut .glb and for names that are not text.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <map>
 #include <set>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -321,4 +327,203 @@ TEST_CASE("Flat-shaded primitives simplify and get per-face normals back", "[too
     for (size_t v : {v0, v1, v2})  // each corner carries its own face's normal
       CHECK((on[v * 3] * n[0] + on[v * 3 + 1] * n[1] + on[v * 3 + 2] * n[2]) / len == Approx(1.0).margin(1e-4));
   }
+}
+
+namespace {
+
+// The model's skin 0 inverse bind matrices replaced by `m` (16 floats per joint) in a new accessor.
+void set_inverse_binds(tinygltf::Model* model, const std::vector<float>& m) {
+  model->skins[0].inverseBindMatrices =
+      test::add_accessor(model, m, TINYGLTF_TYPE_MAT4, TINYGLTF_COMPONENT_TYPE_FLOAT, false);
+}
+
+// Vertices of mesh 0 primitive 0 with a weight above zero on skin joint `joint`, counted from the
+// file's own JOINTS_0/WEIGHTS_0.
+size_t vertices_weighted_to(const tinygltf::Model& model, uint32_t joint) {
+  const auto& attrs = model.meshes[0].primitives[0].attributes;
+  const std::vector<float> j = test::accessor_values(model, attrs.at("JOINTS_0"));
+  const std::vector<float> w = test::accessor_values(model, attrs.at("WEIGHTS_0"));
+  size_t n = 0;
+  for (size_t v = 0; v < j.size() / 4; ++v) {
+    bool uses = false;
+    for (size_t k = 0; k < 4; ++k) uses |= w[v * 4 + k] > 0 && uint32_t(j[v * 4 + k]) == joint;
+    n += uses;
+  }
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("A singular inverse bind matrix: an error naming the joint and its vertices when used, else a warning",
+          "[tools][gltf][import][singular]") {
+  tinygltf::Model leg = rig_model(make_leg());
+  const std::vector<float> ibm = test::accessor_values(leg, leg.skins[0].inverseBindMatrices);
+  REQUIRE(ibm.size() == 32);
+  REQUIRE(leg.nodes[size_t(leg.skins[0].joints[1])].name == "Shin");
+
+  SECTION("a joint that vertices use") {
+    std::vector<float> m = ibm;
+    std::fill(m.begin() + 16, m.end(), 0.0f);  // the shin's matrix: all zero
+    set_inverse_binds(&leg, m);
+    const size_t used = vertices_weighted_to(leg, 1);
+    const size_t total = leg.accessors[size_t(leg.meshes[0].primitives[0].attributes.at("POSITION"))].count;
+    REQUIRE(used > 0);
+    REQUIRE(used < total);  // the thigh's vertices do not count
+    ImportedScene scene;
+    std::string error;
+    REQUIRE_FALSE(import_scene(leg, &scene, &error));
+    CAPTURE(error);
+    CHECK(error.find("'Shin'") != std::string::npos);
+    CHECK(error.find("singular") != std::string::npos);
+    CHECK(error.find(" " + std::to_string(used) + " vertices") != std::string::npos);
+  }
+
+  SECTION("a zero-scale helper joint no vertex uses") {
+    tinygltf::Node helper;
+    helper.name = "Helper";
+    helper.translation = {0.0, -0.25, 0.0};
+    helper.scale = {0.0, 0.0, 0.0};
+    leg.nodes.push_back(helper);
+    const int shin = leg.skins[0].joints[1], helper_node = int(leg.nodes.size() - 1);
+    leg.nodes[size_t(shin)].children.push_back(helper_node);
+    leg.skins[0].joints.push_back(helper_node);
+    std::vector<float> m = ibm;
+    m.resize(48, 0.0f);
+    set_inverse_binds(&leg, m);
+    REQUIRE(vertices_weighted_to(leg, 2) == 0);
+
+    ImportedScene scene;
+    std::string error;
+    REQUIRE(import_scene(leg, &scene, &error));
+    size_t warned = 0;
+    for (const std::string& w : scene.warnings)
+      warned += w.find("'Helper'") != std::string::npos && w.find("singular") != std::string::npos;
+    CHECK(warned == 1);
+    // The other joints keep their matrices; the helper's stand-in is its parent's bind transform
+    // moved by its rest translation (its zero scale cannot be inverted), so it is invertible.
+    const Skin& skin = scene.skeleton.skins[0];
+    for (size_t j = 0; j < 2; ++j) {
+      float col[16];
+      skin.inverse_bind[j].to_column_major(col);
+      for (int k = 0; k < 16; ++k) CHECK(col[k] == Approx(ibm[j * 16 + size_t(k)]).margin(1e-6));
+    }
+    bool invertible = false;
+    inverse(skin.inverse_bind[2], &invertible);
+    CHECK(invertible);
+    const Affine3& shin_bind = scene.skeleton.bind_global(size_t(shin));
+    const Affine3& helper_bind = scene.skeleton.bind_global(size_t(helper_node));
+    for (int i = 0; i < 3; ++i)
+      CHECK(helper_bind.m[i][3] == Approx(shin_bind.m[i][1] * -0.25 + shin_bind.m[i][3]).margin(1e-9));
+
+    // The bake succeeds and writes the file's own (singular) matrix back, unchanged.
+    const tinygltf::Model out = bake(leg, "singular_helper", {"--ratio", "0.5"});
+    REQUIRE(out.skins.size() == 1);
+    REQUIRE(out.skins[0].joints.size() == 3);
+    const std::vector<float> written = test::accessor_values(out, out.skins[0].inverseBindMatrices);
+    REQUIRE(written.size() == 48);
+    for (size_t k = 0; k < 48; ++k) CHECK(written[k] == Approx(m[k]).margin(1e-6));
+  }
+}
+
+TEST_CASE("A .glb cut to its first megabyte is reported as cut short, with the header's length and the file's size",
+          "[tools][gltf][import]") {
+  const std::string dir = test::temp_dir("import_cut_glb");
+  const std::string full = test::read_file(test::write_figure(dir, 96));
+  constexpr size_t kCut = size_t(1) << 20;
+  REQUIRE(full.size() > kCut);
+  uint32_t header_length = 0;
+  std::memcpy(&header_length, full.data() + 8, 4);
+  REQUIRE(header_length == full.size());
+  test::write_file(dir + "/cut.glb", full.substr(0, kCut));
+  std::string output;
+  CHECK(test::run_poselod({"bake", dir + "/cut.glb", "-o", dir + "/out.glb", "--quiet"}, &output) == 1);
+  CAPTURE(output);
+  CHECK(output.find("cut short") != std::string::npos);
+  CHECK(output.find(" " + std::to_string(full.size()) + " bytes") != std::string::npos);
+  CHECK(output.find(" " + std::to_string(kCut) + " bytes") != std::string::npos);
+  CHECK_FALSE(test::file_exists(dir + "/out.glb"));
+}
+
+TEST_CASE("KHR_mesh_quantization: normalized short positions are read as the values they encode",
+          "[tools][gltf][import]") {
+  tinygltf::Model leg = rig_model(make_leg());
+  leg.extensionsUsed.push_back("KHR_mesh_quantization");
+  leg.extensionsRequired.push_back("KHR_mesh_quantization");
+  int& position = leg.meshes[0].primitives[0].attributes["POSITION"];
+  const std::vector<float> original = test::accessor_values(leg, position);
+  // Signed normalized shorts, four to an element (vertex attributes are 4-byte aligned).
+  std::vector<unsigned char>& bytes = leg.buffers[0].data;
+  while (bytes.size() % 4) bytes.push_back(0);
+  tinygltf::BufferView view;
+  view.buffer = 0;
+  view.byteOffset = bytes.size();
+  view.byteStride = 8;
+  for (size_t i = 0; i < original.size(); ++i) {
+    REQUIRE(std::fabs(original[i]) <= 1.0f);
+    const int16_t q = int16_t(std::lround(double(original[i]) * 32767.0));
+    bytes.push_back(uint8_t(uint16_t(q) & 0xff));
+    bytes.push_back(uint8_t(uint16_t(q) >> 8));
+    if (i % 3 == 2) bytes.insert(bytes.end(), 2, 0);
+  }
+  view.byteLength = bytes.size() - view.byteOffset;
+  leg.bufferViews.push_back(view);
+  tinygltf::Accessor a = leg.accessors[size_t(position)];
+  a.bufferView = int(leg.bufferViews.size() - 1);
+  a.byteOffset = 0;
+  a.componentType = TINYGLTF_COMPONENT_TYPE_SHORT;
+  a.normalized = true;
+  leg.accessors.push_back(a);
+  position = int(leg.accessors.size() - 1);
+
+  // Through the file, as a bake reads it.
+  const std::string dir = test::temp_dir("import_quantized");
+  std::string error;
+  REQUIRE(save_gltf(leg, dir + "/in.glb", &error));
+  tinygltf::Model loaded;
+  std::vector<std::string> warnings;
+  REQUIRE(load_gltf(dir + "/in.glb", &loaded, &error, &warnings));
+  ImportedScene scene;
+  REQUIRE(import_scene(loaded, &scene, &error));
+  const SkinnedMesh& g = scene.meshes[0].geometry;
+  REQUIRE(g.vertex_count() * 3 == original.size());
+  for (size_t v = 0; v < g.vertex_count(); ++v) {
+    CHECK(g.x[v] == Approx(original[v * 3]).margin(0.6 / 32767.0));
+    CHECK(g.y[v] == Approx(original[v * 3 + 1]).margin(0.6 / 32767.0));
+    CHECK(g.z[v] == Approx(original[v * 3 + 2]).margin(0.6 / 32767.0));
+  }
+  // Required extensions it carries stay required in the output.
+  const tinygltf::Model out = bake(loaded, "quantized", {"--ratio", "0.5"});
+  CHECK(std::count(out.extensionsRequired.begin(), out.extensionsRequired.end(), "KHR_mesh_quantization") == 1);
+}
+
+TEST_CASE("Messages quote input text as printable text", "[tools][gltf][import]") {
+  // Printable ASCII and well-formed UTF-8 stay; control characters, C1 controls, stray and
+  // overlong bytes become \xNN; the result is one line and unchanged by a second pass.
+  CHECK(printable_text("Thigh.L") == "Thigh.L");
+  CHECK(printable_text("Oberschenkel \xc3\xbc \xe6\x97\xa5") == "Oberschenkel \xc3\xbc \xe6\x97\xa5");
+  CHECK(printable_text("a\nb\tc\x1b[2J") == "a\\x0ab\\x09c\\x1b[2J");
+  CHECK(printable_text("\xff\xfe") == "\\xff\\xfe");
+  CHECK(printable_text("\xc2\x85") == "\\xc2\\x85");          // U+0085, a C1 control
+  CHECK(printable_text("\xc0\xaf") == "\\xc0\\xaf");          // an overlong '/'
+  CHECK(printable_text("\xed\xa0\x80") == "\\xed\\xa0\\x80");  // a surrogate
+  CHECK(printable_text("\xe6\x97") == "\\xe6\\x97");          // a sequence cut short
+  CHECK(printable_text(std::string(100, 'x'), 10) == std::string(10, 'x') + "...");
+  std::string bytes;
+  for (int i = 0; i < 4096; ++i) bytes += char((i * 131 + 7) & 0xff);
+  const std::string once = printable_text(bytes);
+  CHECK(printable_text(once) == once);
+  for (char c : once) CHECK((static_cast<unsigned char>(c) >= 0x20 && c != 0x7f));
+
+  // A name from the file in an import error.
+  tinygltf::Model leg = rig_model(make_leg());
+  leg.meshes[0].name = "leg\nwarning: injected";
+  std::vector<float> pos = test::accessor_values(leg, leg.meshes[0].primitives[0].attributes["POSITION"]);
+  pos[4] = std::nanf("");
+  leg.meshes[0].primitives[0].attributes["POSITION"] =
+      test::add_accessor(&leg, pos, TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT, false);
+  ImportedScene scene;
+  std::string error;
+  REQUIRE_FALSE(import_scene(leg, &scene, &error));
+  CHECK(error.find('\n') == std::string::npos);
+  CHECK(error.find("'leg\\x0awarning: injected'") != std::string::npos);
 }

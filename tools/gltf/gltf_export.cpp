@@ -7,6 +7,7 @@
 #include <set>
 
 #include "gltf_accessors.h"
+#include "gltf_io.h"
 #include "poselod/build/influences.h"
 
 namespace poselod {
@@ -232,8 +233,8 @@ bool pack_buffers(tinygltf::Model* model, const std::vector<unsigned char>& appe
                   std::vector<std::string>* warnings) {
   for (const std::string& ext : model->extensionsUsed)
     if (!extension_is_safe(ext))
-      warnings->push_back("extension " + ext + " is kept as it is; if it refers to accessors or buffer views by index, "
-                                                "check the output");
+      warnings->push_back("extension " + printable_text(ext, 80) +
+                          " is kept as it is; if it refers to accessors or buffer views by index, check the output");
   // Referenced accessors. Parts of the file the import did not read (morph targets, unused
   // samplers, other meshes' primitives, instancing) can refer to accessors that do not exist:
   // that is an error here, before any index is remapped.

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "gltf_accessors.h"
+#include "gltf_io.h"
 
 namespace poselod {
 namespace {
@@ -27,7 +28,93 @@ AttributeKind kind_of(const std::string& name, const AttributeFormat& f) {
   return AttributeKind::kGeneric;
 }
 
-bool read_nodes(const tinygltf::Model& model, ImportedScene* scene, std::string* error) {
+// A joint whose inverse bind matrix is singular (exporters write zero-scale helper bones so).
+struct SingularJoint {
+  size_t skin, joint;
+};
+
+// The transform a node has in the bind pose when its own inverse bind matrix cannot be inverted:
+// its parent's bind transform times its rest transform, as for a node that is not a joint; when
+// that is singular too (a zero rest scale), only its translation. Always finite and invertible.
+Affine3 substitute_bind(const Affine3& t) {
+  bool invertible = false;
+  inverse(t, &invertible);
+  if (t.is_finite() && invertible) return t;
+  Affine3 out = Affine3::identity();
+  for (int i = 0; i < 3; ++i) out.m[i][3] = t.m[i][3];
+  return out.is_finite() ? out : Affine3::identity();
+}
+
+// Gives each singular joint the inverse of a bind transform worked out as Skeleton::finalize does
+// (the first skin that lists a node defines its bind transform), with substitute_bind where the
+// matrix is singular, and finalizes again. Only vertices weighted to such a joint would see the
+// difference, and a file with any is refused (check_singular_joints).
+void replace_singular_inverse_binds(const std::vector<SingularJoint>& singular, Skeleton* sk) {
+  const size_t n = sk->nodes.size();
+  std::vector<int> first_skin(n, -1);
+  std::vector<size_t> first_joint(n, 0);
+  std::set<std::pair<size_t, size_t>> is_singular;
+  for (const SingularJoint& s : singular) is_singular.insert({s.skin, s.joint});
+  for (size_t s = sk->skins.size(); s-- > 0;)
+    for (size_t j = 0; j < sk->skins[s].joints.size(); ++j) {
+      first_skin[sk->skins[s].joints[j]] = int(s);
+      first_joint[sk->skins[s].joints[j]] = j;
+    }
+  std::vector<Affine3> bind(n, Affine3::identity());
+  for (uint32_t i : sk->order()) {
+    const int32_t p = sk->nodes[i].parent;
+    const Affine3 from_parent = (p >= 0 ? bind[size_t(p)] : Affine3::identity()) * sk->nodes[i].rest_matrix;
+    if (first_skin[i] < 0)
+      bind[i] = from_parent;
+    else if (is_singular.count({size_t(first_skin[i]), first_joint[i]}))
+      bind[i] = substitute_bind(from_parent);
+    else
+      bind[i] = inverse(sk->skins[size_t(first_skin[i])].inverse_bind[first_joint[i]]);
+  }
+  for (const SingularJoint& s : singular) {
+    Skin& skin = sk->skins[s.skin];
+    skin.inverse_bind[s.joint] = inverse(bind[skin.joints[s.joint]]);
+  }
+  sk->finalize();
+}
+
+// A singular joint no vertex is weighted to bakes with a warning; one that vertices use is an
+// error naming it and how many vertices use it. One pass over the vertices of each skin's meshes.
+bool check_singular_joints(const std::vector<SingularJoint>& singular, ImportedScene* scene, std::string* error) {
+  std::vector<std::vector<size_t>> users(scene->skeleton.skins.size());  // per skin and joint: vertices
+  for (const SingularJoint& s : singular) users[s.skin].assign(scene->skeleton.skins[s.skin].joints.size(), 0);
+  for (const MeshSource& m : scene->meshes) {
+    if (m.skin < 0 || users[size_t(m.skin)].empty()) continue;
+    std::vector<size_t>& count = users[size_t(m.skin)];
+    const SkinnedMesh& g = m.geometry;
+    for (size_t v = 0; v < g.vertex_count(); ++v)
+      for (uint32_t k = 0; k < g.influence_count; ++k) {
+        const uint32_t j = g.joints[k][v];
+        if (!(g.weights[k][v] > 0) || j >= count.size()) continue;
+        bool counted = false;  // the same joint in an earlier slot of this vertex
+        for (uint32_t e = 0; e < k; ++e) counted |= g.weights[e][v] > 0 && g.joints[e][v] == j;
+        if (!counted) ++count[j];
+      }
+  }
+  for (const SingularJoint& s : singular) {
+    const size_t used = users[s.skin][s.joint];
+    const uint32_t node = scene->skeleton.skins[s.skin].joints[s.joint];
+    const std::string label = "skin " + std::to_string(s.skin) + " joint " + std::to_string(s.joint) + " (node " +
+                              std::to_string(node) + " '" + scene->skeleton.nodes[node].name + "')";
+    if (used > 0) {
+      *error = label + " has a singular inverse bind matrix, and " + std::to_string(used) +
+               (used == 1 ? " vertex is" : " vertices are") + " weighted to it";
+      return false;
+    }
+    scene->warnings.push_back(label +
+                              " has a singular inverse bind matrix; no vertex is weighted to it, so the bake goes on "
+                              "and the output keeps the matrix as it is");
+  }
+  return true;
+}
+
+bool read_nodes(const tinygltf::Model& model, ImportedScene* scene, std::vector<SingularJoint>* singular,
+                std::string* error) {
   Skeleton& sk = scene->skeleton;
   const size_t n = model.nodes.size();
   sk.nodes.resize(n);
@@ -85,7 +172,15 @@ bool read_nodes(const tinygltf::Model& model, ImportedScene* scene, std::string*
                  " inverse bind matrices for " + std::to_string(out.joints.size()) + " joints";
         return false;
       }
-      for (size_t j = 0; j < out.joints.size(); ++j) out.inverse_bind.push_back(Affine3::from_column_major(&m[j * 16]));
+      for (size_t j = 0; j < out.joints.size(); ++j) {
+        out.inverse_bind.push_back(Affine3::from_column_major(&m[j * 16]));
+        bool invertible = false;
+        inverse(out.inverse_bind.back(), &invertible);
+        if (out.inverse_bind.back().is_finite() && !invertible) {
+          singular->push_back({s, j});
+          out.inverse_bind.back() = Affine3::identity();  // replaced once the bind pose is known (below)
+        }
+      }
     } else {
       out.inverse_bind.assign(out.joints.size(), Affine3::identity());
     }
@@ -93,6 +188,7 @@ bool read_nodes(const tinygltf::Model& model, ImportedScene* scene, std::string*
   }
   if (Status st = sk.validate(error); st != Status::kOk) return false;
   sk.finalize();
+  if (!singular->empty()) replace_singular_inverse_binds(*singular, &sk);
   return true;
 }
 
@@ -464,9 +560,12 @@ size_t ImportedScene::triangle_count() const {
   return n;
 }
 
-bool import_scene(const tinygltf::Model& model, ImportedScene* out, std::string* error) {
+namespace {
+
+bool import_checked(const tinygltf::Model& model, ImportedScene* out, std::string* error) {
   ImportedScene scene;
-  if (!read_nodes(model, &scene, error)) return false;
+  std::vector<SingularJoint> singular;
+  if (!read_nodes(model, &scene, &singular, error)) return false;
 
   // Nodes of the default scene (scene 0 when none is named; every root when there are no scenes).
   const size_t n = model.nodes.size();
@@ -546,7 +645,20 @@ bool import_scene(const tinygltf::Model& model, ImportedScene* out, std::string*
     *error = "no triangles in the default scene";
     return false;
   }
+  if (!check_singular_joints(singular, &scene, error)) return false;
   *out = std::move(scene);
+  return true;
+}
+
+}  // namespace
+
+bool import_scene(const tinygltf::Model& model, ImportedScene* out, std::string* error) {
+  // Messages quote names from the file: made printable, so that they stay one line of text.
+  if (!import_checked(model, out, error)) {
+    *error = printable_text(*error);
+    return false;
+  }
+  for (std::string& w : out->warnings) w = printable_text(w);
   return true;
 }
 

@@ -19,6 +19,11 @@
 // skin, a skinned mesh primitive without joints or weights, animation samplers whose input and
 // output counts disagree, and files without any triangle. Weights that do not sum to one are
 // renormalized (with a warning). Flat-shaded primitives are detected (see PrimitiveSlot).
+// A singular inverse bind matrix (a zero-scale helper bone) is an error naming the joint and the
+// number of vertices weighted to it when any vertex is; otherwise a warning, and the skeleton gets
+// an invertible stand-in (the joint's bind transform from its parent and its rest transform) that
+// no vertex sees; the glTF written keeps the file's matrix. Messages and warnings quote names
+// from the file through printable_text (gltf_io.h).
 
 #include <map>
 #include <string>
