@@ -3,6 +3,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -119,6 +120,95 @@ std::vector<float> accessor_values(const tinygltf::Model& m, int index) {
       out.push_back(float(x));
     }
   return out;
+}
+
+double quantize_positions(tinygltf::Model* m, int mesh_node, int component_type, bool normalized, int bits) {
+  tinygltf::Node& node = m->nodes[size_t(mesh_node)];
+  REQUIRE(node.mesh >= 0);
+  REQUIRE(node.skin >= 0);
+  REQUIRE((component_type == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT || component_type == TINYGLTF_COMPONENT_TYPE_SHORT));
+  REQUIRE((bits >= 2 && bits <= (component_type == TINYGLTF_COMPONENT_TYPE_SHORT ? 15 : 16)));
+  tinygltf::Mesh& mesh = m->meshes[size_t(node.mesh)];
+  // The bounding box of all the mesh's positions; the scale is its largest side.
+  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  for (const tinygltf::Primitive& p : mesh.primitives) {
+    REQUIRE(p.targets.empty());
+    const std::vector<float> pos = accessor_values(*m, p.attributes.at("POSITION"));
+    for (size_t i = 0; i < pos.size(); ++i) {
+      lo[i % 3] = std::min(lo[i % 3], double(pos[i]));
+      hi[i % 3] = std::max(hi[i % 3], double(pos[i]));
+    }
+  }
+  const double scale = std::max(hi[0] - lo[0], std::max(hi[1] - lo[1], hi[2] - lo[2]));
+  const double levels = double((1 << bits) - 1);
+  const double step = scale / levels;
+  // What a normalized component is divided by when read; the mesh node's scale undoes it.
+  const double read_divisor = !normalized ? 1.0 : component_type == TINYGLTF_COMPONENT_TYPE_SHORT ? 32767.0 : 65535.0;
+  const double node_scale = step * read_divisor;
+  for (tinygltf::Primitive& p : mesh.primitives) {
+    const std::vector<float> pos = accessor_values(*m, p.attributes.at("POSITION"));
+    const size_t count = pos.size() / 3;
+    tinygltf::Accessor a;
+    a.componentType = component_type;
+    a.normalized = normalized;
+    a.type = TINYGLTF_TYPE_VEC3;
+    a.count = count;
+    a.minValues.assign(3, HUGE_VAL);
+    a.maxValues.assign(3, -HUGE_VAL);
+    // Three 16-bit components and two bytes of padding per vertex (glTF aligns vertex elements
+    // to 4 bytes), as gltfpack lays them out.
+    std::vector<unsigned char> bytes(count * 8, 0);
+    for (size_t i = 0; i < pos.size(); ++i) {
+      const long q = std::lround((double(pos[i]) - lo[i % 3]) / step);
+      unsigned char* at = &bytes[(i / 3) * 8 + (i % 3) * 2];
+      if (component_type == TINYGLTF_COMPONENT_TYPE_SHORT) {
+        const int16_t v = int16_t(q);
+        std::memcpy(at, &v, 2);
+      } else {
+        const uint16_t v = uint16_t(q);
+        std::memcpy(at, &v, 2);
+      }
+      a.minValues[i % 3] = std::min(a.minValues[i % 3], double(q) / read_divisor);
+      a.maxValues[i % 3] = std::max(a.maxValues[i % 3], double(q) / read_divisor);
+    }
+    std::vector<unsigned char>& data = m->buffers[0].data;
+    while (data.size() % 4) data.push_back(0);
+    tinygltf::BufferView view;
+    view.buffer = 0;
+    view.byteOffset = data.size();
+    view.byteLength = bytes.size();
+    view.byteStride = 8;
+    data.insert(data.end(), bytes.begin(), bytes.end());
+    m->bufferViews.push_back(view);
+    a.bufferView = int(m->bufferViews.size() - 1);
+    m->accessors.push_back(a);
+    p.attributes["POSITION"] = int(m->accessors.size() - 1);
+  }
+  // The dequantization D = T(lo) * S(node_scale) folded into every inverse bind matrix (IBM * D:
+  // the offset goes through the IBM's linear part, then its linear part is scaled).
+  tinygltf::Skin& skin = m->skins[size_t(node.skin)];
+  REQUIRE(skin.inverseBindMatrices >= 0);
+  std::vector<float> ibm = accessor_values(*m, skin.inverseBindMatrices);
+  for (size_t j = 0; j < ibm.size() / 16; ++j) {
+    float* c = &ibm[j * 16];  // column-major
+    for (int r = 0; r < 3; ++r) c[12 + r] += float(lo[0] * c[0 + r] + lo[1] * c[4 + r] + lo[2] * c[8 + r]);
+    for (int k = 0; k < 12; ++k) c[k] = float(c[k] * node_scale);
+  }
+  skin.inverseBindMatrices = add_accessor(m, ibm, TINYGLTF_TYPE_MAT4, TINYGLTF_COMPONENT_TYPE_FLOAT, false);
+  // The mesh moves to a new, unnamed child node whose transform is D.
+  tinygltf::Node child;
+  child.mesh = node.mesh;
+  child.skin = node.skin;
+  child.translation = {lo[0], lo[1], lo[2]};
+  child.scale = {node_scale, node_scale, node_scale};
+  node.mesh = -1;
+  node.skin = -1;
+  m->nodes.push_back(child);  // `node` is not used past here: push_back may move it
+  m->nodes[size_t(mesh_node)].children.push_back(int(m->nodes.size() - 1));
+  for (std::vector<std::string>* list : {&m->extensionsUsed, &m->extensionsRequired})
+    if (std::find(list->begin(), list->end(), "KHR_mesh_quantization") == list->end())
+      list->push_back("KHR_mesh_quantization");
+  return step;
 }
 
 void expand_indices(tinygltf::Model* m) {

@@ -31,6 +31,16 @@ int add_accessor(tinygltf::Model* m, const std::vector<float>& values, int type,
 // Reads any accessor as floats (normalized integers mapped to [0, 1]).
 std::vector<float> accessor_values(const tinygltf::Model& m, int accessor);
 
+// Stores the positions of the skinned mesh node `mesh_node`'s mesh as `bits`-bit integers
+// (0 .. 2^bits - 1) of `component_type` (UNSIGNED_SHORT or SHORT), normalized or not, as
+// gltfpack writes a skinned mesh (KHR_mesh_quantization, in extensionsUsed and
+// extensionsRequired): one uniform scale and an offset from the positions' bounding box, folded
+// into the skin's inverse bind matrices (IBM * T(offset) * S(scale)); the mesh and skin move to a
+// new unnamed child of `mesh_node` whose translation and scale are that dequantization (which
+// glTF ignores for a skinned mesh). The mesh must have no morph targets. Returns the quantization
+// step in model units.
+double quantize_positions(tinygltf::Model* m, int mesh_node, int component_type, bool normalized, int bits = 14);
+
 // Replaces every indexed primitive by a non-indexed one with the same triangles.
 void expand_indices(tinygltf::Model* m);
 

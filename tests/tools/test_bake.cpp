@@ -1,10 +1,18 @@
 // SPDX-License-Identifier: MIT
 #include <catch2/catch.hpp>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <regex>
+#include <set>
 
 #include <nlohmann/json.hpp>
 
+#include "bake/demo_command.h"
 #include "gltf/gltf_import.h"
 #include "gltf/gltf_io.h"
 #include "procedural/procedural_gltf.h"
@@ -202,4 +210,216 @@ TEST_CASE("The command line explains itself and rejects bad usage", "[tools][cli
   REQUIRE(test::run_poselod({"bake", "-i", in, "-o", dir + "/b.glb", "-si", "0.2", "--method", "static", "--quiet"}, &output) ==
           0);
   CHECK(test::read_file(dir + "/a.glb") == test::read_file(dir + "/b.glb"));
+}
+
+namespace {
+
+// A small skinned leg to bake, at DIR/leg.glb; its path.
+std::string write_leg(const std::string& dir) {
+  std::string error;
+  if (!save_gltf(test::leg_model(8, 6), dir + "/leg.glb", &error)) FAIL(error);
+  return dir + "/leg.glb";
+}
+
+// One error line, exit 1: what a refused command prints.
+void check_refused(int code, const std::string& output, const std::string& expected) {
+  CAPTURE(output);
+  CHECK(code == 1);
+  CHECK(output.rfind("poselod: error: ", 0) == 0);
+  CHECK(std::count(output.begin(), output.end(), '\n') == 1);
+  CHECK(output.find(expected) != std::string::npos);
+}
+
+}  // namespace
+
+TEST_CASE("bake refuses outputs that are the input, by path or by file, and outputs that are one file",
+          "[tools][bake][output-safety]") {
+  const std::string dir = test::temp_dir("bake_same_file");
+  const std::string in = write_leg(dir);
+  const std::string original = test::read_file(in);
+  REQUIRE(::link(in.c_str(), (dir + "/hard.glb").c_str()) == 0);
+  REQUIRE(::symlink("leg.glb", (dir + "/soft.glb").c_str()) == 0);
+  REQUIRE(::mkdir((dir + "/sub").c_str(), 0755) == 0);
+  test::write_file(dir + "/poses.json", "{\"rules\": []}");
+  std::string output;
+  for (const std::string& out : {in, dir + "/./leg.glb", dir + "/sub/../leg.glb", dir + "/hard.glb", dir + "/soft.glb"}) {
+    CAPTURE(out);
+    check_refused(test::run_poselod({"bake", in, "-o", out}, &output), output,
+                  "-o " + out + " is the same file as the input " + in + "; writing it would overwrite the input");
+  }
+  // `./leg.glb` and `leg.glb` from inside the folder.
+  const std::string cd = "cd '" + dir + "' && '" + POSELOD_BIN + "' ";
+  check_refused(test::run_shell(cd + "bake leg.glb -o ./leg.glb 2>&1", &output), output, "the same file as the input leg.glb");
+  // The report, and the pose config (also read).
+  check_refused(test::run_poselod({"bake", in, "-o", dir + "/out.glb", "--report", in}, &output), output,
+                "--report " + in + " is the same file as the input");
+  check_refused(test::run_poselod({"bake", in, "-o", dir + "/out.glb", "--pose-config", dir + "/poses.json", "--report",
+                                   dir + "/sub/../poses.json"},
+                                  &output),
+                output, "is the same file as the input " + dir + "/poses.json");
+  // Two outputs in one file.
+  check_refused(test::run_poselod({"bake", in, "-o", dir + "/out.glb", "--report", dir + "/./out.glb"}, &output), output,
+                "--report " + dir + "/./out.glb and -o " + dir + "/out.glb name the same file");
+  check_refused(
+      test::run_poselod({"bake", in, "-o", dir + "/out.gltf", "--stream", dir + "/s.plod", "--report", dir + "/sub/../s.plod"},
+                        &output),
+      output, "--report " + dir + "/sub/../s.plod and --stream " + dir + "/s.plod name the same file");
+  // Nothing was written or changed.
+  CHECK(test::read_file(in) == original);
+  CHECK(test::read_file(dir + "/hard.glb") == original);
+  CHECK(test::list_dir(dir) == std::vector<std::string>{"hard.glb", "leg.glb", "poses.json", "soft.glb", "sub"});
+  CHECK(test::list_dir(dir + "/sub").empty());
+}
+
+TEST_CASE("bake checks every output's folder before it loads the input", "[tools][bake][output-safety]") {
+  const std::string dir = test::temp_dir("bake_output_folder");
+  const std::string in = write_leg(dir);
+  test::write_file(dir + "/out.glb", "previous glb");
+  test::write_file(dir + "/file.txt", "a file, not a folder");
+  std::string output;
+  // A folder that does not exist, for each output: found before loading, so an input that
+  // cannot even be read is not what is reported.
+  check_refused(test::run_poselod({"bake", dir + "/not_a_model.glb", "-o", dir + "/missing/out.glb"}, &output), output,
+                "-o " + dir + "/missing/out.glb: the folder '" + dir + "/missing' does not exist");
+  check_refused(test::run_poselod({"bake", in, "-o", dir + "/out.glb", "--stream", dir + "/missing/out.plod"}, &output),
+                output, "--stream " + dir + "/missing/out.plod: the folder '" + dir + "/missing' does not exist");
+  check_refused(test::run_poselod({"bake", in, "-o", dir + "/out.glb", "--report", dir + "/missing/r.json"}, &output), output,
+                "--report " + dir + "/missing/r.json: the folder '" + dir + "/missing' does not exist");
+  // A path through a file, and a folder given as the output.
+  check_refused(test::run_poselod({"bake", in, "-o", dir + "/file.txt/out.glb"}, &output), output,
+                "-o " + dir + "/file.txt/out.glb: '" + dir + "/file.txt' is not a folder");
+  check_refused(test::run_poselod({"bake", in, "-o", dir + "/file.txt/sub/out.glb"}, &output), output,
+                "the folder '" + dir + "/file.txt/sub' cannot exist: part of its path is a file");
+  check_refused(test::run_poselod({"bake", in, "-o", dir + "/sub.glb/", "--quiet"}, &output), output, "is a folder");
+  REQUIRE(::mkdir((dir + "/folder.glb").c_str(), 0755) == 0);
+  check_refused(test::run_poselod({"bake", in, "-o", dir + "/folder.glb"}, &output), output,
+                "-o " + dir + "/folder.glb is a folder; the output needs a file name");
+  // A folder that exists but takes no new file. As root, permissions do not stop writing, so a
+  // read-only folder is only tried as another user; /sys takes no new file even from root (where
+  // the test can create one there itself, the check is skipped).
+  std::string locked = dir + "/locked";
+  REQUIRE(::mkdir(locked.c_str(), 0555) == 0);
+  if (::geteuid() == 0) locked = "/sys";
+  std::string probe = locked + "/.probe-XXXXXX";
+  const int fd = ::mkstemp(&probe[0]);
+  if (fd >= 0) {
+    ::close(fd);
+    ::unlink(probe.c_str());
+    WARN("a file can be created in " + locked + "; the unwritable folder is not tried");
+  } else {
+    check_refused(test::run_poselod({"bake", in, "-o", locked + "/out.glb"}, &output), output,
+                  "-o " + locked + "/out.glb: cannot create files in the folder '" + locked + "' (");
+  }
+  if (locked != "/sys") CHECK(test::list_dir(locked).empty());
+  // The previous output is untouched, and nothing else was written.
+  CHECK(test::read_file(dir + "/out.glb") == "previous glb");
+  CHECK(test::list_dir(dir) == std::vector<std::string>{"file.txt", "folder.glb", "leg.glb", "locked", "out.glb"});
+  CHECK(test::list_dir(dir + "/folder.glb").empty());
+}
+
+TEST_CASE("bake refuses output names of formats it does not write", "[tools][bake][output-safety]") {
+  const std::string dir = test::temp_dir("bake_output_names");
+  const std::string in = write_leg(dir);
+  std::string output;
+  for (const char* name : {"out.obj", "out.fbx", "out.glb.bak", "out", "out.plod"}) {
+    CAPTURE(name);
+    const std::string out = dir + "/" + name;
+    const int code = test::run_poselod({"bake", in, "-o", out}, &output);
+    const std::string dot = std::strchr(name, '.') ? std::string(std::strrchr(name, '.')) : std::string();
+    check_refused(code, output,
+                  "-o " + out + ": bake writes .glb or .gltf files, " +
+                      (dot.empty() ? std::string("and this name has no extension") : "not " + dot));
+  }
+  check_refused(test::run_poselod({"bake", in, "-o", dir + "/out.glb", "--stream", dir + "/out.glb.stream"}, &output), output,
+                "--stream " + dir + "/out.glb.stream: bake writes .plod files, not .stream");
+  CHECK(test::list_dir(dir) == std::vector<std::string>{"leg.glb"});
+  // Either case is the same extension: an upper-case name is written (binary, as .glb says).
+  REQUIRE(test::run_poselod({"bake", in, "-o", dir + "/OUT.GLB", "--stream", dir + "/OUT.PLOD", "--quiet"}, &output) == 0);
+  CHECK(test::read_file(dir + "/OUT.GLB").compare(0, 4, "glTF") == 0);
+  CHECK(test::read_file(dir + "/OUT.PLOD").compare(0, 4, "PLOD") == 0);
+}
+
+namespace {
+
+// Option names (-x, --name) in a text: a '-' that starts a word, then a letter.
+std::set<std::string> options_in(const std::string& text) {
+  static const std::regex option(R"((^|[^A-Za-z0-9_-])(--?[A-Za-z][A-Za-z0-9-]*))");
+  std::set<std::string> out;
+  for (std::sregex_iterator it(text.begin(), text.end(), option), end; it != end; ++it) out.insert((*it)[2]);
+  return out;
+}
+
+// The options a command's parser accepts: every `arg == "-..."` (or `a == "-..."`) in its source.
+std::set<std::string> parsed_options(const std::string& source_file) {
+  const std::string source = test::read_file(std::string(POSELOD_SOURCE_DIR) + "/" + source_file);
+  REQUIRE(!source.empty());
+  static const std::regex compare(R"re((^|[^A-Za-z0-9_])(arg|a) == "(-[^"]+)")re");
+  std::set<std::string> out;
+  for (std::sregex_iterator it(source.begin(), source.end(), compare), end; it != end; ++it) out.insert((*it)[3]);
+  return out;
+}
+
+// Whether `word` appears in `text` as a word of its own (not inside "pose-aware").
+bool has_word(const std::string& text, const std::string& word) {
+  return std::regex_search(text, std::regex("(^|[^A-Za-z0-9_-])" + word + "($|[^A-Za-z0-9_-])"));
+}
+
+}  // namespace
+
+TEST_CASE("Every command's --help lists exactly the options its parser accepts", "[tools][cli]") {
+  const std::vector<std::pair<std::string, std::string>> commands = {{"bake", "tools/bake/bake_cli.cpp"},
+                                                                     {"view", "tools/view/view_command.cpp"},
+                                                                     {"measure", "tools/measure/measure_command.cpp"},
+                                                                     {"preview", "tools/preview/preview_command.cpp"},
+                                                                     {"inspect", "tools/inspect/inspect_command.cpp"},
+                                                                     {"demo", "tools/bake/main.cpp"}};
+  for (const auto& [command, source] : commands) {
+    CAPTURE(command);
+    std::string help;
+    REQUIRE(test::run_poselod({command, "--help"}, &help) == 0);
+    std::set<std::string> accepted = parsed_options(source);
+    REQUIRE(accepted.count("--help"));
+    REQUIRE(accepted.count("-h"));
+    accepted.erase("--help");  // every command's; the top-level help says so
+    accepted.erase("-h");
+    REQUIRE(accepted.size() >= 1);
+    CHECK(options_in(help) == accepted);
+    // And each listed option is one the command knows (not an "unknown option" usage error).
+    if (command != "demo")  // demo runs when its options parse
+      for (const std::string& option : accepted) {
+        CAPTURE(option);
+        std::string output;
+        test::run_poselod({command, option}, &output);
+        CHECK(output.find("unknown option") == std::string::npos);
+      }
+  }
+
+  // The top-level help lists the commands main dispatches, and says which methods the demo bakes.
+  std::string help;
+  REQUIRE(test::run_poselod({"--help"}, &help) == 0);
+  const std::string main_source = test::read_file(std::string(POSELOD_SOURCE_DIR) + "/tools/bake/main.cpp");
+  std::set<std::string> dispatched, listed;
+  static const std::regex command_compare(R"re(command == "([a-z]+)")re");
+  for (std::sregex_iterator it(main_source.begin(), main_source.end(), command_compare), end; it != end; ++it)
+    dispatched.insert((*it)[1]);
+  dispatched.erase("help");  // `poselod help`, the same as --help
+  const size_t commands_at = help.find("commands:\n");
+  REQUIRE(commands_at != std::string::npos);
+  const std::string command_list = help.substr(commands_at, help.find("\n\n", commands_at) - commands_at);
+  static const std::regex command_line(R"(\n  ([a-z]+) )");
+  for (std::sregex_iterator line(command_list.begin(), command_list.end(), command_line), last; line != last; ++line)
+    listed.insert((*line)[1]);
+  CHECK(listed == dispatched);
+  const size_t demo_at = command_list.find("\n  demo ");
+  REQUIRE(demo_at != std::string::npos);
+  const std::string demo_entry = command_list.substr(demo_at);
+  std::string demo_help;
+  REQUIRE(test::run_poselod({"demo", "--help"}, &demo_help) == 0);
+  std::set<Method> baked(demo_methods().begin(), demo_methods().end());
+  CHECK(baked.size() == demo_methods().size());
+  for (Method m : {Method::kDsd, Method::kPose, Method::kStatic}) {
+    CAPTURE(to_string(m));
+    CHECK(has_word(demo_entry, to_string(m)) == (baked.count(m) > 0));
+    CHECK((demo_help.find(std::string("DIR/figure_") + to_string(m) + ".glb") != std::string::npos) == (baked.count(m) > 0));
+  }
 }

@@ -146,11 +146,37 @@ TEST_CASE("A bake killed halfway leaves the previous outputs untouched", "[tools
   const std::string in = test::write_figure(dir, 96);
   test::write_file(dir + "/out.glb", "previous glb");
   test::write_file(dir + "/out.plod", "previous plod");
-  // SIGKILL after a moment: no handler runs, nothing can tidy up.
-  const std::string cmd = "timeout -s KILL 0.7 '" + std::string(POSELOD_BIN) + "' bake '" + in + "' -o '" + dir +
-                          "/out.glb' --stream '" + dir + "/out.plod' --quiet";
-  const int status = std::system(cmd.c_str());
-  CHECK(status != 0);  // killed (the bake takes several seconds)
+  // The bake's progress on a pipe; SIGKILL (no handler runs, nothing can tidy up) once it says it
+  // is collapsing: past the load and the quadrics, before anything is written.
+  int fds[2];
+  REQUIRE(::pipe(fds) == 0);
+  const pid_t child = ::fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    ::dup2(fds[1], 2);
+    ::close(fds[0]);
+    ::close(fds[1]);
+    const std::string out = dir + "/out.glb", plod = dir + "/out.plod";
+    ::execl(POSELOD_BIN, POSELOD_BIN, "bake", in.c_str(), "-o", out.c_str(), "--stream", plod.c_str(),
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::close(fds[1]);
+  std::string said;
+  char buf[4096];
+  bool collapsing = false;
+  for (ssize_t n; !collapsing && (n = ::read(fds[0], buf, sizeof(buf))) > 0;) {
+    said.append(buf, size_t(n));
+    collapsing = said.find(" collapse ") != std::string::npos;
+  }
+  CAPTURE(said);
+  REQUIRE(collapsing);  // the bake got that far (it ends its output only after writing)
+  REQUIRE(::kill(child, SIGKILL) == 0);
+  int status = 0;
+  REQUIRE(::waitpid(child, &status, 0) == child);
+  ::close(fds[0]);
+  CHECK(WIFSIGNALED(status));
+  CHECK(WTERMSIG(status) == SIGKILL);
   CHECK(test::read_file(dir + "/out.glb") == "previous glb");
   CHECK(test::read_file(dir + "/out.plod") == "previous plod");
 }
@@ -180,4 +206,34 @@ TEST_CASE("A bake interrupted while its outputs are staged leaves no temporary f
     const std::vector<std::string> left = test::list_dir(dir);
     CHECK(left == std::vector<std::string>{"out.glb"});
   }
+}
+
+TEST_CASE("Batch refuses, before the first bake, outputs that would overwrite its inputs", "[tools][batch][output-safety]") {
+  const std::string dir = test::temp_dir("batch_same_file");
+  make_dir(dir + "/in");
+  write_leg(dir + "/in/a_leg.glb", 6);
+  write_leg(dir + "/in/b_leg.gltf", 6);
+  const std::string a = test::read_file(dir + "/in/a_leg.glb");
+  std::string output;
+  // -o naming the inputs' folder: a_leg.glb would be baked over itself (b_leg.gltf would not).
+  int code = test::run_poselod({"bake", "--batch", dir + "/in", "-o", dir + "/in", "--method", "static"}, &output);
+  CAPTURE(output);
+  CHECK(code == 1);
+  CHECK(output.rfind("poselod: error: batch: the output " + dir + "/in/a_leg.glb would overwrite the input " + dir +
+                         "/in/a_leg.glb; choose output folders that hold no input\n",
+                     0) == 0);
+  CHECK(std::count(output.begin(), output.end(), '\n') == 1);  // nothing baked, no summary
+  // The same through another spelling of the folder.
+  code = test::run_poselod({"bake", "--batch", dir + "/in", "-o", dir + "/in/../in/", "--method", "static"}, &output);
+  CHECK(code == 1);
+  CHECK(output.find("would overwrite the input " + dir + "/in/a_leg.glb") != std::string::npos);
+  CHECK(test::read_file(dir + "/in/a_leg.glb") == a);
+  CHECK(test::list_dir(dir + "/in") == std::vector<std::string>{"a_leg.glb", "b_leg.gltf"});
+  // An output folder that cannot be made: refused before any bake, with the folder named.
+  test::write_file(dir + "/file.txt", "a file");
+  code = test::run_poselod({"bake", "--batch", dir + "/in", "-o", dir + "/out", "--stream", dir + "/file.txt/plod"}, &output);
+  CHECK(code == 1);
+  CHECK(output.find("cannot create the stream folder '" + dir + "/file.txt/plod'") != std::string::npos);
+  CHECK(output.find("batch:") == std::string::npos);
+  CHECK(test::list_dir(dir + "/out").empty());
 }

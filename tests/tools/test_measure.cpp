@@ -219,3 +219,157 @@ TEST_CASE("measure is deterministic for any thread count and writes JSON", "[too
   CHECK(output.find("missing.glb") != std::string::npos);
   CHECK(test::run_poselod({"measure", dir + "/ref.glb"}, &output) == 2);
 }
+
+namespace {
+
+bool is_identity(const Affine3& a) {
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 4; ++c)
+      if (a.m[r][c] != (r == c ? 1.0 : 0.0)) return false;
+  return true;
+}
+
+// The node of the first skinned mesh.
+int skinned_mesh_node(const tinygltf::Model& m) {
+  for (size_t i = 0; i < m.nodes.size(); ++i)
+    if (m.nodes[i].mesh >= 0 && m.nodes[i].skin >= 0) return int(i);
+  FAIL("no skinned mesh node");
+  return -1;
+}
+
+}  // namespace
+
+TEST_CASE("A skinned file quantized as gltfpack does measures as its original, the bind pose included",
+          "[tools][measure][quantized]") {
+  const std::string dir = test::temp_dir("measure_quantized");
+  std::string error, output;
+  struct Variant {
+    const char* name;
+    int component_type;
+    bool normalized;
+    bool bent_rest;  // the knee's rest rotation turned by 30 degrees (the rest pose is not the bind
+                     // pose), and the mesh node moved
+  };
+  for (const Variant& v : {Variant{"u16", TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, false, false},
+                           Variant{"u16n", TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, true, false},
+                           Variant{"s16n", TINYGLTF_COMPONENT_TYPE_SHORT, true, false},
+                           Variant{"u16_bent", TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, false, true}}) {
+    CAPTURE(v.name);
+    tinygltf::Model original = leg_model();
+    if (v.bent_rest) {
+      original.nodes[size_t(original.skins[0].joints[1])].rotation = {0, 0, std::sin(0.2618), std::cos(0.2618)};
+      original.nodes[size_t(skinned_mesh_node(original))].translation = {0.5, 0, 0};  // ignored: a skinned mesh's node
+    }
+    const std::string original_path = dir + "/leg_" + v.name + "_original.glb", path = dir + "/leg_" + v.name + ".glb";
+    REQUIRE(save_gltf(original, original_path, &error));
+    const ImportedScene ref = import(original);
+    REQUIRE(bind_frames(ref).size() == 1);
+    CHECK(is_identity(bind_frames(ref)[0]));  // an ordinary file: the inverse bind matrices' pose
+    tinygltf::Model quantized = original;
+    const double step = test::quantize_positions(&quantized, skinned_mesh_node(quantized), v.component_type, v.normalized);
+    REQUIRE(save_gltf(quantized, path, &error));
+    const ImportedScene q = import(test::load_model(path));
+    // The accessor values are the integers (or those over 65535 or 32767), far from the mesh.
+    float lo[3], hi[3];
+    const double diagonal = bind_bounds(ref, lo, hi);
+    double raw_extent = 0;
+    for (float x : q.meshes[0].geometry.y) raw_extent = std::max(raw_extent, double(std::fabs(x)));
+    CHECK(std::fabs(raw_extent - diagonal) > 0.1 * diagonal);
+    // The bind pose is where the skin puts the mesh with every skinning matrix the
+    // dequantization: the original within half a step per coordinate.
+    REQUIRE(bind_frames(q).size() == 1);
+    CHECK_FALSE(is_identity(bind_frames(q)[0]));
+    TestPose bind;
+    bind.bind = true;
+    const PosedGeometry a = pose_scene(ref, bind), b = pose_scene(q, bind);
+    REQUIRE(a.positions.size() == b.positions.size());
+    double worst = 0;
+    for (size_t i = 0; i < a.positions.size(); ++i) worst = std::max(worst, double(std::fabs(a.positions[i] - b.positions[i])));
+    CHECK(worst <= 0.5 * step + 1e-6);
+    CHECK(bind_bounds(q, lo, hi) == Approx(diagonal).epsilon(1e-3));
+
+    // `measure` both ways, in the bind pose, clip frames and sampled poses: every distance about a
+    // quantization step (a vertex moves by at most half a step per coordinate), not millions of %.
+    for (const bool quantized_reference : {false, true}) {
+      CAPTURE(quantized_reference);
+      const std::string json = dir + "/m.json";
+      const std::string first = quantized_reference ? path : original_path, second = quantized_reference ? original_path : path;
+      REQUIRE(test::run_poselod({"measure", first, second, "--frames-per-clip", "4", "--sampled", "4", "--samples", "2000",
+                                 "--json", json, "--quiet"},
+                                &output) == 0);
+      CHECK(output.empty());
+      const nlohmann::json j = nlohmann::json::parse(test::read_file(json));
+      CHECK(j["diagonal"].get<double>() == Approx(diagonal).epsilon(1e-3));
+      REQUIRE(j["poses"].size() == 1 + 4 + 4);
+      CHECK(j["poses"][0]["pose"] == "bind");
+      for (const nlohmann::json& p : j["poses"]) {
+        CAPTURE(p["pose"].get<std::string>());
+        CHECK(p["hausdorff"].get<double>() <= step);
+      }
+    }
+  }
+}
+
+TEST_CASE("measure says when the two files share no joint and their motion cannot be compared", "[tools][measure]") {
+  const std::string dir = test::temp_dir("measure_joints");
+  std::string error, output;
+  const tinygltf::Model original = leg_model(10, 8);
+  REQUIRE(save_gltf(original, dir + "/leg.glb", &error));
+  const std::vector<int> joints = original.skins[0].joints;
+  REQUIRE(joints.size() >= 2);
+  tinygltf::Model renamed = original, partly = original, unskinned = original;
+  for (int j : joints) renamed.nodes[size_t(j)].name = "other_" + renamed.nodes[size_t(j)].name;
+  partly.nodes[size_t(joints[0])].name = "other_" + partly.nodes[size_t(joints[0])].name;
+  {
+    tinygltf::Node& node = unskinned.nodes[size_t(skinned_mesh_node(unskinned))];
+    node.skin = -1;
+    for (tinygltf::Primitive& p : unskinned.meshes[size_t(node.mesh)].primitives) {
+      p.attributes.erase("JOINTS_0");
+      p.attributes.erase("WEIGHTS_0");
+    }
+    unskinned.skins.clear();
+  }
+  REQUIRE(save_gltf(renamed, dir + "/renamed.glb", &error));
+  REQUIRE(save_gltf(partly, dir + "/partly.glb", &error));
+  REQUIRE(save_gltf(unskinned, dir + "/unskinned.glb", &error));
+  CHECK(matched_joints(import(original), import(renamed)) == 0);
+  CHECK(matched_joints(import(original), import(partly)) == joints.size() - 1);
+  CHECK(matched_joints(import(original), import(original)) == joints.size());
+
+  // No joint in common: an error, not a distance; the JSON is not written.
+  CHECK(test::run_poselod({"measure", dir + "/leg.glb", dir + "/renamed.glb", "--json", dir + "/m.json"}, &output) == 1);
+  CAPTURE(output);
+  CHECK(output == "poselod: error: no joint of " + dir + "/renamed.glb has the name of a joint of " + dir +
+                      "/leg.glb (none of its " + std::to_string(joints.size()) + " joints match the reference's " +
+                      std::to_string(joints.size()) +
+                      "), so the motion cannot be compared (--clips none measures the bind pose alone)\n");
+  CHECK_FALSE(test::file_exists(dir + "/m.json"));
+  CHECK(test::run_poselod({"measure", dir + "/leg.glb", dir + "/unskinned.glb"}, &output) == 1);
+  CHECK(output.find("unskinned.glb has no skin, so the poses of " + dir + "/leg.glb cannot move it") != std::string::npos);
+  // The bind pose alone needs no joint in common.
+  CHECK(test::run_poselod({"measure", dir + "/leg.glb", dir + "/renamed.glb", "--clips", "none", "--quiet"}, &output) == 0);
+  // Some in common: measured, with a warning that says how many.
+  CHECK(test::run_poselod({"measure", dir + "/leg.glb", dir + "/partly.glb"}, &output) == 0);
+  CHECK(output.find("poselod: warning: only " + std::to_string(joints.size() - 1) + " of the " +
+                    std::to_string(joints.size()) + " joints of " + dir + "/partly.glb match a joint of " + dir +
+                    "/leg.glb by name") != std::string::npos);
+  CHECK(output.find("over poses: hausdorff mean") != std::string::npos);
+  CHECK(test::run_poselod({"measure", dir + "/leg.glb", dir + "/partly.glb", "--quiet"}, &output) == 0);
+  CHECK(output.empty());
+}
+
+TEST_CASE("measure checks its --json file before loading anything", "[tools][measure][output-safety]") {
+  const std::string dir = test::temp_dir("measure_json");
+  std::string error, output;
+  REQUIRE(save_gltf(leg_model(8, 6), dir + "/ref.glb", &error));
+  REQUIRE(save_gltf(leg_model(6, 6), dir + "/cand.glb", &error));
+  const std::string ref = test::read_file(dir + "/ref.glb");
+  for (const std::string& file : {std::string("/ref.glb"), std::string("/./cand.glb")}) {
+    CHECK(test::run_poselod({"measure", dir + "/ref.glb", dir + "/cand.glb", "--json", dir + file}, &output) == 1);
+    CHECK(output.find("poselod: error: --json " + dir + file + " is the same file as the input") == 0);
+  }
+  CHECK(test::read_file(dir + "/ref.glb") == ref);
+  CHECK(test::run_poselod({"measure", dir + "/ref.glb", dir + "/missing.glb", "--json", dir + "/no/m.json"}, &output) == 1);
+  CHECK(output == "poselod: error: --json " + dir + "/no/m.json: the folder '" + dir + "/no' does not exist\n");
+  CHECK(test::list_dir(dir) == std::vector<std::string>{"cand.glb", "ref.glb"});
+}

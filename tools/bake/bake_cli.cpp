@@ -17,6 +17,9 @@ const char* kBakeHelp =
     "usage: poselod bake IN.glb -o OUT.glb [options]      (or -i IN.glb, as gltfpack)\n"
     "       poselod bake --batch LIST.txt|DIR -o OUTDIR [options]\n"
     "\n"
+    "files (checked before the input is loaded; none may be the input):\n"
+    "  -o, --output OUT.glb   the simplified glTF: .glb (binary) or .gltf (JSON, buffer embedded)\n"
+    "  -i, --input IN.glb     the input, as gltfpack's -i (or give it as the first argument)\n"
     "target (per mesh; the first limit reached stops):\n"
     "  --ratio R, -si R       keep R of the triangles, 0 < R <= 1                 [0.5]\n"
     "  --triangles N          keep about N triangles in the whole file (overrides --ratio)\n"
@@ -64,7 +67,7 @@ const char* kBakeHelp =
     "                         (bytes, or with K, M, G: 512M, 4G)      [90% of physical memory]\n"
     "  --report FILE.json     write counts, timings and settings as JSON (- for standard output)\n"
     "  --json                 the same report on standard output (progress stays on stderr)\n"
-    "  --quiet                no progress or warnings on stderr\n"
+    "  --quiet, -q            no progress or warnings on stderr\n"
     "batch:\n"
     "  --batch LIST.txt|DIR   bake every file named in LIST.txt (one per line, # comments) or\n"
     "                         every .glb/.gltf in DIR; -o, --stream and --report then name\n"
@@ -238,7 +241,7 @@ int parse_bake(ArgReader& args, BakeOptions* o) {
   if (o->output.empty()) return usage_error("bake needs an output file (-o OUT.glb)");
   if (!o->stream.empty() && (o->stream == o->output || o->stream == o->report))
     return usage_error("--stream must name a file other than the other outputs");
-  return 0;
+  return 0;  // the rest of the outputs' checks are run_bake's, before it loads anything
 }
 
 }  // namespace

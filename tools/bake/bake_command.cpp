@@ -13,6 +13,7 @@
 #include "../gltf/gltf_export.h"
 #include "../gltf/gltf_import.h"
 #include "../gltf/gltf_io.h"
+#include "cli_args.h"
 #include "measure/level_errors.h"
 #include "memory_budget.h"
 #include "progress.h"
@@ -96,8 +97,19 @@ uint64_t estimated_peak_bytes(const ImportedScene& scene, const BakeOptions& opt
 
 }  // namespace
 
+bool check_bake_outputs(const BakeOptions& options, std::string* error) {
+  std::vector<std::string> inputs = {options.input};
+  if (!options.pose_config.empty()) inputs.push_back(options.pose_config);
+  std::vector<OutputFile> outputs = {{options.output, "-o", {".glb", ".gltf"}}};
+  if (!options.stream.empty()) outputs.push_back({options.stream, "--stream", {".plod"}});
+  if (!options.report.empty() && options.report != "-") outputs.push_back({options.report, "--report", {}});
+  return check_outputs("bake", inputs, outputs, error);
+}
+
 int run_bake(const BakeOptions& options, std::string* failure) {
   auto fail = [failure](const std::string& message) { return report_failure(message, failure); };
+  // The outputs' names and folders, before anything is loaded.
+  if (std::string problem; !check_bake_outputs(options, &problem)) return fail(problem);
   std::unique_ptr<tbb::global_control> threads;
   if (options.threads > 0)
     threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(options.threads));

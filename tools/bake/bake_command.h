@@ -58,6 +58,13 @@ int bake_main(ArgReader& args);
 // Returns the process exit code: 0 on success (also when a target was not reached, which is
 // reported), 1 when the input is bad or the bake failed: the one-line reason goes to `failure`
 // when given, else to stderr as "poselod: error: ...". Nothing is written unless it succeeds.
+// The outputs are checked first (check_bake_outputs), before the input is loaded.
 int run_bake(const BakeOptions& options, std::string* failure = nullptr);
+
+// The checks of the files a bake writes (cli_args.h check_outputs): -o ends in .glb or .gltf,
+// --stream in .plod; none of them (nor --report, unless "-") is the input or the pose config, or
+// the same file as another; each one's folder exists and takes new files. False with a one-line
+// message in `error`.
+bool check_bake_outputs(const BakeOptions& options, std::string* error);
 
 }  // namespace poselod

@@ -8,6 +8,9 @@
 #include <fstream>
 #include <new>
 #include <set>
+#include <utility>
+
+#include "cli_args.h"
 
 namespace poselod {
 namespace {
@@ -87,39 +90,70 @@ int run_batch(const BakeOptions& options, const std::string& batch, std::vector<
   results->clear();
   std::vector<std::string> inputs;
   std::string error;
-  if (!batch_inputs(batch, &inputs, &error)) {
-    std::fprintf(stderr, "poselod: error: %s\n", error.c_str());
+  auto refuse = [](const std::string& message) {
+    std::fprintf(stderr, "poselod: error: %s\n", message.c_str());
     return 1;
-  }
-  if (inputs.empty()) {
-    std::fprintf(stderr, "poselod: error: the batch '%s' names no .glb or .gltf file\n", batch.c_str());
-    return 1;
-  }
+  };
+  if (!batch_inputs(batch, &inputs, &error)) return refuse(error);
+  if (inputs.empty()) return refuse("the batch '" + batch + "' names no .glb or .gltf file");
   if (!make_folder(options.output, "output", &error) || (!options.stream.empty() && !make_folder(options.stream, "stream", &error)) ||
-      (!options.report.empty() && !make_folder(options.report, "report", &error))) {
-    std::fprintf(stderr, "poselod: error: %s\n", error.c_str());
-    return 1;
-  }
+      (!options.report.empty() && !make_folder(options.report, "report", &error)))
+    return refuse(error);
+  // Before any bake: each folder takes new files, and no output would overwrite an input.
+  if (!check_output_folder(options.output, "batch", "-o " + options.output, &error) ||
+      (!options.stream.empty() && !check_output_folder(options.stream, "batch", "--stream " + options.stream, &error)) ||
+      (!options.report.empty() && !check_output_folder(options.report, "batch", "--report " + options.report, &error)))
+    return refuse(error);
 
+  // Each input's bake (or why it is skipped), planned before the first one runs; no output may be
+  // an input (same_file, with each input's identity taken once).
+  std::set<std::string> input_paths;
+  std::set<std::pair<uint64_t, uint64_t>> input_files;
+  for (const std::string& input : inputs) {
+    const FileIdentity id = file_identity(input);
+    input_paths.insert(id.path);
+    if (id.exists) input_files.insert({id.device, id.inode});
+  }
+  auto input_named = [&](const std::string& path) {
+    for (const std::string& input : inputs)
+      if (same_file(path, input)) return input;
+    return path;
+  };
+  std::vector<BakeOptions> planned(inputs.size());
+  std::vector<std::string> skipped(inputs.size());
   std::set<std::string> taken;  // output names already used in this batch
-  size_t failed = 0;
   for (size_t i = 0; i < inputs.size(); ++i) {
-    BatchResult r;
-    r.input = inputs[i];
     const std::string name = fs::path(inputs[i]).stem().string();
-    if (!options.quiet) std::fprintf(stderr, "poselod: [%zu/%zu] %s\n", i + 1, inputs.size(), inputs[i].c_str());
     if (!is_gltf_name(inputs[i])) {
-      r.reason = inputs[i] + ": not a .glb or .gltf file name";
+      skipped[i] = inputs[i] + ": not a .glb or .gltf file name";
     } else if (!taken.insert(lower(name)).second) {
-      r.reason = inputs[i] + ": its output name '" + name + ".glb' is taken by an earlier input of the batch";
+      skipped[i] = inputs[i] + ": its output name '" + name + ".glb' is taken by an earlier input of the batch";
     } else {
-      BakeOptions o = options;
+      BakeOptions& o = planned[i];
+      o = options;
       o.input = inputs[i];
       o.output = (fs::path(options.output) / (name + ".glb")).string();
       if (!options.stream.empty()) o.stream = (fs::path(options.stream) / (name + ".plod")).string();
       if (!options.report.empty()) o.report = (fs::path(options.report) / (name + ".json")).string();
-      r.ok = bake_one(o, &r.reason) == 0;
+      for (const std::string* out : {&o.output, &o.stream, &o.report}) {
+        if (out->empty()) continue;
+        const FileIdentity id = file_identity(*out);
+        if (input_paths.count(id.path) || (id.exists && input_files.count({id.device, id.inode})))
+          return refuse("batch: the output " + *out + " would overwrite the input " + input_named(*out) +
+                        "; choose output folders that hold no input");
+      }
     }
+  }
+
+  size_t failed = 0;
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    BatchResult r;
+    r.input = inputs[i];
+    if (!options.quiet) std::fprintf(stderr, "poselod: [%zu/%zu] %s\n", i + 1, inputs.size(), inputs[i].c_str());
+    if (!skipped[i].empty())
+      r.reason = skipped[i];
+    else
+      r.ok = bake_one(planned[i], &r.reason) == 0;
     if (!r.ok) {
       ++failed;
       if (!options.quiet) std::fprintf(stderr, "poselod: [%zu/%zu] FAILED: %s\n", i + 1, inputs.size(), r.reason.c_str());

@@ -10,7 +10,9 @@
 // --stream DIR2 or --report DIR3 also DIR2/NAME.plod and DIR3/NAME.json. Each file is baked as
 // `poselod bake` would bake it alone (all its outputs appear together or not at all); a file that
 // fails - bad input, out of memory, an output name another input already took - is reported and
-// the batch goes on. A summary lists the files baked and every failure with its reason.
+// the batch goes on. A summary lists the files baked and every failure with its reason. Refused
+// before the first bake, with one line: an output folder that cannot be created or takes no new
+// file, and an output that would be one of the inputs (-o naming the inputs' folder).
 //
 // Exit code: 0 when every file was baked, 1 when any failed or the batch named no file.
 

@@ -18,15 +18,23 @@
 namespace poselod {
 
 const char* kDemoHelp =
-    "usage: poselod demo [DIR] [--quiet]\n"
+    "usage: poselod demo [DIR] [options]\n"
     "\n"
     "Writes the procedural demo character to DIR/figure.glb (default DIR: out) and bakes it to 10%\n"
-    "of its triangles with --method dsd (the default, DIR/figure_dsd.glb), --method pose\n"
-    "(DIR/figure_pose.glb) and --method static (DIR/figure_static.glb), with a JSON report for each\n"
+    "of its triangles with the methods dsd (the default, DIR/figure_dsd.glb), pose\n"
+    "(DIR/figure_pose.glb) and static (DIR/figure_static.glb), with a JSON report for each\n"
     "(DIR/*.report.json); a glTF LOD chain at 50, 25, 10 and 3% linked with MSFT_lod\n"
     "(DIR/figure_lods.glb) and the progressive stream (DIR/figure.plod); then pictures of the\n"
-    "original and the three 10% bakes in the bind pose and bent (DIR/figure_{flat,random,area,error}.png)\n"
-    "and their pose-aware error (DIR/figure_measure.txt).\n";
+    "original and the three 10% bakes in the bind pose, a crouch and a walk\n"
+    "(DIR/figure_{flat,random,area,error}.png) and their pose-aware error in the bind pose, 8\n"
+    "frames of each clip and 16 sampled poses (DIR/figure_measure.txt).\n"
+    "\n"
+    "  --quiet, -q            no progress on stderr\n";
+
+const std::vector<Method>& demo_methods() {
+  static const std::vector<Method> methods = {Method::kDsd, Method::kPose, Method::kStatic};
+  return methods;
+}
 
 int run_demo(const DemoOptions& options) {
   if (mkdir(options.directory.c_str(), 0755) != 0 && errno != EEXIST) {
@@ -45,7 +53,7 @@ int run_demo(const DemoOptions& options) {
   if (!options.quiet)
     std::fprintf(stderr, "poselod: wrote %sfigure.glb (%zu triangles, %zu joints, %zu clips)\n", dir.c_str(),
                  rig.mesh.triangle_count(), rig.skeleton.nodes.size(), rig.clips.size());
-  for (Method method : {Method::kDsd, Method::kPose, Method::kStatic}) {
+  for (Method method : demo_methods()) {
     BakeOptions bake;
     bake.input = dir + "figure.glb";
     bake.output = dir + "figure_" + to_string(method) + ".glb";
@@ -67,11 +75,17 @@ int run_demo(const DemoOptions& options) {
     if (const int r = run_bake(bake); r != 0) return r;
   }
 
-  // Pictures of the four side by side, in the bind pose and bent (the crouch, which the bake's
-  // table poses cover but which is not one of them), and the pose-aware error of both bakes.
+  // Pictures of the original and the bakes side by side, in the bind pose and bent (the crouch,
+  // which the bake's table poses cover but which is not one of them, and a walk), and the
+  // pose-aware error of each bake.
   PreviewRequest preview;
-  preview.files = {dir + "figure.glb", dir + "figure_dsd.glb", dir + "figure_pose.glb", dir + "figure_static.glb"};
-  preview.labels = {"original", "dsd (default)", "pose", "static (bind pose)"};
+  preview.files = {dir + "figure.glb"};
+  preview.labels = {"original"};
+  for (Method method : demo_methods()) {
+    preview.files.push_back(dir + "figure_" + to_string(method) + ".glb");
+    preview.labels.push_back(std::string(to_string(method)) +
+                             (method == BakeOptions().method ? " (default)" : method == Method::kStatic ? " (bind pose)" : ""));
+  }
   preview.poses = {"bind", "Crouch@1.0", "Walk@0.25"};
   preview.width = 260;
   preview.height = 380;

@@ -2,15 +2,21 @@
 #pragma once
 
 // `poselod demo [DIR]`: the main job of a fresh checkout. Writes the procedural demo character
-// (make_figure) to DIR/figure.glb and bakes it to 10% of its triangles with the pose method
-// (DIR/figure_pose.glb) and the static bind-pose method (DIR/figure_static.glb), each with a JSON
-// report next to it.
+// (make_figure) to DIR/figure.glb and bakes it to 10% of its triangles with each of
+// demo_methods() (DIR/figure_METHOD.glb, each with a JSON report next to it), writes a LOD chain
+// and the progressive stream, and pictures and measures the bakes (kDemoHelp says what exactly).
 
 #include <string>
+#include <vector>
+
+#include "poselod/build/simplify_job.h"
 
 namespace poselod {
 
 extern const char* kDemoHelp;
+
+// The methods the demo bakes with, in order: dsd (the default), pose and static.
+const std::vector<Method>& demo_methods();
 
 struct DemoOptions {
   std::string directory = "out";

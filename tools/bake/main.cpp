@@ -39,7 +39,7 @@ const char* kMainHelp =
     "  inspect FILE.plod        print a progressive stream's header, levels and chunks; check it\n"
     "  view OUT.glb ...         serve the browser viewer on localhost for a baked file\n"
     "  demo [DIR]               write the procedural demo character to DIR (default out/), bake it\n"
-    "                           with the pose and static methods, measure and picture them\n"
+    "                           with the dsd, pose and static methods, measure and picture them\n"
     "\n"
     "  poselod <command> --help   options of a command\n"
     "  poselod --version          version\n"

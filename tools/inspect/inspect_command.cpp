@@ -21,7 +21,7 @@ const char* kHelp =
     "every checksum, and decodes the stream as an engine would to validate every split.\n"
     "\n"
     "  --chunks all|N         chunk rows to print (the first N and the last)   [40]\n"
-    "  --quiet                print nothing; the exit code says whether the stream is valid\n";
+    "  --quiet, -q            print nothing; the exit code says whether the stream is valid\n";
 
 const char* chunk_name(uint32_t type) {
   switch (type) {

@@ -36,7 +36,7 @@ const char* kHelp =
     "  --samples N            area samples per surface and pose                 [20000]\n"
     "  --json FILE            per-pose and aggregate numbers as JSON\n"
     "  --threads N            worker threads, 0 = all                           [0]\n"
-    "  --quiet                only errors\n";
+    "  --quiet, -q            only errors\n";
 
 nlohmann::json distances_json(const SurfaceDistance& d, double diag) {
   auto side = [&](const OneSidedDistance& s) {
@@ -55,6 +55,35 @@ bool load_scene(const std::string& path, tinygltf::Model* model, ImportedScene* 
     *error = path + ": " + *error;
     return false;
   }
+  return true;
+}
+
+// The reference's poses move the candidate through the joints the two share by name (posed_scene.h).
+// False, with the reason, when a pose other than the bind pose is to be measured and they share
+// none; a warning (unless `quiet`) when only some of the candidate's joints match.
+bool motion_comparable(const std::vector<std::string>& files, const ImportedScene& ref, const ImportedScene& cand,
+                       const std::vector<TestPose>& poses, bool quiet, std::string* error) {
+  bool moving = false;
+  for (const TestPose& p : poses) moving |= !p.bind;
+  const size_t ref_joints = joint_count(ref), cand_joints = joint_count(cand), matched = matched_joints(ref, cand);
+  if (!moving || ref_joints == 0) return true;
+  const std::string bind_only = " (--clips none measures the bind pose alone)";
+  if (cand_joints == 0) {
+    *error = files[1] + " has no skin, so the poses of " + files[0] + " cannot move it and the motion cannot be compared" +
+             bind_only;
+    return false;
+  }
+  if (matched == 0) {
+    *error = "no joint of " + files[1] + " has the name of a joint of " + files[0] + " (none of its " +
+             std::to_string(cand_joints) + " joints match the reference's " + std::to_string(ref_joints) +
+             "), so the motion cannot be compared" + bind_only;
+    return false;
+  }
+  if (matched < cand_joints && !quiet)
+    std::fprintf(stderr,
+                 "poselod: warning: only %zu of the %zu joints of %s match a joint of %s by name; the others keep their "
+                 "rest transforms in every pose\n",
+                 matched, cand_joints, files[1].c_str(), files[0].c_str());
   return true;
 }
 
@@ -112,10 +141,20 @@ int measure_main(ArgReader& args) {
     }
   }
   if (files.size() != 2) return usage_error("measure", "measure needs REF.glb and CAND.glb");
+  std::string error;
+  if (!json_path.empty()) {
+    // The JSON's name and folder, before anything is loaded.
+    std::vector<std::string> inputs = files;
+    inputs.insert(inputs.end(), poses.anim_from.begin(), poses.anim_from.end());
+    if (!config_path.empty()) inputs.push_back(config_path);
+    if (!check_outputs("measure", inputs, {{json_path, "--json", {}}}, &error)) {
+      std::fprintf(stderr, "poselod: error: %s\n", error.c_str());
+      return 1;
+    }
+  }
   std::unique_ptr<tbb::global_control> limit;
   if (threads > 0) limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, threads);
 
-  std::string error;
   PoseConfig config;
   if (!config_path.empty()) {
     if (!load_pose_config(config_path, &config, &error)) {
@@ -130,8 +169,8 @@ int measure_main(ArgReader& args) {
   PoseAwareMetro metro_engine;
   Measurement m;
   if (!load_scene(files[0], &ref_model, &ref, &error) || !load_scene(files[1], &cand_model, &cand, &error) ||
-      !make_test_poses(ref, poses, &test_poses, &error) || !metro_engine.init(ref, test_poses, metro, &error) ||
-      !metro_engine.measure(cand, &m, &error)) {
+      !make_test_poses(ref, poses, &test_poses, &error) || !motion_comparable(files, ref, cand, test_poses, quiet, &error) ||
+      !metro_engine.init(ref, test_poses, metro, &error) || !metro_engine.measure(cand, &m, &error)) {
     std::fprintf(stderr, "poselod: error: %s\n", error.c_str());
     return 1;
   }

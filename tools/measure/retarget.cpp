@@ -86,7 +86,6 @@ void largest_eigenvector(double a[4][4], double out[4]) {
   for (int i = 0; i < 4; ++i) out[i] = v[i][best];
 }
 
-double bind_position(const ImportedScene& s, size_t node, int axis) { return s.skeleton.bind_global(node).m[axis][3]; }
 
 }  // namespace
 
@@ -95,6 +94,11 @@ bool Retargeter::init(const ImportedScene& source, const ImportedScene& target, 
   target_ = &target;
   const Skeleton& ss = source.skeleton;
   const Skeleton& ts = target.skeleton;
+  // Each file's own bind pose (posed_scene.h: the rest pose in gltfpack's quantized files).
+  source_bind_ = bind_globals(source);
+  target_bind_ = bind_globals(target);
+  target_bind_local_ = bind_locals(target);
+  auto bind_position = [](const std::vector<Affine3>& bind, size_t node, int axis) { return bind[node].m[axis][3]; };
   std::unordered_map<std::string, int32_t> by_name;
   for (size_t i = 0; i < ss.nodes.size(); ++i)
     if (ss.is_joint(i)) by_name.emplace(tail(ss.nodes[i].name), int32_t(i));
@@ -117,16 +121,16 @@ bool Retargeter::init(const ImportedScene& source, const ImportedScene& target, 
   for (size_t i = 0; i < source_of_.size(); ++i) {
     if (source_of_[i] < 0) continue;
     for (int k = 0; k < 3; ++k) {
-      cs[k] += bind_position(source, size_t(source_of_[i]), k) / double(matched_);
-      ct[k] += bind_position(target, i, k) / double(matched_);
+      cs[k] += bind_position(source_bind_, size_t(source_of_[i]), k) / double(matched_);
+      ct[k] += bind_position(target_bind_, i, k) / double(matched_);
     }
   }
   double scale_s = 0, scale_t = 0;
   for (size_t i = 0; i < source_of_.size(); ++i) {
     if (source_of_[i] < 0) continue;
     for (int k = 0; k < 3; ++k) {
-      scale_s += std::pow(bind_position(source, size_t(source_of_[i]), k) - cs[k], 2);
-      scale_t += std::pow(bind_position(target, i, k) - ct[k], 2);
+      scale_s += std::pow(bind_position(source_bind_, size_t(source_of_[i]), k) - cs[k], 2);
+      scale_t += std::pow(bind_position(target_bind_, i, k) - ct[k], 2);
     }
   }
   scale_s = std::sqrt(scale_s) + 1e-30;
@@ -136,8 +140,8 @@ bool Retargeter::init(const ImportedScene& source, const ImportedScene& target, 
     if (source_of_[i] < 0) continue;
     double a[3], b[3];
     for (int k = 0; k < 3; ++k) {
-      a[k] = (bind_position(source, size_t(source_of_[i]), k) - cs[k]) / scale_s;
-      b[k] = (bind_position(target, i, k) - ct[k]) / scale_t;
+      a[k] = (bind_position(source_bind_, size_t(source_of_[i]), k) - cs[k]) / scale_s;
+      b[k] = (bind_position(target_bind_, i, k) - ct[k]) / scale_t;
     }
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) m[r][c] += a[r] * b[c];
@@ -156,11 +160,11 @@ bool Retargeter::init(const ImportedScene& source, const ImportedScene& target, 
   double low_s = HUGE_VAL, low_t = HUGE_VAL;
   for (size_t i = 0; i < source_of_.size(); ++i) {
     if (source_of_[i] < 0) continue;
-    low_s = std::min(low_s, bind_position(source, size_t(source_of_[i]), 1));
-    low_t = std::min(low_t, bind_position(target, i, 1));
+    low_s = std::min(low_s, bind_position(source_bind_, size_t(source_of_[i]), 1));
+    low_t = std::min(low_t, bind_position(target_bind_, i, 1));
   }
-  const double hs = bind_position(source, size_t(source_of_[size_t(root_)]), 1) - low_s;
-  const double ht = bind_position(target, size_t(root_), 1) - low_t;
+  const double hs = bind_position(source_bind_, size_t(source_of_[size_t(root_)]), 1) - low_s;
+  const double ht = bind_position(target_bind_, size_t(root_), 1) - low_t;
   height_ratio_ = hs > 1e-9 ? ht / hs : scale_t / scale_s;
   return true;
 }
@@ -182,30 +186,31 @@ TestPose Retargeter::pose(const AnimationClip& clip, double time) const {
     const Affine3 pg = parent >= 0 ? tg[size_t(parent)] : Affine3::identity();
     const int32_t s = source_of_[i];
     if (s < 0) {
-      tl[i] = ts.bind_local(i);
+      tl[i] = target_bind_local_[i];
       tg[i] = pg * tl[i];
       continue;
     }
     // World rotation change of the source joint since its bind pose, in the target's frame.
     double rs[3][3], rsb[3][3], rsbt[3][3], delta[3][3];
     rotation_of(sg[size_t(s)], rs);
-    rotation_of(ss.bind_global(size_t(s)), rsb);
+    rotation_of(source_bind_[size_t(s)], rsb);
     transpose(rsb, rsbt);
     mul(rs, rsbt, delta);
     mul(rotation_, delta, delta);
     mul(delta, rt, delta);
-    const Affine3& bind = ts.bind_global(i);
+    const Affine3& bind = target_bind_[i];
     Affine3 g;
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) g.m[r][c] = delta[r][0] * bind.m[0][c] + delta[r][1] * bind.m[1][c] + delta[r][2] * bind.m[2][c];
     double pos[3];
     if (int32_t(i) == root_) {
       double d[3];
-      for (int k = 0; k < 3; ++k) d[k] = sg[size_t(s)].m[k][3] - ss.bind_global(size_t(s)).m[k][3];
+      for (int k = 0; k < 3; ++k) d[k] = sg[size_t(s)].m[k][3] - source_bind_[size_t(s)].m[k][3];
       for (int k = 0; k < 3; ++k)
         pos[k] = bind.m[k][3] + height_ratio_ * (rotation_[k][0] * d[0] + rotation_[k][1] * d[1] + rotation_[k][2] * d[2]);
     } else {
-      const double local_t[3] = {ts.bind_local(i).m[0][3], ts.bind_local(i).m[1][3], ts.bind_local(i).m[2][3]};
+      const Affine3& bind_local = target_bind_local_[i];
+      const double local_t[3] = {bind_local.m[0][3], bind_local.m[1][3], bind_local.m[2][3]};
       pg.apply(local_t, pos);
     }
     for (int k = 0; k < 3; ++k) g.m[k][3] = pos[k];

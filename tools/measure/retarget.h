@@ -6,7 +6,7 @@
 //
 // Joint axes differ between exports of the same rig, so local rotations cannot be copied (the
 // naive local delta bends knees backwards). Instead each matched joint takes the source joint's
-// world-space rotation change from its bind pose (bind globals from the inverse bind matrices),
+// world-space rotation change from its bind pose (each file's bind pose, posed_scene.h),
 // carried through the best-fit rotation between the two bind skeletons (Horn's quaternion fit
 // of the matched joints' bind positions, after centring and scaling each to unit size). Bone
 // lengths stay the target's; the topmost matched joint (the hips) moves by the source's
@@ -34,6 +34,8 @@ class Retargeter {
  private:
   const ImportedScene* source_ = nullptr;
   const ImportedScene* target_ = nullptr;
+  std::vector<Affine3> source_bind_, target_bind_;  // bind globals (posed_scene.h bind_globals)
+  std::vector<Affine3> target_bind_local_;          // the target's bind locals
   std::vector<int32_t> source_of_;  // per target node: matched source node or -1
   int32_t root_ = -1;               // topmost matched target joint
   double rotation_[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};  // source world -> target world

@@ -106,13 +106,27 @@ bool make_test_poses(const ImportedScene& ref, const TestPoseOptions& options, s
     job.out = &set;
     if (job.run(error) != Status::kOk) return false;
     const Skeleton& sk = ref.skeleton;
+    // The sampler poses the skeleton about Skeleton::bind_global; where a skin's bind frame is
+    // not the identity (posed_scene.h: gltfpack's dequantization), each node's sampled global is
+    // carried by the change from the one bind pose to the other,
+    // C_n = bind_globals[n] * inverse(Skeleton::bind_global(n)) (the bind frame, for a joint).
+    std::vector<Affine3> change(sk.nodes.size());
+    const std::vector<Affine3> bind = bind_globals(ref);
+    for (size_t n = 0; n < sk.nodes.size(); ++n) {
+      bool same = true;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 4; ++c) same = same && bind[n].m[r][c] == sk.bind_global(n).m[r][c];
+      if (!same) change[n] = bind[n] * inverse(sk.bind_global(n));
+    }
+    std::vector<Affine3> globals(sk.nodes.size());
     for (size_t p = 0; p < set.pose_count; ++p) {
       TestPose pose;
       pose.label = "sampled " + std::to_string(p);
+      for (size_t n = 0; n < sk.nodes.size(); ++n) globals[n] = change[n] * set.global(p, n);
       for (size_t n = 0; n < sk.nodes.size(); ++n) {
         const int32_t parent = sk.nodes[n].parent;
         bool ok = false;
-        const Affine3 local = parent >= 0 ? inverse(set.global(p, size_t(parent)), &ok) * set.global(p, n) : set.global(p, n);
+        const Affine3 local = parent >= 0 ? inverse(globals[size_t(parent)], &ok) * globals[n] : globals[n];
         pose.names.push_back(sk.nodes[n].name);
         pose.locals.push_back(local);
       }

@@ -133,6 +133,12 @@ bool run_preview(const PreviewRequest& request, std::string* error) {
     *error = "no input file";
     return false;
   }
+  // The picture's name and folder, before anything is loaded: not one of the files read (those
+  // shown and those of anim: poses).
+  std::vector<std::string> inputs = request.files;
+  for (const std::string& spec : request.poses)
+    if (spec.rfind("anim:", 0) == 0 && spec.rfind(':') > 5) inputs.push_back(spec.substr(5, spec.rfind(':') - 5));
+  if (!check_outputs("preview", inputs, {{request.output, "", {".png"}}}, error)) return false;
   std::vector<Loaded> files(request.files.size());
   for (size_t i = 0; i < files.size(); ++i)
     if (!load(request.files[i], &files[i], error)) return false;
@@ -149,6 +155,18 @@ bool run_preview(const PreviewRequest& request, std::string* error) {
   if (poses.empty()) {
     *error = "no poses to show";
     return false;
+  }
+  bool moving = false;
+  for (const TestPose& p : poses) moving |= !p.bind;
+  for (size_t f = 1; moving && f < files.size() && joint_count(ref) > 0; ++f) {
+    const size_t joints = joint_count(files[f].scene), matched = matched_joints(ref, files[f].scene);
+    if (joints == 0)
+      std::fprintf(stderr, "poselod: warning: %s has no skin: the poses of %s do not move it\n", request.files[f].c_str(),
+                   request.files[0].c_str());
+    else if (matched < joints)
+      std::fprintf(stderr, "poselod: warning: only %zu of the %zu joints of %s match a joint of %s by name; the others "
+                   "keep their rest transforms in the posed rows\n", matched, joints, request.files[f].c_str(),
+                   request.files[0].c_str());
   }
   float lo[3], hi[3];
   const double diag = bind_bounds(ref, lo, hi);

@@ -10,6 +10,11 @@
 // sampled from the pose model, --seed) | anim:FILE:CLIP@TIME (a clip of another file,
 // retargeted by joint name). Colour modes: flat | area (log face area, red = most simplified) |
 // random (per face) | error (distance to the first file in that pose, white to red).
+//
+// Before loading anything, the picture's name must end in .png, must not be one of the files
+// read, and its folder must take new files (bake/cli_args.h check_outputs). A file whose joints
+// the first file's poses cannot all reach by name gets a warning on stderr when posed rows are
+// drawn (those joints keep their rest transforms).
 
 #include <string>
 #include <vector>

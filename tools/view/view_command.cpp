@@ -43,7 +43,10 @@ const char* kHelp =
     "  --viewer-dir DIR       the viewer page (index.html, node_modules/three)\n"
     "                         [$POSELOD_VIEWER_DIR, then <bin>/../share/poselod/viewer, then the\n"
     "                          source tree's tools/viewer]\n"
-    "  --verbose              one line per request on stderr\n";
+    "  -v, --verbose          one line per request on stderr\n"
+    "\n"
+    "Only the named files (and the buffers and images a glTF names in its folder) and the page\n"
+    "are served, under a random token that the printed address carries.\n";
 
 struct Role {
   std::string path, name, kind;  // kind: glb, gltf or plod
