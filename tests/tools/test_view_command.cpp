@@ -474,7 +474,9 @@ TEST_CASE("view serves the page, config.json and the named files behind a token,
     const auto start = Clock::now();
     const Reply r = request(port, base + "/config.json", "GET", 3000);
     CHECK(r.status == 200);
-    CHECK(Clock::now() - start < std::chrono::seconds(2));
+    // Well before the 10 s a held-up request would wait for the idle ones' deadline, with room
+    // for a busy machine.
+    CHECK(Clock::now() - start < std::chrono::seconds(HttpServer::kRequestSeconds / 2));
     ::close(idle);
     ::close(half);
   }
@@ -681,7 +683,7 @@ TEST_CASE("view: 200 idle and 64 slow connections do not keep others out", "[too
     const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - start).count();
     CAPTURE(i, r.status, ms);
     CHECK(r.status == 200);
-    CHECK(ms < 3000);
+    CHECK(ms < HttpServer::kRequestSeconds * 1000 / 2);  // not waiting for a slot to time out
     answered += r.status == 200;
   }
   stop = true;
