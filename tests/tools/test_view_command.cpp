@@ -17,9 +17,11 @@
 #include <atomic>
 #include <cctype>
 #include <chrono>
+#include <condition_variable>
 #include <csignal>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <random>
 #include <string>
 #include <thread>
@@ -669,12 +671,14 @@ TEST_CASE("view: 200 idle and 64 slow connections do not keep others out", "[too
   }
   // The slow ones send a byte every 100 ms (as one that holds its slot by trickling would),
   // while normal requests are made; each must be answered, and soon.
-  std::atomic<bool> stop{false};
+  std::mutex mutex;
+  std::condition_variable done;
+  bool stop = false;
   std::thread trickle([&] {
-    while (!stop.load()) {
+    std::unique_lock<std::mutex> lock(mutex);
+    do {
       for (int fd : slow) (void)::send(fd, "a", 1, MSG_NOSIGNAL | MSG_DONTWAIT);
-      for (int i = 0; i < 10 && !stop.load(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
+    } while (!done.wait_for(lock, std::chrono::milliseconds(100), [&] { return stop; }));
   });
   int answered = 0;
   for (int i = 0; i < 30; ++i) {
@@ -686,7 +690,11 @@ TEST_CASE("view: 200 idle and 64 slow connections do not keep others out", "[too
     CHECK(ms < HttpServer::kRequestSeconds * 1000 / 2);  // not waiting for a slot to time out
     answered += r.status == 200;
   }
-  stop = true;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    stop = true;
+  }
+  done.notify_all();
   trickle.join();
   CHECK(answered == 30);
   // The idle and slow connections were closed to make room (the oldest first): most of them

@@ -191,22 +191,6 @@ int hex_digit(char c) {
   return -1;
 }
 
-bool percent_decode(const std::string& in, std::string* out) {
-  out->clear();
-  for (size_t i = 0; i < in.size(); ++i) {
-    if (in[i] != '%') {
-      *out += in[i];
-      continue;
-    }
-    if (i + 2 >= in.size()) return false;
-    const int hi = hex_digit(in[i + 1]), lo = hex_digit(in[i + 2]);
-    if (hi < 0 || lo < 0) return false;
-    *out += char(hi * 16 + lo);
-    i += 2;
-  }
-  return true;
-}
-
 // Every component of the relative path REST is non-empty and not hidden (which also refuses "."
 // and ".."); no NUL and no backslash anywhere.
 bool safe_relative_path(const std::string& rest) {
@@ -291,6 +275,22 @@ std::string real_path(const std::string& path) {
   std::string out(resolved);
   std::free(resolved);
   return out;
+}
+
+bool percent_decode(const std::string& in, std::string* out) {
+  out->clear();
+  for (size_t i = 0; i < in.size(); ++i) {
+    if (in[i] != '%') {
+      *out += in[i];
+      continue;
+    }
+    if (i + 2 >= in.size()) return false;
+    const int hi = hex_digit(in[i + 1]), lo = hex_digit(in[i + 2]);
+    if (hi < 0 || lo < 0) return false;
+    *out += char(hi * 16 + lo);
+    i += 2;
+  }
+  return true;
 }
 
 struct HttpServer::State {

@@ -61,6 +61,9 @@ std::string content_type_for(const std::string& path);
 // component of a URL.
 std::string percent_encode(const std::string& component);
 
+// Decodes %XX escapes into `out`; false when a '%' is not followed by two hex digits.
+bool percent_decode(const std::string& in, std::string* out);
+
 // The absolute path with symlinks resolved (realpath), empty when it does not exist.
 std::string real_path(const std::string& path);
 

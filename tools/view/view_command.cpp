@@ -150,19 +150,7 @@ std::string relative_uri(const std::string& uri) {
   if (uri.empty() || uri[0] == '/' || (colon != std::string::npos && (slash == std::string::npos || colon < slash)))
     return std::string();
   std::string decoded;
-  for (size_t i = 0; i < uri.size(); ++i) {
-    const auto hex = [](char c) {
-      return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
-    };
-    if (uri[i] == '%' && i + 2 < uri.size() && hex(uri[i + 1]) >= 0 && hex(uri[i + 2]) >= 0) {
-      decoded += char(hex(uri[i + 1]) * 16 + hex(uri[i + 2]));
-      i += 2;
-    } else if (uri[i] == '?' || uri[i] == '#') {
-      break;
-    } else {
-      decoded += uri[i];
-    }
-  }
+  if (!percent_decode(uri.substr(0, uri.find_first_of("?#")), &decoded)) return std::string();
   std::string out;
   size_t start = 0;
   for (;;) {
