@@ -50,36 +50,61 @@ if(fuzz_skip)
   endforeach()
 else()
   message(STATUS "poselod fuzzing: built with ${POSELOD_FUZZ_CLANGXX}")
-  # The PlodDecoder fuzzer: the whole playback library, built again with the fuzzer's instrumentation.
-  set(plod_fuzzer ${CMAKE_BINARY_DIR}/bin/fuzz_plod_decoder)
-  file(GLOB playback_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/src/playback/*.cpp)
-  set(plod_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_plod_decoder.cpp ${playback_sources})
-  file(GLOB runtime_headers CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/include/poselod/*/*.h
-    ${CMAKE_SOURCE_DIR}/runtime/src/build/internal/*.h)
-  add_custom_command(OUTPUT ${plod_fuzzer}
-    COMMAND ${POSELOD_FUZZ_CLANGXX} ${fuzz_flags} -DPOSELOD_ENABLE_ASSERTS=1 -I${CMAKE_SOURCE_DIR}/runtime/include
-      ${plod_sources} -o ${plod_fuzzer}
-    DEPENDS ${plod_sources} ${runtime_headers} ${CMAKE_CURRENT_LIST_FILE}
-    COMMENT "Building the PlodDecoder fuzzer with ${POSELOD_FUZZ_CLANGXX}"
-    VERBATIM)
-  # The glTF import fuzzer: tinygltf's implementation, the glTF readers, the bake's memory
-  # estimate and the build library (meshes, skeletons, clips, welding), all instrumented.
-  set(gltf_fuzzer ${CMAKE_BINARY_DIR}/bin/fuzz_gltf_import)
+  # Each source is compiled once, as its own object (so the build runs them in parallel and both
+  # fuzzers share the playback objects), then linked into:
+  #  - fuzz_plod_decoder: the PlodDecoder fuzzer over the whole playback library;
+  #  - fuzz_gltf_import: tinygltf's implementation, the glTF readers, the bake's memory estimate
+  #    and the build library (meshes, skeletons, clips, welding), all instrumented.
   file(GLOB base_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/src/base/*.cpp)
   file(GLOB build_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/src/build/*.cpp)
+  file(GLOB playback_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/src/playback/*.cpp)
+  set(plod_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_plod_decoder.cpp ${playback_sources})
   set(gltf_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_gltf_import.cpp ${CMAKE_CURRENT_SOURCE_DIR}/tinygltf_impl.cpp
     ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_accessors.cpp ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_import.cpp
     ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_export.cpp
     ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_io.cpp ${CMAKE_SOURCE_DIR}/tools/bake/memory_budget.cpp
     ${base_sources} ${build_sources} ${playback_sources})
-  file(GLOB tool_headers CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tools/gltf/*.h ${CMAKE_SOURCE_DIR}/tools/bake/*.h)
+  # Any header change rebuilds every fuzzer object (a simple, conservative dependency).
+  file(GLOB fuzz_headers CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/include/poselod/*/*.h
+    ${CMAKE_SOURCE_DIR}/runtime/src/build/*.h ${CMAKE_SOURCE_DIR}/runtime/src/build/internal/*.h
+    ${CMAKE_SOURCE_DIR}/runtime/src/playback/*.h ${CMAKE_SOURCE_DIR}/tools/gltf/*.h
+    ${CMAKE_SOURCE_DIR}/tools/bake/*.h)
+  set(fuzz_compile_flags ${fuzz_flags} -DPOSELOD_ENABLE_ASSERTS=1 -DTINYGLTF_NO_STB_IMAGE
+    -DTINYGLTF_NO_STB_IMAGE_WRITE -Wno-pass-failed -I${CMAKE_SOURCE_DIR}/runtime/include
+    -I${CMAKE_SOURCE_DIR}/runtime/src/build -I${CMAKE_SOURCE_DIR}/tools)
+  set(fuzz_object_dir ${CMAKE_CURRENT_BINARY_DIR}/objects)
+  file(MAKE_DIRECTORY ${fuzz_object_dir})
+  set(plod_objects)
+  set(gltf_objects)
+  list(APPEND all_fuzz_sources ${gltf_sources} ${plod_sources})
+  list(REMOVE_DUPLICATES all_fuzz_sources)
+  foreach(src ${all_fuzz_sources})
+    file(RELATIVE_PATH rel ${CMAKE_SOURCE_DIR} ${src})
+    string(MAKE_C_IDENTIFIER ${rel} id)
+    set(obj ${fuzz_object_dir}/${id}.o)
+    add_custom_command(OUTPUT ${obj}
+      COMMAND ${POSELOD_FUZZ_CLANGXX} ${fuzz_compile_flags} -c ${src} -o ${obj}
+      DEPENDS ${src} ${fuzz_headers} ${CMAKE_CURRENT_LIST_FILE}
+      COMMENT "Compiling ${rel} for the fuzzers"
+      VERBATIM)
+    if(src IN_LIST plod_sources)
+      list(APPEND plod_objects ${obj})
+    endif()
+    if(src IN_LIST gltf_sources)
+      list(APPEND gltf_objects ${obj})
+    endif()
+  endforeach()
+  set(plod_fuzzer ${CMAKE_BINARY_DIR}/bin/fuzz_plod_decoder)
+  add_custom_command(OUTPUT ${plod_fuzzer}
+    COMMAND ${POSELOD_FUZZ_CLANGXX} ${fuzz_flags} ${plod_objects} -o ${plod_fuzzer}
+    DEPENDS ${plod_objects}
+    COMMENT "Linking the PlodDecoder fuzzer with ${POSELOD_FUZZ_CLANGXX}"
+    VERBATIM)
+  set(gltf_fuzzer ${CMAKE_BINARY_DIR}/bin/fuzz_gltf_import)
   add_custom_command(OUTPUT ${gltf_fuzzer}
-    COMMAND ${POSELOD_FUZZ_CLANGXX} ${fuzz_flags} -DPOSELOD_ENABLE_ASSERTS=1 -I${CMAKE_SOURCE_DIR}/runtime/include
-      -I${CMAKE_SOURCE_DIR}/runtime/src/build -I${CMAKE_SOURCE_DIR}/tools -Wno-pass-failed
-      -DTINYGLTF_NO_STB_IMAGE -DTINYGLTF_NO_STB_IMAGE_WRITE ${gltf_sources} -ltbb
-      -o ${gltf_fuzzer}
-    DEPENDS ${gltf_sources} ${runtime_headers} ${tool_headers} ${CMAKE_CURRENT_LIST_FILE}
-    COMMENT "Building the glTF import fuzzer with ${POSELOD_FUZZ_CLANGXX}"
+    COMMAND ${POSELOD_FUZZ_CLANGXX} ${fuzz_flags} ${gltf_objects} -ltbb -o ${gltf_fuzzer}
+    DEPENDS ${gltf_objects}
+    COMMENT "Linking the glTF import fuzzer with ${POSELOD_FUZZ_CLANGXX}"
     VERBATIM)
   add_custom_target(fuzzers ALL DEPENDS ${plod_fuzzer} ${gltf_fuzzer})
   # Inputs that once crashed a fuzzer go to tests/fuzz/regressions/<fuzzer>/ and stay in its corpus.
