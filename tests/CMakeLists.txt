@@ -5,6 +5,10 @@ include(Catch)
 add_library(poselod_test_support STATIC support/gltf_edit.cpp support/progressive_support.cpp support/test_main.cpp
   support/test_support.cpp)
 target_include_directories(poselod_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# The test sources drive the library and the tools, which keep the build type's optimization; the
+# tests themselves are compiled at -O1 outside Debug builds, which halves their compile time at -O3
+# (they are most of the build) and changes nothing they check.
+target_compile_options(poselod_test_support PUBLIC $<$<NOT:$<CONFIG:Debug>>:-O1>)
 target_link_libraries(poselod_test_support PUBLIC Catch2::Catch2 poselod_build poselod_procedural TinyGLTF::TinyGLTF PRIVATE poselod_warnings)
 target_compile_definitions(poselod_test_support PUBLIC
   POSELOD_BIN="$<TARGET_FILE:poselod>"
