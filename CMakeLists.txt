@@ -10,7 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(POSELOD_WERROR "Treat warnings as errors" OFF)
-option(POSELOD_SERIAL "Run build-layer jobs without TBB tasks (debugging)" OFF)
+option(POSELOD_SERIAL "Run offline-layer jobs without TBB tasks (debugging)" OFF)
 option(POSELOD_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(POSELOD_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(POSELOD_ASSERTS "Keep POSELOD_ASSERT checks in optimized builds" OFF)

@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: MIT
 # Benchmarks: fixed inputs, warm-up, median of N runs. Never run as tests.
 add_executable(bench_bake bench_bake.cpp)
-target_link_libraries(bench_bake PRIVATE poselod_build poselod_procedural TBB::tbb poselod_warnings)
+target_link_libraries(bench_bake PRIVATE poselod_offline poselod_procedural TBB::tbb poselod_warnings)
 
 find_package(meshoptimizer REQUIRED)
 add_executable(bench_quality bench_quality.cpp meshopt_baseline.cpp)
@@ -9,7 +9,7 @@ target_include_directories(bench_quality PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bench_quality PRIVATE poselod_commands meshoptimizer::meshoptimizer poselod_warnings)
 
 add_executable(bench_playback bench_playback.cpp)
-target_link_libraries(bench_playback PRIVATE poselod_build poselod_procedural TBB::tbb poselod_warnings)
+target_link_libraries(bench_playback PRIVATE poselod_offline poselod_procedural TBB::tbb poselod_warnings)
 
 # Bake cost against meshopt_simplify at rising sizes (bench/RESULTS.md, "Performance").
 add_executable(bench_scale bench_scale.cpp)

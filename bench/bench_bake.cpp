@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "bench_common.h"
-#include "poselod/build/progressive_mesh_data.h"
-#include "poselod/build/simplify_job.h"
+#include "poselod/offline/progressive_mesh_data.h"
+#include "poselod/offline/simplify_job.h"
 #include "procedural/procedural_rig.h"
 
 using namespace poselod;

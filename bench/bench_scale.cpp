@@ -46,13 +46,13 @@
 
 #include "bench_common.h"
 #include "bake/bake_command.h"
-#include "bake/pose_setup.h"
+#include "poses/pose_setup.h"
 #include "gltf/gltf_import.h"
 #include "gltf/gltf_io.h"
-#include "poselod/build/quadric_accumulate_job.h"
-#include "poselod/build/simplify_job.h"
-#include "poselod/build/skinning_poses.h"
-#include "poselod/build/welded_mesh.h"
+#include "poselod/offline/quadric_accumulate_job.h"
+#include "poselod/offline/simplify_job.h"
+#include "poselod/offline/skinning_poses.h"
+#include "poselod/offline/welded_mesh.h"
 #include "procedural/procedural_gltf.h"
 #include "procedural/procedural_rig.h"
 

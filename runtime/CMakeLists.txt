@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: MIT
-# poselod_base: status, spans, asserts, small maths. poselod_build: the offline simplifier
+# poselod_base: status, spans, asserts, small maths. poselod_offline: the offline simplifier
 # (uses oneTBB internally, never in public headers).
 add_library(poselod_base STATIC
   src/base/affine.cpp
@@ -22,64 +22,72 @@ add_library(poselod_playback STATIC
 target_link_libraries(poselod_playback PUBLIC poselod_base PRIVATE $<BUILD_INTERFACE:poselod_warnings>)
 set_target_properties(poselod_playback PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-add_library(poselod_build STATIC
-  src/build/animation_clip.cpp
-  src/build/collapse_engine.cpp
-  src/build/influences.cpp
-  src/build/plod_writer.cpp
-  src/build/pose_model.cpp
-  src/build/pose_sampler.cpp
-  src/build/pose_set.cpp
-  src/build/progressive_mesh_data.cpp
-  src/build/quadric.cpp
-  src/build/quadric_accumulate_job.cpp
-  src/build/rig_tables.cpp
-  src/build/simplify_job.cpp
-  src/build/skeleton.cpp
-  src/build/skinned_mesh.cpp
-  src/build/skinning_poses.cpp
-  src/build/welded_mesh.cpp)
-target_include_directories(poselod_build PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/build)
-target_link_libraries(poselod_build PUBLIC poselod_base poselod_playback PRIVATE $<BUILD_INTERFACE:poselod_warnings>)
+add_library(poselod_offline STATIC
+  src/offline/animation_clip.cpp
+  src/offline/collapse_engine.cpp
+  src/offline/influences.cpp
+  src/offline/plod_writer.cpp
+  src/offline/pose_model.cpp
+  src/offline/pose_sampler.cpp
+  src/offline/pose_set.cpp
+  src/offline/progressive_mesh_data.cpp
+  src/offline/quadric.cpp
+  src/offline/quadric_accumulate_job.cpp
+  src/offline/rig_tables.cpp
+  src/offline/simplify_job.cpp
+  src/offline/skeleton.cpp
+  src/offline/skinned_mesh.cpp
+  src/offline/skinning_poses.cpp
+  src/offline/welded_mesh.cpp)
+target_include_directories(poselod_offline PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/offline)
+target_link_libraries(poselod_offline PUBLIC poselod_base poselod_playback PRIVATE $<BUILD_INTERFACE:poselod_warnings>)
 if(POSELOD_SERIAL)
-  target_compile_definitions(poselod_build PRIVATE POSELOD_SERIAL=1)
+  target_compile_definitions(poselod_offline PRIVATE POSELOD_SERIAL=1)
 else()
-  target_link_libraries(poselod_build PRIVATE TBB::tbb)
+  target_link_libraries(poselod_offline PRIVATE TBB::tbb)
 endif()
-set_target_properties(poselod_build PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(poselod_offline PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # An engine-side example that links the playback library only.
 add_executable(play_stream examples/play_stream.cpp)
 target_link_libraries(play_stream PRIVATE poselod_playback poselod_warnings)
 
 # The installed package: headers, the three libraries and a CMake config, so that an engine writes
-#   find_package(poselod REQUIRED)                      # or: COMPONENTS playback
-#   target_link_libraries(game PRIVATE poselod::runtime) # or: poselod::playback
-# poselod::playback (with poselod::base) needs nothing else; poselod::runtime is the simplifier as
-# well and needs oneTBB, which the config finds. tests/consumer builds a project against it.
-add_library(poselod_runtime INTERFACE)
-target_link_libraries(poselod_runtime INTERFACE poselod_build poselod_playback poselod_base)
+#   find_package(poselod REQUIRED)                       # or: COMPONENTS playback
+#   target_link_libraries(game PRIVATE poselod::playback) # or: poselod::offline, poselod::poselod
+# poselod::playback (with poselod::base) needs nothing else; poselod::offline is the simplifier and
+# needs oneTBB, which the config finds; poselod::poselod is both. Install components:
+#   playback  base and playback headers, their libraries and the package config;
+#   offline   the simplifier's headers and library (with playback, the whole library);
+#   tools, viewer  the `poselod` command and its viewer page (tools/CMakeLists.txt).
+# `cmake --install BUILD --component playback` installs what an engine needs to play streams, alone.
+# tests/consumer builds a project against the whole package and against the playback component.
+add_library(poselod_package INTERFACE)
+target_link_libraries(poselod_package INTERFACE poselod_offline poselod_playback poselod_base)
 set_target_properties(poselod_base PROPERTIES EXPORT_NAME base)
 set_target_properties(poselod_playback PROPERTIES EXPORT_NAME playback)
-set_target_properties(poselod_build PROPERTIES EXPORT_NAME build)
-set_target_properties(poselod_runtime PROPERTIES EXPORT_NAME runtime)
-foreach(t base playback build runtime)
+set_target_properties(poselod_offline PROPERTIES EXPORT_NAME offline)
+set_target_properties(poselod_package PROPERTIES EXPORT_NAME poselod)
+foreach(t base playback offline)
   add_library(poselod::${t} ALIAS poselod_${t})
 endforeach()
+add_library(poselod::poselod ALIAS poselod_package)
 
 include(CMakePackageConfigHelpers)
 set(poselod_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/poselod)
-install(DIRECTORY include/poselod DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/poselod/base include/poselod/playback DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/poselod
+  COMPONENT playback)
+install(DIRECTORY include/poselod/offline DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/poselod COMPONENT offline)
 install(TARGETS poselod_base poselod_playback EXPORT poselodPlaybackTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(TARGETS poselod_build poselod_runtime EXPORT poselodRuntimeTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(EXPORT poselodPlaybackTargets NAMESPACE poselod:: DESTINATION ${poselod_cmake_dir})
-install(EXPORT poselodRuntimeTargets NAMESPACE poselod:: DESTINATION ${poselod_cmake_dir})
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT playback)
+install(TARGETS poselod_offline poselod_package EXPORT poselodOfflineTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT offline)
+install(EXPORT poselodPlaybackTargets NAMESPACE poselod:: DESTINATION ${poselod_cmake_dir} COMPONENT playback)
+install(EXPORT poselodOfflineTargets NAMESPACE poselod:: DESTINATION ${poselod_cmake_dir} COMPONENT offline)
 configure_package_config_file(poselodConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/poselodConfig.cmake
   INSTALL_DESTINATION ${poselod_cmake_dir})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/poselodConfigVersion.cmake
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/poselodConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/poselodConfigVersion.cmake
-  DESTINATION ${poselod_cmake_dir})
-install(FILES docs/plod_format.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+  DESTINATION ${poselod_cmake_dir} COMPONENT playback)
+install(FILES docs/plod_format.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT playback)

@@ -9,30 +9,36 @@ target_include_directories(poselod_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DI
 # tests themselves are compiled at -O1 outside Debug builds, which halves their compile time at -O3
 # (they are most of the build) and changes nothing they check.
 target_compile_options(poselod_test_support PUBLIC $<$<NOT:$<CONFIG:Debug>>:-O1>)
-target_link_libraries(poselod_test_support PUBLIC Catch2::Catch2 poselod_build poselod_procedural TinyGLTF::TinyGLTF PRIVATE poselod_warnings)
+target_link_libraries(poselod_test_support PUBLIC Catch2::Catch2 poselod_offline poselod_procedural TinyGLTF::TinyGLTF PRIVATE poselod_warnings)
 target_compile_definitions(poselod_test_support PUBLIC
   POSELOD_BIN="$<TARGET_FILE:poselod>"
   POSELOD_SHARED_MODELS="${CMAKE_SOURCE_DIR}/../shared/models"
   POSELOD_TEST_TMP="${CMAKE_BINARY_DIR}/test_tmp"
   POSELOD_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
-add_executable(poselod_tests_build
-  build/test_influences.cpp
-  build/test_leg.cpp
-  build/test_lod_select.cpp
-  build/test_playback_misuse.cpp
-  build/test_plod.cpp
-  build/test_pose_sampler.cpp
-  build/test_progressive_mesh.cpp
-  build/test_quadric.cpp
-  build/test_quadric_accumulate_job.cpp
-  build/test_rig_tables.cpp
-  build/test_simplify_job.cpp
-  build/test_skeleton.cpp
-  build/test_welded_mesh.cpp)
-target_include_directories(poselod_tests_build PRIVATE ${CMAKE_SOURCE_DIR}/runtime/src/build)
-target_link_libraries(poselod_tests_build PRIVATE poselod_test_support poselod_warnings)
-catch_discover_tests(poselod_tests_build)
+# One executable per layer: the offline simplifier, the playback library, the tools.
+add_executable(poselod_tests_offline
+  offline/test_influences.cpp
+  offline/test_leg.cpp
+  offline/test_pose_sampler.cpp
+  offline/test_quadric.cpp
+  offline/test_quadric_accumulate_job.cpp
+  offline/test_rig_tables.cpp
+  offline/test_simplify_job.cpp
+  offline/test_skeleton.cpp
+  offline/test_welded_mesh.cpp)
+target_include_directories(poselod_tests_offline PRIVATE ${CMAKE_SOURCE_DIR}/runtime/src/offline)
+target_link_libraries(poselod_tests_offline PRIVATE poselod_test_support poselod_warnings)
+catch_discover_tests(poselod_tests_offline)
+
+# The playback tests make their streams with the offline layer.
+add_executable(poselod_tests_playback
+  playback/test_lod_select.cpp
+  playback/test_playback_misuse.cpp
+  playback/test_plod.cpp
+  playback/test_progressive_mesh.cpp)
+target_link_libraries(poselod_tests_playback PRIVATE poselod_test_support poselod_warnings)
+catch_discover_tests(poselod_tests_playback)
 
 add_executable(poselod_tests_tools
   tools/test_bad_input_matrix.cpp
@@ -85,7 +91,7 @@ add_test(NAME consumer_project
     ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_SOURCE_DIR}/runtime/examples/play_stream.cpp
     ${CMAKE_CURRENT_BINARY_DIR}/fuzz/seeds/two_legs.plod)
 set_tests_properties(consumer_project PROPERTIES FIXTURES_REQUIRED plod_seeds TIMEOUT 600
-  PASS_REGULAR_EXPRESSION "the playback build needs no oneTBB")
+  PASS_REGULAR_EXPRESSION "the playback component alone builds and needs no oneTBB")
 endif()
 
 # The viewer page (tools/viewer) in headless Chromium driven by Playwright, on the demo's outputs

@@ -8,21 +8,27 @@ add_library(poselod_gltf STATIC
   gltf/gltf_import.cpp
   gltf/gltf_io.cpp)
 target_include_directories(poselod_gltf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(poselod_gltf PUBLIC poselod_build TinyGLTF::TinyGLTF PRIVATE nlohmann_json::nlohmann_json poselod_warnings)
+target_link_libraries(poselod_gltf PUBLIC poselod_offline TinyGLTF::TinyGLTF PRIVATE nlohmann_json::nlohmann_json poselod_warnings)
 
 add_library(poselod_procedural STATIC
   procedural/procedural_gltf.cpp
   procedural/procedural_rig.cpp)
 target_include_directories(poselod_procedural PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(poselod_procedural PUBLIC poselod_build poselod_gltf PRIVATE poselod_warnings)
+target_link_libraries(poselod_procedural PUBLIC poselod_offline poselod_gltf PRIVATE poselod_warnings)
 
-add_library(poselod_bake STATIC
-  bake/cli_args.cpp
-  bake/pose_config.cpp
-  bake/pose_setup.cpp
-  bake/progress.cpp)
-target_include_directories(poselod_bake PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(poselod_bake PUBLIC poselod_gltf poselod_procedural PRIVATE poselod_warnings TBB::tbb
+# What every command shares: argument reading, output-file checks, progress lines.
+add_library(poselod_cli STATIC
+  cli/cli_args.cpp
+  cli/progress.cpp)
+target_include_directories(poselod_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(poselod_cli PUBLIC poselod_gltf PRIVATE poselod_warnings)
+
+# The pose distribution of a bake or a measurement: pose configs and pose sources.
+add_library(poselod_poses STATIC
+  poses/pose_config.cpp
+  poses/pose_setup.cpp)
+target_include_directories(poselod_poses PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(poselod_poses PUBLIC poselod_gltf poselod_procedural PRIVATE poselod_warnings TBB::tbb
   nlohmann_json::nlohmann_json)
 
 
@@ -40,7 +46,7 @@ add_library(poselod_measure STATIC
   measure/surface_distance.cpp
   measure/test_poses.cpp)
 target_include_directories(poselod_measure PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(poselod_measure PUBLIC poselod_gltf poselod_bake PRIVATE embree TBB::tbb poselod_warnings)
+target_link_libraries(poselod_measure PUBLIC poselod_gltf poselod_poses PRIVATE embree TBB::tbb poselod_warnings)
 
 # The commands behind `poselod`, and the executable.
 add_library(poselod_commands STATIC
@@ -49,8 +55,8 @@ add_library(poselod_commands STATIC
   bake/batch_command.cpp
   bake/memory_budget.cpp
   bake/stream_export.cpp
+  demo/demo_command.cpp
   inspect/inspect_command.cpp
-  bake/demo_command.cpp
   measure/measure_command.cpp
   preview/preview_command.cpp
   view/http_request.cpp
@@ -58,21 +64,22 @@ add_library(poselod_commands STATIC
   view/served_files.cpp
   view/view_command.cpp)
 find_package(Threads REQUIRED)
-target_link_libraries(poselod_commands PUBLIC poselod_bake poselod_measure poselod_preview poselod_procedural
+target_link_libraries(poselod_commands PUBLIC poselod_cli poselod_poses poselod_measure poselod_preview poselod_procedural
   PRIVATE TBB::tbb nlohmann_json::nlohmann_json Threads::Threads poselod_warnings)
 # `poselod view` falls back to the viewer page in the source tree.
 target_compile_definitions(poselod_commands PRIVATE POSELOD_VIEWER_SOURCE_DIR="${PROJECT_SOURCE_DIR}/tools/viewer")
 
-add_executable(poselod bake/main.cpp)
+add_executable(poselod cli/main.cpp)
 target_compile_definitions(poselod PRIVATE POSELOD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(poselod PRIVATE poselod_commands poselod_warnings)
-install(TARGETS poselod RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# The viewer page next to the command (`poselod view` looks in ../share/poselod/viewer), with
-# three.js's module builds and examples/jsm when `npm ci --prefix tools/viewer` has been run (else
-# the installed `poselod view` says so and names the command).
+install(TARGETS poselod RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT tools)
+# The viewer page next to the command (component viewer; `poselod view` looks in
+# ../share/poselod/viewer), with three.js's module builds and examples/jsm when `npm ci --prefix
+# tools/viewer` has been run (else the installed `poselod view` says so and names the command).
 set(viewer_dir ${CMAKE_INSTALL_DATADIR}/poselod/viewer)
-install(FILES viewer/index.html viewer/viewer.css viewer/package.json viewer/package-lock.json DESTINATION ${viewer_dir})
-install(DIRECTORY viewer/src DESTINATION ${viewer_dir})
+install(FILES viewer/index.html viewer/viewer.css viewer/package.json viewer/package-lock.json DESTINATION ${viewer_dir}
+  COMPONENT viewer)
+install(DIRECTORY viewer/src DESTINATION ${viewer_dir} COMPONENT viewer)
 install(CODE "
   set(three \"${CMAKE_CURRENT_SOURCE_DIR}/viewer/node_modules/three\")
   if(EXISTS \"\${three}/build/three.module.js\")
@@ -81,4 +88,4 @@ install(CODE "
     file(INSTALL \"\${three}/examples/jsm\" DESTINATION \"\${dest}/examples\")
   else()
     message(STATUS \"viewer: three.js is not installed (npm ci --prefix tools/viewer); the viewer page is installed without it\")
-  endif()")
+  endif()" COMPONENT viewer)

@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: MIT
-// Links poselod::runtime from an installed tree: simplifies a 64x64 grid (bind pose, no skin) to
+// Links poselod::poselod from an installed tree: simplifies a 64x64 grid (bind pose, no skin) to
 // a tenth of its triangles and checks what came out. Exit code 0 when it did.
 #include <cstdio>
 #include <string>
 
-#include "poselod/build/simplify_job.h"
-#include "poselod/build/skinned_mesh.h"
+#include "poselod/offline/simplify_job.h"
+#include "poselod/offline/skinned_mesh.h"
 
 int main() {
   using namespace poselod;

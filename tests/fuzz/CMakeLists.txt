@@ -10,7 +10,7 @@
 #  POSELOD_FUZZ_SECONDS sets how long each runs in the suite (default 45).
 
 add_executable(make_plod_seeds make_plod_seeds.cpp)
-target_link_libraries(make_plod_seeds PRIVATE poselod_build poselod_procedural poselod_warnings)
+target_link_libraries(make_plod_seeds PRIVATE poselod_offline poselod_procedural poselod_warnings)
 add_executable(make_gltf_seeds make_gltf_seeds.cpp)
 target_link_libraries(make_gltf_seeds PRIVATE poselod_gltf poselod_procedural poselod_warnings)
 
@@ -54,9 +54,9 @@ else()
   # fuzzers share the playback objects), then linked into:
   #  - fuzz_plod_decoder: the PlodDecoder fuzzer over the whole playback library;
   #  - fuzz_gltf_import: tinygltf's implementation, the glTF readers, the bake's memory estimate
-  #    and the build library (meshes, skeletons, clips, welding), all instrumented.
+  #    and the offline library (meshes, skeletons, clips, welding), all instrumented.
   file(GLOB base_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/src/base/*.cpp)
-  file(GLOB build_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/src/build/*.cpp)
+  file(GLOB build_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/src/offline/*.cpp)
   file(GLOB playback_sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/src/playback/*.cpp)
   set(plod_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_plod_decoder.cpp ${playback_sources})
   set(gltf_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_gltf_import.cpp ${CMAKE_CURRENT_SOURCE_DIR}/tinygltf_impl.cpp
@@ -66,12 +66,12 @@ else()
     ${base_sources} ${build_sources} ${playback_sources})
   # Any header change rebuilds every fuzzer object (a simple, conservative dependency).
   file(GLOB fuzz_headers CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/include/poselod/*/*.h
-    ${CMAKE_SOURCE_DIR}/runtime/src/build/*.h ${CMAKE_SOURCE_DIR}/runtime/src/build/internal/*.h
+    ${CMAKE_SOURCE_DIR}/runtime/src/offline/*.h ${CMAKE_SOURCE_DIR}/runtime/src/offline/internal/*.h
     ${CMAKE_SOURCE_DIR}/runtime/src/playback/*.h ${CMAKE_SOURCE_DIR}/tools/gltf/*.h
-    ${CMAKE_SOURCE_DIR}/tools/bake/*.h)
+    ${CMAKE_SOURCE_DIR}/tools/bake/*.h ${CMAKE_SOURCE_DIR}/tools/cli/*.h)
   set(fuzz_compile_flags ${fuzz_flags} -DPOSELOD_ENABLE_ASSERTS=1 -DTINYGLTF_NO_STB_IMAGE
     -DTINYGLTF_NO_STB_IMAGE_WRITE -Wno-pass-failed -I${CMAKE_SOURCE_DIR}/runtime/include
-    -I${CMAKE_SOURCE_DIR}/runtime/src/build -I${CMAKE_SOURCE_DIR}/tools)
+    -I${CMAKE_SOURCE_DIR}/runtime/src/offline -I${CMAKE_SOURCE_DIR}/tools)
   set(fuzz_object_dir ${CMAKE_CURRENT_BINARY_DIR}/objects)
   file(MAKE_DIRECTORY ${fuzz_object_dir})
   set(plod_objects)

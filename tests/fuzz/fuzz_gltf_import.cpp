@@ -16,7 +16,7 @@
 #include "gltf/gltf_export.h"
 #include "gltf/gltf_import.h"
 #include "gltf/gltf_io.h"
-#include "poselod/build/welded_mesh.h"
+#include "poselod/offline/welded_mesh.h"
 
 using namespace poselod;
 

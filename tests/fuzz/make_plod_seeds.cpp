@@ -17,11 +17,11 @@
 #include <system_error>
 #include <vector>
 
-#include "poselod/build/plod_writer.h"
-#include "poselod/build/pose_model.h"
-#include "poselod/build/pose_model.h"
-#include "poselod/build/pose_set.h"
-#include "poselod/build/simplify_job.h"
+#include "poselod/offline/plod_writer.h"
+#include "poselod/offline/pose_model.h"
+#include "poselod/offline/pose_model.h"
+#include "poselod/offline/pose_set.h"
+#include "poselod/offline/simplify_job.h"
 #include "procedural/procedural_rig.h"
 
 using namespace poselod;

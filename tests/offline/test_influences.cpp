@@ -3,7 +3,7 @@
 
 #include <random>
 
-#include "poselod/build/influences.h"
+#include "poselod/offline/influences.h"
 
 using namespace poselod;
 

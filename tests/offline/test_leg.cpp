@@ -9,8 +9,8 @@
 #include <set>
 #include <tuple>
 
-#include "poselod/build/pose_sampler.h"
-#include "poselod/build/simplify_job.h"
+#include "poselod/offline/pose_sampler.h"
+#include "poselod/offline/simplify_job.h"
 #include "procedural/procedural_rig.h"
 #include "support/test_support.h"
 

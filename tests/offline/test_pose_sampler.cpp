@@ -4,8 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "poselod/build/pose_sampler.h"
-#include "poselod/build/rig_tables.h"
+#include "poselod/offline/pose_sampler.h"
+#include "poselod/offline/rig_tables.h"
 #include "procedural/procedural_rig.h"
 
 using namespace poselod;

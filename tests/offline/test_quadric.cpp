@@ -5,7 +5,7 @@
 #include <random>
 
 #include "internal/quadric_kernels.h"
-#include "poselod/build/quadric.h"
+#include "poselod/offline/quadric.h"
 
 using namespace poselod;
 

@@ -6,8 +6,8 @@
 #include <cmath>
 
 #include "poselod/base/simd.h"
-#include "poselod/build/quadric_accumulate_job.h"
-#include "poselod/build/welded_mesh.h"
+#include "poselod/offline/quadric_accumulate_job.h"
+#include "poselod/offline/welded_mesh.h"
 #include "procedural/procedural_rig.h"
 
 using namespace poselod;

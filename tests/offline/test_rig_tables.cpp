@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "poselod/build/pose_sampler.h"
-#include "poselod/build/rig_tables.h"
+#include "poselod/offline/pose_sampler.h"
+#include "poselod/offline/rig_tables.h"
 #include "procedural/procedural_rig.h"
 
 using namespace poselod;

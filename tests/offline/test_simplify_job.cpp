@@ -4,9 +4,9 @@
 #include <cmath>
 #include <set>
 
-#include "poselod/build/pose_sampler.h"
-#include "poselod/build/rig_tables.h"
-#include "poselod/build/simplify_job.h"
+#include "poselod/offline/pose_sampler.h"
+#include "poselod/offline/rig_tables.h"
+#include "poselod/offline/simplify_job.h"
 #include "procedural/procedural_rig.h"
 #include "support/progressive_support.h"
 #include "support/test_support.h"

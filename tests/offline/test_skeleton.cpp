@@ -3,8 +3,8 @@
 
 #include <cmath>
 
-#include "poselod/build/animation_clip.h"
-#include "poselod/build/skeleton.h"
+#include "poselod/offline/animation_clip.h"
+#include "poselod/offline/skeleton.h"
 
 using namespace poselod;
 

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include <catch2/catch.hpp>
 
-#include "poselod/build/welded_mesh.h"
+#include "poselod/offline/welded_mesh.h"
 
 using namespace poselod;
 

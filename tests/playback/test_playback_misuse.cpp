@@ -13,7 +13,7 @@
 #include <random>
 #include <string>
 
-#include "poselod/build/plod_writer.h"
+#include "poselod/offline/plod_writer.h"
 #include "poselod/playback/crc32.h"
 #include "poselod/playback/lod_select.h"
 #include "poselod/playback/plod_decoder.h"

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <random>
 
-#include "poselod/build/plod_writer.h"
+#include "poselod/offline/plod_writer.h"
 #include "poselod/playback/crc32.h"
 #include "poselod/playback/plod_decoder.h"
 #include "support/progressive_support.h"

@@ -8,10 +8,10 @@
 #include <random>
 #include <set>
 
-#include "poselod/build/pose_sampler.h"
-#include "poselod/build/rig_tables.h"
-#include "poselod/build/simplify_job.h"
-#include "poselod/build/welded_mesh.h"
+#include "poselod/offline/pose_sampler.h"
+#include "poselod/offline/rig_tables.h"
+#include "poselod/offline/simplify_job.h"
+#include "poselod/offline/welded_mesh.h"
 #include "poselod/playback/progressive_mesh.h"
 #include "procedural/procedural_rig.h"
 #include "support/progressive_support.h"

@@ -6,9 +6,9 @@
 
 #include <cstddef>
 
-#include "poselod/build/progressive_mesh_data.h"
-#include "poselod/build/simplify_job.h"
-#include "poselod/build/skinning_poses.h"
+#include "poselod/offline/progressive_mesh_data.h"
+#include "poselod/offline/simplify_job.h"
+#include "poselod/offline/skinning_poses.h"
 #include "procedural/procedural_rig.h"
 
 namespace poselod {

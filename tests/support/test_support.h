@@ -8,10 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "poselod/build/animation_clip.h"
-#include "poselod/build/skeleton.h"
-#include "poselod/build/skinned_mesh.h"
-#include "poselod/build/skinning_poses.h"
+#include "poselod/offline/animation_clip.h"
+#include "poselod/offline/skeleton.h"
+#include "poselod/offline/skinned_mesh.h"
+#include "poselod/offline/skinning_poses.h"
 
 namespace poselod {
 namespace test {

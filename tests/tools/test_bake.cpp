@@ -9,10 +9,11 @@
 #include <cstring>
 #include <regex>
 #include <set>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
-#include "bake/demo_command.h"
+#include "demo/demo_command.h"
 #include "gltf/gltf_import.h"
 #include "gltf/gltf_io.h"
 #include "procedural/procedural_gltf.h"
@@ -372,7 +373,7 @@ TEST_CASE("Every command's --help lists exactly the options its parser accepts",
                                                                      {"measure", "tools/measure/measure_command.cpp"},
                                                                      {"preview", "tools/preview/preview_command.cpp"},
                                                                      {"inspect", "tools/inspect/inspect_command.cpp"},
-                                                                     {"demo", "tools/bake/main.cpp"}};
+                                                                     {"demo", "tools/cli/main.cpp"}};
   for (const auto& [command, source] : commands) {
     CAPTURE(command);
     std::string help;
@@ -397,7 +398,7 @@ TEST_CASE("Every command's --help lists exactly the options its parser accepts",
   // The top-level help lists the commands main dispatches, and says which methods the demo bakes.
   std::string help;
   REQUIRE(test::run_poselod({"--help"}, &help) == 0);
-  const std::string main_source = test::read_file(std::string(POSELOD_SOURCE_DIR) + "/tools/bake/main.cpp");
+  const std::string main_source = test::read_file(std::string(POSELOD_SOURCE_DIR) + "/tools/cli/main.cpp");
   std::set<std::string> dispatched, listed;
   static const std::regex command_compare(R"re(command == "([a-z]+)")re");
   for (std::sregex_iterator it(main_source.begin(), main_source.end(), command_compare), end; it != end; ++it)

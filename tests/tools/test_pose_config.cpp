@@ -5,8 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bake/pose_config.h"
-#include "poselod/build/rig_tables.h"
+#include "poses/pose_config.h"
+#include "poselod/offline/rig_tables.h"
 #include "procedural/procedural_gltf.h"
 #include "support/test_support.h"
 

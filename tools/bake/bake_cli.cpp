@@ -7,7 +7,7 @@
 
 #include "bake_command.h"
 #include "batch_command.h"
-#include "cli_args.h"
+#include "cli/cli_args.h"
 #include "memory_budget.h"
 
 namespace poselod {

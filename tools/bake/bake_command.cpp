@@ -10,15 +10,15 @@
 
 #include <nlohmann/json.hpp>
 
-#include "../gltf/gltf_export.h"
-#include "../gltf/gltf_import.h"
-#include "../gltf/gltf_io.h"
-#include "cli_args.h"
+#include "gltf/gltf_export.h"
+#include "gltf/gltf_import.h"
+#include "gltf/gltf_io.h"
+#include "cli/cli_args.h"
 #include "measure/level_errors.h"
 #include "memory_budget.h"
-#include "progress.h"
+#include "cli/progress.h"
 #include "stream_export.h"
-#include "poselod/build/pose_set.h"
+#include "poselod/offline/pose_set.h"
 
 namespace poselod {
 namespace {

@@ -13,8 +13,8 @@
 #include <string>
 #include <vector>
 
-#include "pose_setup.h"
-#include "poselod/build/simplify_job.h"
+#include "poses/pose_setup.h"
+#include "poselod/offline/simplify_job.h"
 
 namespace poselod {
 

@@ -10,7 +10,7 @@
 #include <set>
 #include <utility>
 
-#include "cli_args.h"
+#include "cli/cli_args.h"
 
 namespace poselod {
 namespace {

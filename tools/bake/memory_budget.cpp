@@ -11,7 +11,7 @@
 
 #include <tiny_gltf.h>
 
-#include "../gltf/gltf_accessors.h"
+#include "gltf/gltf_accessors.h"
 
 namespace poselod {
 namespace {

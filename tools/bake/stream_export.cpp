@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "stream_export.h"
 
-#include "poselod/build/plod_writer.h"
+#include "poselod/offline/plod_writer.h"
 
 namespace poselod {
 

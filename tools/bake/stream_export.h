@@ -11,7 +11,7 @@
 #include <tiny_gltf.h>
 
 #include "gltf/gltf_import.h"
-#include "poselod/build/progressive_mesh_data.h"
+#include "poselod/offline/progressive_mesh_data.h"
 #include "poselod/playback/lod_select.h"
 
 namespace poselod {

@@ -10,9 +10,9 @@
 #include <string>
 #include <vector>
 
-#include "bake_command.h"
-#include "cli_args.h"
-#include "demo_command.h"
+#include "bake/bake_command.h"
+#include "cli/cli_args.h"
+#include "demo/demo_command.h"
 #include "gltf/gltf_io.h"
 #include "inspect/inspect_command.h"
 #include "measure/measure_command.h"

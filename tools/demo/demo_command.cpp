@@ -7,9 +7,9 @@
 #include <cstdio>
 #include <cstring>
 
-#include "../procedural/procedural_gltf.h"
-#include "../procedural/procedural_rig.h"
-#include "bake_command.h"
+#include "procedural/procedural_gltf.h"
+#include "procedural/procedural_rig.h"
+#include "bake/bake_command.h"
 #include "gltf/gltf_io.h"
 #include "measure/pose_aware_metro.h"
 #include "measure/test_poses.h"

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "poselod/build/simplify_job.h"
+#include "poselod/offline/simplify_job.h"
 
 namespace poselod {
 

@@ -8,7 +8,7 @@
 
 #include "gltf_accessors.h"
 #include "gltf_io.h"
-#include "poselod/build/influences.h"
+#include "poselod/offline/influences.h"
 
 namespace poselod {
 namespace {

@@ -31,9 +31,9 @@
 
 #include <tiny_gltf.h>
 
-#include "poselod/build/animation_clip.h"
-#include "poselod/build/skeleton.h"
-#include "poselod/build/skinned_mesh.h"
+#include "poselod/offline/animation_clip.h"
+#include "poselod/offline/skeleton.h"
+#include "poselod/offline/skinned_mesh.h"
 
 namespace poselod {
 

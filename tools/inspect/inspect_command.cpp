@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "bake/cli_args.h"
+#include "cli/cli_args.h"
 #include "poselod/playback/crc32.h"
 #include "poselod/playback/plod_decoder.h"
 

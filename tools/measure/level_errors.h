@@ -17,8 +17,8 @@
 #include <string>
 #include <vector>
 
-#include "poselod/build/progressive_mesh_data.h"
-#include "poselod/build/skinning_poses.h"
+#include "poselod/offline/progressive_mesh_data.h"
+#include "poselod/offline/skinning_poses.h"
 #include "poselod/playback/lod_select.h"
 
 namespace poselod {

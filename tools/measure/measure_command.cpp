@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bake/cli_args.h"
+#include "cli/cli_args.h"
 #include "gltf/gltf_io.h"
 #include "pose_aware_metro.h"
 #include "test_poses.h"

@@ -5,7 +5,7 @@
 // over test poses (test_poses.h), as a table on stdout and optionally JSON (--json FILE) with
 // per-pose and aggregate numbers in model units and as a fraction of REF's bind-pose diagonal.
 // Refused with one line (exit 1): a --json file that is one of the files read or cannot be
-// created in its folder (checked before loading, bake/cli_args.h check_outputs); poses other than
+// created in its folder (checked before loading, cli/cli_args.h check_outputs); poses other than
 // the bind pose when CAND has no joint named as one of REF's (REF's poses cannot move it, so the
 // motion cannot be compared). Only some of CAND's joints matching is a warning.
 

@@ -6,7 +6,7 @@
 #include <sstream>
 
 #include "gltf/gltf_io.h"
-#include "poselod/build/rig_tables.h"
+#include "poselod/offline/rig_tables.h"
 #include "retarget.h"
 
 namespace poselod {

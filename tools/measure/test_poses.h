@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "bake/pose_config.h"
-#include "bake/pose_setup.h"
+#include "poses/pose_config.h"
+#include "poses/pose_setup.h"
 #include "gltf/gltf_import.h"
 #include "posed_scene.h"
-#include "poselod/build/pose_sampler.h"
+#include "poselod/offline/pose_sampler.h"
 
 namespace poselod {
 

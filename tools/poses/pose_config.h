@@ -21,8 +21,8 @@
 
 #include <string>
 
-#include "poselod/build/pose_model.h"
-#include "poselod/build/skeleton.h"
+#include "poselod/offline/pose_model.h"
+#include "poselod/offline/skeleton.h"
 
 namespace poselod {
 

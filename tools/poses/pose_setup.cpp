@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <sstream>
 
-#include "poselod/build/rig_tables.h"
+#include "poselod/offline/rig_tables.h"
 
 namespace poselod {
 namespace {

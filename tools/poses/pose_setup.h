@@ -18,10 +18,10 @@
 #include <vector>
 
 #include "pose_config.h"
-#include "poselod/build/animation_clip.h"
-#include "poselod/build/pose_sampler.h"
-#include "poselod/build/pose_set.h"
-#include "poselod/build/skeleton.h"
+#include "poselod/offline/animation_clip.h"
+#include "poselod/offline/pose_sampler.h"
+#include "poselod/offline/pose_set.h"
+#include "poselod/offline/skeleton.h"
 
 namespace poselod {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "bake/cli_args.h"
+#include "cli/cli_args.h"
 #include "gltf/gltf_io.h"
 #include "measure/pose_aware_metro.h"
 #include "measure/retarget.h"

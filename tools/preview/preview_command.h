@@ -12,7 +12,7 @@
 // random (per face) | error (distance to the first file in that pose, white to red).
 //
 // Before loading anything, the picture's name must end in .png, must not be one of the files
-// read, and its folder must take new files (bake/cli_args.h check_outputs). A file whose joints
+// read, and its folder must take new files (cli/cli_args.h check_outputs). A file whose joints
 // the first file's poses cannot all reach by name gets a warning on stderr when posed rows are
 // drawn (those joints keep their rest transforms).
 

@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include "procedural_gltf.h"
 
-#include "../gltf/gltf_accessors.h"
-#include "../gltf/gltf_export.h"
-#include "../gltf/gltf_io.h"
+#include "gltf/gltf_accessors.h"
+#include "gltf/gltf_export.h"
+#include "gltf/gltf_io.h"
 
 namespace poselod {
 

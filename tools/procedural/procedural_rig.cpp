@@ -7,8 +7,8 @@
 #include <utility>
 
 #include "poselod/base/affine.h"
-#include "poselod/build/pose_sampler.h"
-#include "poselod/build/rig_tables.h"
+#include "poselod/offline/pose_sampler.h"
+#include "poselod/offline/rig_tables.h"
 
 namespace poselod {
 namespace {

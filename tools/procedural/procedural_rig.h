@@ -25,11 +25,11 @@
 #include <string>
 #include <vector>
 
-#include "poselod/build/animation_clip.h"
-#include "poselod/build/skeleton.h"
-#include "poselod/build/pose_model.h"
-#include "poselod/build/skinned_mesh.h"
-#include "poselod/build/skinning_poses.h"
+#include "poselod/offline/animation_clip.h"
+#include "poselod/offline/skeleton.h"
+#include "poselod/offline/pose_model.h"
+#include "poselod/offline/skinned_mesh.h"
+#include "poselod/offline/skinning_poses.h"
 
 namespace poselod {
 

@@ -19,7 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "bake/cli_args.h"
+#include "cli/cli_args.h"
 #include "http_server.h"
 
 #ifndef POSELOD_VIEWER_SOURCE_DIR

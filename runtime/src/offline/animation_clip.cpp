@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "poselod/build/animation_clip.h"
+#include "poselod/offline/animation_clip.h"
 
 #include "internal/invalid.h"
 

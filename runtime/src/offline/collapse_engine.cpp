@@ -13,7 +13,7 @@
 
 #include "poselod/base/assert.h"
 #include "internal/parallel.h"
-#include "poselod/build/quadric.h"
+#include "poselod/offline/quadric.h"
 
 namespace poselod {
 namespace internal {

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "poselod/build/influences.h"
+#include "poselod/offline/influences.h"
 
 #include <algorithm>
 #include <cmath>

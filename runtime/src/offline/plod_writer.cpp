@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "poselod/build/plod_writer.h"
+#include "poselod/offline/plod_writer.h"
 
 #include <algorithm>
 #include <cmath>

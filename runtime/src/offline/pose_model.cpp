@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "poselod/build/pose_model.h"
+#include "poselod/offline/pose_model.h"
 
 #include "internal/invalid.h"
 

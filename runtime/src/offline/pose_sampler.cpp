@@ -2,7 +2,7 @@
 // Recursive stratified sampling: Press, Teukolsky, Vetterling & Flannery, "Numerical Recipes"
 // (section 7.8), as used by DeCoro & Rusinkiewicz 2005 (section 3.2). Latin hypercube sampling:
 // McKay, Beckman & Conover 1979. Equal-area swing parametrization after Arvo 1995.
-#include "poselod/build/pose_sampler.h"
+#include "poselod/offline/pose_sampler.h"
 
 #include "internal/invalid.h"
 

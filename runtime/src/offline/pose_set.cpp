@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "poselod/build/pose_set.h"
+#include "poselod/offline/pose_set.h"
 
 namespace poselod {
 

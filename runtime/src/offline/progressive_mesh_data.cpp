@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "poselod/build/progressive_mesh_data.h"
+#include "poselod/offline/progressive_mesh_data.h"
 
 #include <algorithm>
 #include <unordered_map>

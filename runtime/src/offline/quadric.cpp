@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "poselod/build/quadric.h"
+#include "poselod/offline/quadric.h"
 
 #include <cmath>
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "poselod/build/quadric_accumulate_job.h"
+#include "poselod/offline/quadric_accumulate_job.h"
 
 #include <algorithm>
 

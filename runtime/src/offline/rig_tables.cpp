@@ -3,7 +3,7 @@
 // "Joint motion: method of measuring and recording", and Soucie et al. 2011), restated as swings
 // of the bone away from a T-pose bind: flex towards a named body direction, side perpendicular
 // to it, twist about the bone.
-#include "poselod/build/rig_tables.h"
+#include "poselod/offline/rig_tables.h"
 
 #include <algorithm>
 #include <cctype>

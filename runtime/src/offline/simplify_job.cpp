@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "poselod/build/simplify_job.h"
+#include "poselod/offline/simplify_job.h"
 
 #include <algorithm>
 #include <chrono>
@@ -10,8 +10,8 @@
 #include "internal/collapse_engine.h"
 #include "internal/invalid.h"
 #include "poselod/base/simd.h"
-#include "poselod/build/quadric_accumulate_job.h"
-#include "poselod/build/welded_mesh.h"
+#include "poselod/offline/quadric_accumulate_job.h"
+#include "poselod/offline/welded_mesh.h"
 
 namespace poselod {
 namespace {

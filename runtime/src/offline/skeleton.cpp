@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "poselod/build/skeleton.h"
+#include "poselod/offline/skeleton.h"
 
 #include "internal/invalid.h"
 

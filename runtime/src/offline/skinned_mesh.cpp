@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "poselod/build/skinned_mesh.h"
+#include "poselod/offline/skinned_mesh.h"
 
 #include "internal/invalid.h"
 

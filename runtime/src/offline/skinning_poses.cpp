@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "poselod/build/skinning_poses.h"
+#include "poselod/offline/skinning_poses.h"
 
 #include <cmath>
 

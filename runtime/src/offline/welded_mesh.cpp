@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "poselod/build/welded_mesh.h"
+#include "poselod/offline/welded_mesh.h"
 
 #include <algorithm>
 #include <cmath>

@@ -6,7 +6,7 @@
 
 #include <cstdint>
 
-#include "poselod/build/skinned_mesh.h"
+#include "poselod/offline/skinned_mesh.h"
 
 namespace poselod {
 

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "poselod/base/status.h"
-#include "poselod/build/progressive_mesh_data.h"
+#include "poselod/offline/progressive_mesh_data.h"
 #include "poselod/playback/lod_select.h"
 
 namespace poselod {

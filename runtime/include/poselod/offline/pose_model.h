@@ -26,7 +26,7 @@
 #include <vector>
 
 #include "poselod/base/status.h"
-#include "poselod/build/skeleton.h"
+#include "poselod/offline/skeleton.h"
 
 namespace poselod {
 

@@ -23,10 +23,10 @@
 #include <vector>
 
 #include "poselod/base/status.h"
-#include "poselod/build/animation_clip.h"
-#include "poselod/build/pose_model.h"
-#include "poselod/build/pose_set.h"
-#include "poselod/build/skeleton.h"
+#include "poselod/offline/animation_clip.h"
+#include "poselod/offline/pose_model.h"
+#include "poselod/offline/pose_set.h"
+#include "poselod/offline/skeleton.h"
 
 namespace poselod {
 

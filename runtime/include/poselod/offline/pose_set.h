@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "poselod/base/affine.h"
-#include "poselod/build/skeleton.h"
-#include "poselod/build/skinning_poses.h"
+#include "poselod/offline/skeleton.h"
+#include "poselod/offline/skinning_poses.h"
 
 namespace poselod {
 

@@ -2,15 +2,15 @@
 #pragma once
 
 // ProgressiveMeshData: the owning form of a progressive mesh (playback/progressive_mesh_storage.h)
-// as the build layer produces it, plus the vertex layout (which attribute each run of floats is) so
+// as the offline layer produces it, plus the vertex layout (which attribute each run of floats is) so
 // that levels can be turned back into SkinnedMesh for export.
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "poselod/build/collapse_log.h"
-#include "poselod/build/skinned_mesh.h"
+#include "poselod/offline/collapse_log.h"
+#include "poselod/offline/skinned_mesh.h"
 #include "poselod/playback/progressive_mesh_storage.h"
 
 namespace poselod {

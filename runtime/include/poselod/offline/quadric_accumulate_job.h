@@ -24,10 +24,10 @@
 
 #include "poselod/base/span.h"
 #include "poselod/base/status.h"
-#include "poselod/build/quadric.h"
-#include "poselod/build/skinned_mesh.h"
-#include "poselod/build/skinning_poses.h"
-#include "poselod/build/welded_mesh.h"
+#include "poselod/offline/quadric.h"
+#include "poselod/offline/skinned_mesh.h"
+#include "poselod/offline/skinning_poses.h"
+#include "poselod/offline/welded_mesh.h"
 
 namespace poselod {
 

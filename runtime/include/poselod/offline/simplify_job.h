@@ -33,9 +33,9 @@
 #include <vector>
 
 #include "poselod/base/status.h"
-#include "poselod/build/progressive_mesh_data.h"
-#include "poselod/build/skinned_mesh.h"
-#include "poselod/build/skinning_poses.h"
+#include "poselod/offline/progressive_mesh_data.h"
+#include "poselod/offline/skinned_mesh.h"
+#include "poselod/offline/skinning_poses.h"
 
 namespace poselod {
 

@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "poselod/base/status.h"
-#include "poselod/build/skinned_mesh.h"
+#include "poselod/offline/skinned_mesh.h"
 
 namespace poselod {
 

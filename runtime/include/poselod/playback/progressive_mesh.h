@@ -21,7 +21,7 @@
 // decoded stream); validate() checks every count, index and offset so playback never reads or
 // writes out of bounds. ProgressivePlayback moves between levels incrementally: the work is
 // proportional to the number of splits between the two levels, not to the mesh. Neither
-// allocates nor uses threads; both are usable without the build layer.
+// allocates nor uses threads; both are usable without the offline layer.
 
 #include <cstddef>
 #include <cstdint>

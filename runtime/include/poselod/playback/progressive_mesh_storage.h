@@ -2,7 +2,7 @@
 #pragma once
 
 // ProgressiveMeshStorage: owning arrays of a progressive mesh, one std::vector per field of
-// ProgressiveMeshView (progressive_mesh.h has the meaning of each). The build layer fills one
+// ProgressiveMeshView (progressive_mesh.h has the meaning of each). The offline layer fills one
 // from the collapse log (ProgressiveMeshData), the stream decoder one per mesh as chunks arrive.
 // Allocation happens only where those producers size the arrays; views and playback do not
 // allocate.

@@ -13,12 +13,12 @@
 #include <vector>
 
 #include "internal/edge_heap.h"
-#include "poselod/build/collapse_log.h"
-#include "poselod/build/influences.h"
-#include "poselod/build/simplify_job.h"
-#include "poselod/build/skinned_mesh.h"
-#include "poselod/build/skinning_poses.h"
-#include "poselod/build/welded_mesh.h"
+#include "poselod/offline/collapse_log.h"
+#include "poselod/offline/influences.h"
+#include "poselod/offline/simplify_job.h"
+#include "poselod/offline/skinned_mesh.h"
+#include "poselod/offline/skinning_poses.h"
+#include "poselod/offline/welded_mesh.h"
 
 namespace poselod {
 namespace internal {

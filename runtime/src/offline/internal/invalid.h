@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
-// The build layer's way of failing a validate(): store the message (when asked for) and return
+// The offline layer's way of failing a validate(): store the message (when asked for) and return
 // kInvalidArgument.
 
 #include <string>

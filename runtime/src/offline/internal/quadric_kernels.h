@@ -9,7 +9,7 @@
 #include <cstdint>
 
 #include "poselod/base/simd.h"
-#include "poselod/build/quadric.h"
+#include "poselod/offline/quadric.h"
 
 namespace poselod {
 namespace internal {
