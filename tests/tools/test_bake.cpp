@@ -424,3 +424,29 @@ TEST_CASE("Every command's --help lists exactly the options its parser accepts",
     CHECK((demo_help.find(std::string("DIR/figure_") + to_string(m) + ".glb") != std::string::npos) == (baked.count(m) > 0));
   }
 }
+
+TEST_CASE("docs/cli.md's bake table lists exactly the options of poselod bake --help", "[tools][cli]") {
+  const std::string doc = test::read_file(std::string(POSELOD_SOURCE_DIR) + "/docs/cli.md");
+  const size_t header = doc.find("| option | default | meaning |");
+  REQUIRE(header != std::string::npos);
+  const size_t end = doc.find("\n\n", header);
+  REQUIRE(end != std::string::npos);
+  // The first cell of each row names the option and its short form.
+  std::set<std::string> documented;
+  std::istringstream rows(doc.substr(header, end - header));
+  std::string row;
+  int row_count = 0;
+  while (std::getline(rows, row)) {
+    if (row.compare(0, 3, "| `") != 0) continue;
+    ++row_count;
+    const std::set<std::string> named = options_in(row.substr(0, row.find(" | ")));
+    CAPTURE(row);
+    CHECK(!named.empty());
+    documented.insert(named.begin(), named.end());
+  }
+  CHECK(row_count >= 30);
+  std::string help;
+  REQUIRE(test::run_poselod({"bake", "--help"}, &help) == 0);
+  std::set<std::string> listed = options_in(help);
+  CHECK(documented == listed);
+}
