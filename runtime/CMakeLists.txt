@@ -24,9 +24,16 @@ set_target_properties(poselod_playback PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(poselod_offline STATIC
   src/offline/animation_clip.cpp
+  src/offline/collapse_apply.cpp
+  src/offline/collapse_candidates.cpp
   src/offline/collapse_engine.cpp
+  src/offline/collapse_output.cpp
+  src/offline/collapse_queue.cpp
+  src/offline/collapse_record.cpp
+  src/offline/collapse_validity.cpp
   src/offline/influences.cpp
   src/offline/plod_writer.cpp
+  src/offline/point_class.cpp
   src/offline/pose_model.cpp
   src/offline/pose_sampler.cpp
   src/offline/pose_set.cpp

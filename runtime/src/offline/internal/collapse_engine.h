@@ -2,6 +2,7 @@
 #pragma once
 
 // The greedy edge-collapse loop behind SimplifyJob (see simplify_job.h for the rules it keeps).
+// Its members are defined over several files, one step each (collapse_engine.cpp lists them).
 // Works in normalized coordinates (the mesh's bounding box mapped into [-1, 1]) so float
 // quadrics keep their precision; errors are converted back to model units at the edges.
 // The collapse loop is single-threaded: the collapse order is a strict priority order and must be
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "internal/edge_heap.h"
+#include "internal/point_class.h"
 #include "poselod/offline/collapse_log.h"
 #include "poselod/offline/influences.h"
 #include "poselod/offline/simplify_job.h"
@@ -93,6 +95,9 @@ class CollapseEngine {
   void push_edge(uint32_t a, uint32_t b);
   // Mutation.
   void apply(const Candidate& c, const WedgeMap& map);
+  // The log: the touched wedges' data before a collapse, then what it removed and changed.
+  void record_before(const Candidate& c, const WedgeMap& map);
+  void record_after(const Candidate& c, const WedgeMap& map, double error);
   void adjacency_push(uint32_t p, uint32_t t);
   void adjacency_remove(uint32_t p, uint32_t t);
   InfluenceSet blended(const Candidate& c) const;
@@ -102,22 +107,24 @@ class CollapseEngine {
   void wedges_of(uint32_t p, std::vector<uint32_t>* out) const;
   void skin_check(const InfluenceSet& infl, const double w[3], float* out) const;
 
-  // apply()'s working lists, kept between collapses so they do not allocate each time.
-  struct ApplyScratch {
+  // apply()'s and the log's working lists, kept between collapses so they do not allocate each time.
+  struct CollapseScratch {
     std::vector<uint32_t> touched, kept, kept_live, list, live;
     std::vector<float> before_floats, before_weights, now, now_weights;
     std::vector<uint16_t> before_joints, now_joints;
   };
 
-  EngineSetup s_;
-  ApplyScratch scratch_;
+  EngineSetup setup_;
+  CollapseScratch scratch_;
   size_t point_count_ = 0;
   uint32_t slot_count_ = 0;  // influence slots of the input (0, 4 or 8)
+  // Per point (normalized coordinates; version bumps whenever the point changes).
   std::vector<double> x_, y_, z_;
-  std::vector<uint8_t> alive_, level_, border_, moved_;
-  std::vector<uint32_t> stamp_;
-  std::vector<InfluenceSet> infl_;
-  std::vector<float> q_;
+  std::vector<uint8_t> point_alive_, on_border_, moved_;
+  std::vector<PointClass> point_class_;
+  std::vector<uint32_t> version_;
+  std::vector<InfluenceSet> influences_;
+  std::vector<float> quadrics_;  // [point][slice][kQuadricCoeffCount]
   size_t check_count_ = 0;
   std::vector<float> check_pos_;  // [point][check][3]
   std::vector<float> check_scratch_;  // [check][3]
@@ -125,11 +132,12 @@ class CollapseEngine {
   std::vector<VertexAttribute> attributes_;  // working copies, per render vertex
   uint32_t float_stride_ = 3;
 
-  std::vector<uint32_t> tri_p_, tri_w_;
+  std::vector<uint32_t> tri_points_, tri_wedges_;  // per triangle: three points, three wedges (render vertices)
   std::vector<uint8_t> tri_alive_;
   size_t alive_triangle_count_ = 0;
 
-  std::vector<uint32_t> adj_offset_, adj_count_, adj_capacity_, pool_;
+  // Each point's triangles: adj_count_ of them at adjacency_[adj_offset_], room for adj_capacity_.
+  std::vector<uint32_t> adj_offset_, adj_count_, adj_capacity_, adjacency_;
 
   mutable std::vector<uint32_t> mark_;
   mutable uint32_t mark_generation_ = 0;
