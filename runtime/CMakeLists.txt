@@ -84,6 +84,7 @@ include(CMakePackageConfigHelpers)
 set(poselod_cmake_dir ${CMAKE_INSTALL_LIBDIR}/cmake/poselod)
 install(DIRECTORY include/poselod/base include/poselod/playback DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/poselod
   COMPONENT playback)
+install(FILES include/poselod/playback.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/poselod COMPONENT playback)
 install(DIRECTORY include/poselod/offline DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/poselod COMPONENT offline)
 install(TARGETS poselod_base poselod_playback EXPORT poselodPlaybackTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT playback)

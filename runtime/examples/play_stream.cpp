@@ -10,9 +10,7 @@
 #include <iterator>
 #include <vector>
 
-#include "poselod/playback/lod_select.h"
-#include "poselod/playback/plod_decoder.h"
-#include "poselod/playback/progressive_mesh.h"
+#include "poselod/playback.h"
 
 using namespace poselod;
 

@@ -38,6 +38,7 @@ cmake --build "$work/full" -j 2 >> "$work/full.log"
 playback_prefix=$work/playback_prefix
 cmake --install "$build" --prefix "$playback_prefix" --component playback > "$work/install_playback.log"
 test -f "$playback_prefix/include/poselod/playback/plod_decoder.h"
+test -f "$playback_prefix/include/poselod/playback.h"
 test -f "$playback_prefix/include/poselod/base/status.h"
 for unwanted in include/poselod/offline bin/poselod share/poselod; do
   if [ -e "$playback_prefix/$unwanted" ]; then

@@ -17,7 +17,7 @@
 #include <cstring>
 #include <vector>
 
-#include "poselod/playback/crc32.h"
+#include "poselod/playback/impl/crc32.h"
 #include "poselod/playback/plod_decoder.h"
 #include "poselod/playback/progressive_mesh.h"
 

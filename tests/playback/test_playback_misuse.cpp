@@ -14,11 +14,11 @@
 #include <string>
 
 #include "poselod/offline/plod_writer.h"
-#include "poselod/playback/crc32.h"
+#include "poselod/playback/impl/crc32.h"
 #include "poselod/playback/lod_select.h"
 #include "poselod/playback/plod_decoder.h"
 #include "poselod/playback/progressive_mesh.h"
-#include "poselod/playback/progressive_mesh_storage.h"
+#include "poselod/playback/impl/progressive_mesh_storage.h"
 #include "support/progressive_support.h"
 
 using namespace poselod;

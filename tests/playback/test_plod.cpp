@@ -6,7 +6,7 @@
 #include <random>
 
 #include "poselod/offline/plod_writer.h"
-#include "poselod/playback/crc32.h"
+#include "poselod/playback/impl/crc32.h"
 #include "poselod/playback/plod_decoder.h"
 #include "support/progressive_support.h"
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "cli/cli_args.h"
-#include "poselod/playback/crc32.h"
+#include "poselod/playback/impl/crc32.h"
 #include "poselod/playback/plod_decoder.h"
 
 namespace poselod {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "poselod/playback/crc32.h"
+#include "poselod/playback/impl/crc32.h"
 #include "poselod/playback/plod_decoder.h"
 
 namespace poselod {
@@ -241,36 +241,36 @@ Status write_plod(const std::vector<PlodSkinSource>& skins, const std::vector<Pl
   }
   chunks.push_back({uint32_t(PlodChunk::kEnd), kNoMesh, {}});
 
-  uint64_t total = 48, max_chunk = 0;
+  uint64_t total = kPlodHeaderBytes, max_chunk = 0;
   for (const Chunk& c : chunks) {
-    total += 16 + ((c.payload.size() + 3) & ~size_t(3));
+    total += kPlodChunkHeaderBytes + ((c.payload.size() + 3) & ~size_t(3));
     max_chunk = std::max<uint64_t>(max_chunk, c.payload.size());
   }
   if (total > 0xFFFFFFFFull || max_chunk > (1u << 30)) return invalid(out_message, "stream larger than 4 GiB");
 
   std::vector<uint8_t>& o = *out;
-  o.assign(48, 0);
+  o.assign(kPlodHeaderBytes, 0);
   std::memcpy(o.data(), "PLOD", 4);
   bool subset = true;
   for (const PlodMeshSource& m : meshes) subset &= m.data->update_vertex.empty();
   o[4] = uint8_t(kPlodVersion);
   o[5] = uint8_t(kPlodVersion >> 8);
   o[6] = subset ? 1 : 0;
-  put_u32(&o[8], 48);
+  put_u32(&o[8], kPlodHeaderBytes);
   put_u32(&o[12], uint32_t(meshes.size()));
   put_u32(&o[16], uint32_t(skins.size()));
   put_u32(&o[20], uint32_t(chunks.size()));
   put_u32(&o[24], uint32_t(max_chunk));
   put_u32(&o[28], uint32_t(total));
-  put_u32(&o[44], crc32(o.data(), 44));
+  put_u32(&o[kPlodHeaderBytes - 4], crc32(o.data(), kPlodHeaderBytes - 4));
   o.reserve(size_t(total));
   for (const Chunk& c : chunks) {
-    uint8_t h[16];
+    uint8_t h[kPlodChunkHeaderBytes];
     put_u32(h, c.type);
     put_u32(h + 4, c.mesh);
     put_u32(h + 8, uint32_t(c.payload.size()));
     put_u32(h + 12, crc32(c.payload.data(), c.payload.size()));
-    o.insert(o.end(), h, h + 16);
+    o.insert(o.end(), h, h + kPlodChunkHeaderBytes);
     o.insert(o.end(), c.payload.begin(), c.payload.end());
     while (o.size() % 4) o.push_back(0);
   }

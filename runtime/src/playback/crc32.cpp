@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "poselod/playback/crc32.h"
+#include "poselod/playback/impl/crc32.h"
 
 namespace poselod {
 namespace {

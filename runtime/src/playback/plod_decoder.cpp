@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "poselod/playback/crc32.h"
+#include "poselod/playback/impl/crc32.h"
 
 namespace poselod {
 namespace {
@@ -99,7 +99,7 @@ Status PlodDecoder::feed(const uint8_t* data, size_t size) {
     if (staging_.size() < need_) {
       // Only before the header (resized to the largest chunk by header()), unless moved from.
       if (phase_ != kHeader || have_ > 0) return fail(Status::kInvalidArgument, "decoder used after being moved from");
-      staging_.resize(48);
+      staging_.resize(kPlodHeaderBytes);
     }
     const size_t take = need_ - have_ < size ? need_ - have_ : size;
     std::memcpy(staging_.data() + have_, data, take);
@@ -132,12 +132,12 @@ Status PlodDecoder::feed(const uint8_t* data, size_t size) {
 Status PlodDecoder::header() {
   const uint8_t* h = staging_.data();
   if (std::memcmp(h, "PLOD", 4) != 0) return fail(Status::kCorruptData, "not a .plod stream (bad magic)");
-  if (crc32(h, 44) != load_u32(h + 44)) return fail(Status::kCorruptData, "header checksum mismatch");
+  if (crc32(h, kPlodHeaderBytes - 4) != load_u32(h + kPlodHeaderBytes - 4)) return fail(Status::kCorruptData, "header checksum mismatch");
   // Known from here on (also for an unsupported version); the counts only once they are accepted.
   version_ = uint32_t(h[4] | h[5] << 8);
   flags_ = uint32_t(h[6] | h[7] << 8);
   if (version_ != kPlodVersion) return fail(Status::kUnsupportedVersion, "unsupported .plod version " + std::to_string(version_));
-  if (load_u32(h + 8) != 48) return fail(Status::kCorruptData, "bad header size");
+  if (load_u32(h + 8) != kPlodHeaderBytes) return fail(Status::kCorruptData, "bad header size");
   const uint32_t meshes = load_u32(h + 12), skins = load_u32(h + 16), max_chunk = load_u32(h + 24);
   if (meshes > kMaxMeshes || skins > kMaxSkins || max_chunk > kMaxChunk)
     return fail(Status::kCorruptData, "header counts out of range");
@@ -145,14 +145,14 @@ Status PlodDecoder::header() {
   chunk_count_ = load_u32(h + 20);
   max_chunk_ = max_chunk;
   total_ = load_u32(h + 28);
-  staging_.assign(std::max<size_t>(align4(max_chunk_), 48), 0);
+  staging_.assign(std::max<size_t>(align4(max_chunk_), kPlodHeaderBytes), 0);
   used_ += staging_.size();
   meshes_.assign(meshes, Mesh());
   skins_.resize(skins);
   header_ = true;
   phase_ = kChunkHeader;
   have_ = 0;
-  need_ = 16;
+  need_ = kPlodChunkHeaderBytes;
   return Status::kOk;
 }
 
@@ -161,7 +161,7 @@ Status PlodDecoder::chunk() {
   const size_t n = chunk_bytes_;
   phase_ = kChunkHeader;
   have_ = 0;
-  need_ = 16;
+  need_ = kPlodChunkHeaderBytes;
   if (++chunks_ > chunk_count_) return fail(Status::kCorruptData, "more chunks than the header declares");
   if (crc32(p, n) != chunk_crc_) return fail(Status::kCorruptData, "chunk " + std::to_string(chunks_) + ": checksum mismatch");
   for (size_t k = n; k < align4(uint32_t(n)); ++k)

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "poselod/playback/progressive_mesh_storage.h"
+#include "poselod/playback/impl/progressive_mesh_storage.h"
 
 namespace poselod {
 namespace {

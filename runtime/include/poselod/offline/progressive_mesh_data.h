@@ -11,7 +11,7 @@
 
 #include "poselod/offline/collapse_log.h"
 #include "poselod/offline/skinned_mesh.h"
-#include "poselod/playback/progressive_mesh_storage.h"
+#include "poselod/playback/impl/progressive_mesh_storage.h"
 
 namespace poselod {
 

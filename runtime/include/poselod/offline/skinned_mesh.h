@@ -20,19 +20,12 @@
 #include <string>
 #include <vector>
 
+#include "poselod/base/attribute_kind.h"
 #include "poselod/base/status.h"
 
 namespace poselod {
 
 constexpr uint32_t kMaxInfluences = 8;
-
-// How an attribute is carried onto a vertex that a collapse creates or moves.
-enum class AttributeKind : uint8_t {
-  kGeneric = 0,  // interpolated linearly (UVs, colours, custom data, morph deltas)
-  kNormal = 1,   // interpolated, then renormalized (3 components)
-  kTangent = 2,  // xyz interpolated and renormalized; w (handedness) taken from the nearer vertex
-  kDiscrete = 3, // not interpolated: the nearer vertex's value (integer ids, flags)
-};
 
 struct VertexAttribute {
   std::string name;             // glTF semantic: "NORMAL", "TEXCOORD_0", "TARGET1/POSITION", ...

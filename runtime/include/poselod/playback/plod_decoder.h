@@ -26,13 +26,12 @@
 #include "poselod/base/status.h"
 #include "poselod/playback/lod_select.h"
 #include "poselod/playback/progressive_mesh.h"
-#include "poselod/playback/progressive_mesh_storage.h"
+#include "poselod/playback/impl/plod_format.h"
+#include "poselod/playback/impl/progressive_mesh_storage.h"
 
 namespace poselod {
 
 constexpr uint32_t kPlodVersion = 1;
-
-enum class PlodChunk : uint32_t { kSkins = 1, kMesh = 2, kLevels = 3, kBase = 4, kSplits = 5, kEnd = 6 };
 
 struct PlodSkin {
   std::vector<std::string> joints;
@@ -41,7 +40,7 @@ struct PlodSkin {
 
 struct PlodAttribute {
   std::string name;
-  uint8_t kind = 0;  // AttributeKind
+  uint8_t kind = 0;  // an AttributeKind (poselod/base/attribute_kind.h)
   uint8_t component_count = 0;
 };
 
@@ -121,7 +120,7 @@ class PlodDecoder {
   Status status_ = Status::kOk;
   std::string message_;
   std::vector<uint8_t> staging_;
-  size_t have_ = 0, need_ = 48;
+  size_t have_ = 0, need_ = kPlodHeaderBytes;
   uint64_t consumed_ = 0, total_ = 0;
   uint32_t version_ = 0, flags_ = 0, chunk_count_ = 0, max_chunk_ = 0, chunks_ = 0;
   uint32_t chunk_type_ = 0, chunk_mesh_ = 0, chunk_bytes_ = 0, chunk_crc_ = 0;
