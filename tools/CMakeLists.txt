@@ -2,13 +2,18 @@
 # glTF reading and writing (tinygltf), the procedural test characters, and the `poselod` command.
 find_package(embree 3 REQUIRED)
 
+# Outputs that appear whole or not at all (temporary file, flush, rename), for every command.
+add_library(poselod_files STATIC files/staged_files.cpp)
+target_include_directories(poselod_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(poselod_files PRIVATE poselod_warnings)
+
 add_library(poselod_gltf STATIC
   gltf/gltf_accessors.cpp
   gltf/gltf_export.cpp
   gltf/gltf_import.cpp
   gltf/gltf_io.cpp)
 target_include_directories(poselod_gltf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(poselod_gltf PUBLIC poselod_offline TinyGLTF::TinyGLTF PRIVATE nlohmann_json::nlohmann_json poselod_warnings)
+target_link_libraries(poselod_gltf PUBLIC poselod_offline poselod_files TinyGLTF::TinyGLTF PRIVATE nlohmann_json::nlohmann_json poselod_warnings)
 
 add_library(poselod_procedural STATIC
   procedural/procedural_gltf.cpp
@@ -21,7 +26,7 @@ add_library(poselod_cli STATIC
   cli/cli_args.cpp
   cli/progress.cpp)
 target_include_directories(poselod_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(poselod_cli PUBLIC poselod_gltf PRIVATE poselod_warnings)
+target_link_libraries(poselod_cli PUBLIC poselod_files PRIVATE poselod_warnings)
 
 # The pose distribution of a bake or a measurement: pose configs and pose sources.
 add_library(poselod_poses STATIC

@@ -62,13 +62,15 @@ else()
   set(gltf_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_gltf_import.cpp ${CMAKE_CURRENT_SOURCE_DIR}/tinygltf_impl.cpp
     ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_accessors.cpp ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_import.cpp
     ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_export.cpp
-    ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_io.cpp ${CMAKE_SOURCE_DIR}/tools/bake/memory_budget.cpp
+    ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_io.cpp ${CMAKE_SOURCE_DIR}/tools/files/staged_files.cpp
+    ${CMAKE_SOURCE_DIR}/tools/bake/memory_budget.cpp
     ${base_sources} ${build_sources} ${playback_sources})
   # Any header change rebuilds every fuzzer object (a simple, conservative dependency).
   file(GLOB fuzz_headers CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/include/poselod/*/*.h
     ${CMAKE_SOURCE_DIR}/runtime/src/offline/*.h ${CMAKE_SOURCE_DIR}/runtime/src/offline/internal/*.h
     ${CMAKE_SOURCE_DIR}/runtime/src/playback/*.h ${CMAKE_SOURCE_DIR}/tools/gltf/*.h
-    ${CMAKE_SOURCE_DIR}/tools/bake/*.h ${CMAKE_SOURCE_DIR}/tools/cli/*.h)
+    ${CMAKE_SOURCE_DIR}/tools/bake/*.h ${CMAKE_SOURCE_DIR}/tools/cli/*.h
+    ${CMAKE_SOURCE_DIR}/tools/files/*.h)
   set(fuzz_compile_flags ${fuzz_flags} -DPOSELOD_ENABLE_ASSERTS=1 -DTINYGLTF_NO_STB_IMAGE
     -DTINYGLTF_NO_STB_IMAGE_WRITE -Wno-pass-failed -I${CMAKE_SOURCE_DIR}/runtime/include
     -I${CMAKE_SOURCE_DIR}/runtime/src/offline -I${CMAKE_SOURCE_DIR}/tools)

@@ -11,6 +11,9 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <string>
+
+#include "files/staged_files.h"
 
 namespace poselod {
 
@@ -132,17 +135,12 @@ bool check_output_folder(const std::string& folder, const std::string& name, con
     *error = label + ": '" + shown + "' is not a folder";
     return false;
   }
-  // The probe: a temporary file as the atomic writer creates it, removed at once.
-  std::string probe = folder + "/." + name + ".tmp-XXXXXX";
-  std::vector<char> buffer(probe.begin(), probe.end());
-  buffer.push_back('\0');
-  const int fd = ::mkstemp(buffer.data());
-  if (fd < 0) {
-    *error = label + ": cannot create files in the folder '" + shown + "' (" + std::strerror(errno) + ")";
+  // The probe: a temporary file as the output writer creates it, removed at once.
+  int e = 0;
+  if (!can_create_next_to(folder + "/" + name, &e)) {
+    *error = label + ": cannot create files in the folder '" + shown + "' (" + std::strerror(e) + ")";
     return false;
   }
-  ::close(fd);
-  ::unlink(buffer.data());
   return true;
 }
 

@@ -57,7 +57,7 @@ bool check_outputs(const std::string& command, const std::vector<std::string>& i
 
 // Whether the outputs can be written into `folder` (the folder part of an output's path, "" for
 // the root): it must exist and be a folder in which a file can be created, probed by creating and
-// removing an empty temporary file named as the atomic writer (gltf_io.h) names its own
+// removing an empty temporary file named as the output writer (files/staged_files.h) names its own
 // ("FOLDER/.NAME.tmp-XXXXXX", with `name` the output's file name). `label` starts the message.
 bool check_output_folder(const std::string& folder, const std::string& name, const std::string& label,
                          std::string* error);

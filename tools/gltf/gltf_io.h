@@ -29,6 +29,8 @@
 
 #include <tiny_gltf.h>
 
+#include "files/staged_files.h"  // the glTF outputs go through it; callers use it too
+
 namespace poselod {
 
 bool load_gltf(const std::string& path, tinygltf::Model* out, std::string* error, std::vector<std::string>* warnings);
@@ -49,34 +51,8 @@ bool supported_required_extension(const std::string& extension);
 // \xNN. At most `max_bytes` of output (then "..."). Text already made printable is unchanged.
 std::string printable_text(const std::string& text, size_t max_bytes = size_t(-1));
 
-// Writes `bytes` to `path` through a temporary file in the same folder and a rename.
-bool write_file_atomic(const std::string& path, const std::string& bytes, std::string* error);
-
 // The glTF as the bytes save_gltf would write (.glb, or JSON for a path ending in ".gltf").
 bool serialize_gltf(const tinygltf::Model& model, const std::string& path, std::string* out, std::string* error);
 
-// Several outputs that appear together or not at all: stage() writes each to a flushed
-// temporary file next to its target; commit() renames them all into place (in one folder a
-// rename does not fail short of a vanished folder; if one does, the ones before it stay). Files staged but
-// not committed (an error, or the object destroyed first) are removed, leaving any previous
-// outputs untouched.
-// Installs handlers for SIGINT, SIGTERM and SIGHUP that remove the temporary files of outputs
-// being written or staged (by any StagedFiles or write_file_atomic), then end the process by the
-// same signal. Call once, early in main; previous outputs are untouched either way.
-void remove_temporaries_on_signals();
-
-class StagedFiles {
- public:
-  StagedFiles() = default;
-  StagedFiles(const StagedFiles&) = delete;
-  StagedFiles& operator=(const StagedFiles&) = delete;
-  ~StagedFiles();
-  bool stage(const std::string& path, const std::string& bytes, std::string* error);
-  bool stage(const std::string& path, const void* data, size_t size, std::string* error);
-  bool commit(std::string* error);
-
- private:
-  std::vector<std::pair<std::string, std::string>> staged_;  // temporary name, target
-};
 
 }  // namespace poselod
