@@ -95,290 +95,344 @@ uint64_t estimated_peak_bytes(const ImportedScene& scene, const BakeOptions& opt
   return kept + uint64_t(3.0 * written * double(loaded_bytes)) + working;
 }
 
-}  // namespace
-
-bool check_bake_outputs(const BakeOptions& options, std::string* error) {
-  std::vector<std::string> inputs = {options.input};
-  if (!options.pose_config.empty()) inputs.push_back(options.pose_config);
-  std::vector<OutputFile> outputs = {{options.output, "-o", {".glb", ".gltf"}}};
-  if (!options.stream.empty()) outputs.push_back({options.stream, "--stream", {".plod"}});
-  if (!options.report.empty() && options.report != "-") outputs.push_back({options.report, "--report", {}});
-  return check_outputs("bake", inputs, outputs, error);
-}
-
-int run_bake(const BakeOptions& options, std::string* failure) {
-  auto fail = [failure](const std::string& message) { return report_failure(message, failure); };
-  // The outputs' names and folders, before anything is loaded.
-  if (std::string problem; !check_bake_outputs(options, &problem)) return fail(problem);
-  std::unique_ptr<tbb::global_control> threads;
-  if (options.threads > 0)
-    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(options.threads));
-  Progress progress(options.quiet);
-  const auto t_start = Clock::now();
-
-  // Load.
+// What the bake knows once its input is read: the glTF, its scene and the pose distribution.
+struct BakeInput {
   tinygltf::Model model;
-  std::vector<std::string> warnings;
-  std::string error;
-  if (!load_gltf(options.input, &model, &error, &warnings)) return fail(error);
-  // Memory: the import's staging first, the bake once the counts are known (below).
-  const uint64_t memory_limit = options.max_memory > 0 ? options.max_memory : default_memory_limit();
-  uint64_t loaded_bytes = 0;
-  for (const tinygltf::Buffer& b : model.buffers) loaded_bytes += b.data.size();
-  for (const tinygltf::Image& im : model.images) loaded_bytes += im.image.size();
-  if (const uint64_t need = loaded_bytes + import_bytes_estimate(model); need > memory_limit)
-    return fail(options.input + ": reading its accessors would need about " + format_bytes(need) +
-                ", more than the memory limit of " + format_bytes(memory_limit) + " (--max-memory)");
   ImportedScene scene;
-  if (!import_scene(model, &scene, &error)) return fail(options.input + ": " + error);
-  warnings.insert(warnings.end(), scene.warnings.begin(), scene.warnings.end());
-  const auto t_loaded = Clock::now();
-
   PoseConfig config;
-  if (!options.pose_config.empty() && !load_pose_config(options.pose_config, &config, &error)) return fail(error);
-
-  // Poses (only when something is skinned and the method needs them, or for flip checks).
-  bool any_skinned = false;
-  for (const MeshSource& m : scene.meshes) any_skinned |= m.skin >= 0;
   PoseSetup poses;
-  if (any_skinned) {
-    PoseSetupOptions po = options.poses;
-    po.config = options.pose_config.empty() ? nullptr : &config;
-    if (!setup_poses(scene.skeleton, scene.clips, po, &poses, &error)) return fail(options.input + ": " + error);
-    progress.message("poses: " + poses.description);
-  }
-  const auto t_posed = Clock::now();
+  bool any_skinned = false;
+  uint64_t loaded_bytes = 0;   // the file's buffers and images
+  uint64_t memory_limit = 0;   // --max-memory, or the default
+  uint64_t estimated_bytes = 0;
+  std::vector<std::string> warnings;
+};
 
-  const bool progressive = !options.stream.empty() || !options.lods.empty();
-  size_t largest = 0;
-  const uint64_t estimated_bytes = estimated_peak_bytes(scene, options, poses.poses.pose_count, loaded_bytes, &largest);
-  if (estimated_bytes > memory_limit) {
-    const SkinnedMesh& g = scene.meshes[largest].geometry;
-    return fail(options.input + ": the bake would need about " + format_bytes(estimated_bytes) + " (largest mesh '" +
-                model.meshes[size_t(scene.meshes[largest].mesh)].name + "', " + std::to_string(g.triangle_count()) +
-                " triangles), more than the memory limit of " + format_bytes(memory_limit) +
-                " (--max-memory; --method pose or fewer --poses need less)");
-  }
-
-  // Simplify each mesh.
-  const size_t total_triangles = scene.triangle_count();
-  std::vector<SkinnedMesh> simplified(scene.meshes.size());
-  std::vector<ProgressiveMeshData> chains(progressive ? scene.meshes.size() : 0);
-  std::vector<std::vector<SkinnedMesh>> lod_meshes(scene.meshes.size());
-  std::vector<std::vector<LevelError>> tables(scene.meshes.size());  // measured level errors, per mesh
-  std::vector<std::vector<double>> coverages(scene.meshes.size());   // MSFT_screencoverage, per mesh
-  std::vector<std::vector<double>> lod_errors(scene.meshes.size());  // poselod_lod_errors, per mesh
+// Every mesh's results, kept until the outputs are written.
+struct BakeResults {
+  std::vector<SkinnedMesh> simplified;
+  std::vector<ProgressiveMeshData> chains;           // with --stream or --lods
+  std::vector<std::vector<SkinnedMesh>> lod_meshes;  // the --lods levels
+  std::vector<std::vector<LevelError>> tables;       // measured level errors
+  std::vector<std::vector<double>> coverages;        // MSFT_screencoverage
+  std::vector<std::vector<double>> lod_errors;       // poselod_lod_errors
   std::vector<MeshReport> reports;
   double seconds_weld = 0, seconds_quadrics = 0, seconds_collapse = 0, seconds_progressive = 0, seconds_levels = 0;
-  for (size_t i = 0; i < scene.meshes.size(); ++i) {
-    const MeshSource& src = scene.meshes[i];
-    MeshReport rep;
-    rep.name = model.meshes[size_t(src.mesh)].name;
-    rep.skinned = src.skin >= 0;
-    const size_t nt = src.geometry.triangle_count();
-    rep.target = options.triangles > 0
-                     ? size_t(std::llround(double(options.triangles) * double(nt) / double(total_triangles)))
-                     : size_t(std::llround(options.ratio * double(nt)));
-    SkinningPoses skin_poses;
-    if (rep.skinned) skin_poses = skinning_poses(scene.skeleton, size_t(src.skin), poses.poses);
-
-    SimplifyJob job;
-    job.mesh = &src.geometry;
-    job.poses = rep.skinned ? &skin_poses : nullptr;
-    job.options.method = rep.skinned ? options.method : Method::kStatic;
-    job.options.placement = options.placement;
-    job.options.target_triangle_count = rep.target;
-    job.options.max_error = options.max_error;
-    job.options.influence_cap =
-        rep.skinned ? (options.influence_cap > 0 ? std::min(options.influence_cap, src.geometry.influence_count)
-                                                 : src.geometry.influence_count)
-                    : 1;
-    job.options.pose_flip_check = options.pose_flip_check;
-    job.options.flip_check_pose_count = options.flip_check_poses;
-    job.options.border_weight = options.border_weight;
-    job.options.regularize = options.regularize;
-    job.options.fold_weight = options.fold_weight;
-    job.progress = &Progress::callback;
-    job.progress_user = &progress;
-    job.out_mesh = &simplified[i];
-    job.out_stats = &rep.stats;
-    if (progressive) job.out_progressive = &chains[i];
-    char context[160];
-    std::snprintf(context, sizeof(context), "mesh %zu/%zu '%s' (%zu triangles) ", i + 1, scene.meshes.size(),
-                  rep.name.c_str(), nt);
-    progress.set_context(context);
-    std::string message;
-    if (job.run(&message) != Status::kOk) return fail(options.input + ": mesh '" + rep.name + "': " + message);
-    seconds_weld += rep.stats.seconds_weld;
-    seconds_quadrics += rep.stats.seconds_quadrics;
-    seconds_collapse += rep.stats.seconds_collapse;
-    seconds_progressive += rep.stats.seconds_progressive;
-    if (progressive) {
-      // The measured error table (and the LOD levels, measured exactly).
-      const auto t_levels = Clock::now();
-      progress.message(std::string(context) + "measuring level errors");
-      LevelErrorOptions lo;
-      lo.levels = options.level_error_levels;
-      lo.poses = options.level_error_poses;
-      for (double r : options.lods) {
-        LodReport lod;
-        lod.ratio = r;
-        lod.splits = chains[i].view().splits_for_triangles(uint32_t(std::llround(r * double(nt))));
-        rep.lods.push_back(lod);
-        lo.extra_splits.push_back(lod.splits);
-      }
-      if (!measure_level_errors(chains[i], rep.skinned ? &skin_poses : nullptr, lo, &tables[i], &error))
-        return fail(options.input + ": mesh '" + rep.name + "': " + error);
-      rep.radius = bounding_radius(src.geometry);
-      double previous = kMaxCoverage;
-      std::vector<uint32_t> lod_splits;
-      for (const LodReport& lod : rep.lods) lod_splits.push_back(lod.splits);
-      lod_meshes[i] = level_meshes(chains[i], lod_splits, false);  // one playback for all levels
-      if (!rep.lods.empty()) lod_errors[i].push_back(0.0);  // LOD 0, the full mesh
-      for (size_t k = 0; k < rep.lods.size(); ++k) {
-        LodReport& lod = rep.lods[k];
-        lod.error = error_for_splits(tables[i], lod.splits);
-        lod.triangles = uint32_t(lod_meshes[i][k].triangle_count());
-        // The finer level is drawn down to the coverage at which this one's error projects to
-        // lod_pixels (above 1: good enough even with the character larger than the screen).
-        const double c = lod.error > 0
-                             ? coverage_for_error(rep.radius, lod.error, options.lod_viewport, options.lod_pixels)
-                             : kMaxCoverage;
-        previous = std::min(previous, std::min(kMaxCoverage, c));
-        coverages[i].push_back(previous);
-        lod_errors[i].push_back(lod.error);
-      }
-      if (!rep.lods.empty()) coverages[i].push_back(0.0);
-      seconds_levels += seconds(t_levels, Clock::now());
-    }
-    if (!rep.stats.reached_target) {
-      char line[256];
-      std::snprintf(line, sizeof(line),
-                    "mesh '%s': stopped at %zu triangles, target %zu (%s)", rep.name.c_str(),
-                    rep.stats.output_triangle_count, rep.target,
-                    std::isfinite(options.max_error) && rep.stats.collapse_count > 0 ? "the error limit or no valid collapse left"
-                                                                                     : "no valid collapse left");
-      warnings.push_back(line);
-    }
-    reports.push_back(rep);
-  }
-  progress.set_context("");
-  const auto t_simplified = Clock::now();
-
-  // Write: every output staged, then all renamed into place.
-  tinygltf::Model out;
-  if (options.lods.empty()) {
-    if (!export_scene(model, scene, simplified, &out, &error, &warnings)) return fail(options.input + ": " + error);
-  } else {
-    if (!export_lod_chain(model, scene, lod_meshes, coverages, lod_errors, &out, &error, &warnings))
-      return fail(options.input + ": " + error);
-  }
-  StagedFiles files;
-  std::string bytes;
-  if (!serialize_gltf(out, options.output, &bytes, &error) || !files.stage(options.output, bytes, &error)) return fail(error);
-  std::string().swap(bytes);  // staged: its memory goes back before the stream is encoded
-  out = tinygltf::Model();
   size_t stream_bytes = 0;
   double seconds_encode = 0;
+};
+
+struct BakeTimes {
+  Clock::time_point start, loaded, posed, simplified, written;
+};
+
+// Reads and imports the input, within the memory limit.
+bool load_input(const BakeOptions& options, BakeInput* in, std::string* error) {
+  if (!load_gltf(options.input, &in->model, error, &in->warnings)) return false;
+  // Memory: the import's staging first, the bake once the counts are known (check_memory).
+  in->memory_limit = options.max_memory > 0 ? options.max_memory : default_memory_limit();
+  for (const tinygltf::Buffer& b : in->model.buffers) in->loaded_bytes += b.data.size();
+  for (const tinygltf::Image& im : in->model.images) in->loaded_bytes += im.image.size();
+  if (const uint64_t need = in->loaded_bytes + import_bytes_estimate(in->model); need > in->memory_limit) {
+    *error = options.input + ": reading its accessors would need about " + format_bytes(need) +
+             ", more than the memory limit of " + format_bytes(in->memory_limit) + " (--max-memory)";
+    return false;
+  }
+  if (!import_scene(in->model, &in->scene, error)) {
+    *error = options.input + ": " + *error;
+    return false;
+  }
+  in->warnings.insert(in->warnings.end(), in->scene.warnings.begin(), in->scene.warnings.end());
+  return true;
+}
+
+// The pose distribution: only when something is skinned (the methods and the flip checks use it).
+bool choose_poses(const BakeOptions& options, Progress& progress, BakeInput* in, std::string* error) {
+  if (!options.pose_config.empty() && !load_pose_config(options.pose_config, &in->config, error)) return false;
+  for (const MeshSource& m : in->scene.meshes) in->any_skinned |= m.skin >= 0;
+  if (!in->any_skinned) return true;
+  PoseSetupOptions po = options.poses;
+  po.config = options.pose_config.empty() ? nullptr : &in->config;
+  if (!setup_poses(in->scene.skeleton, in->scene.clips, po, &in->poses, error)) {
+    *error = options.input + ": " + *error;
+    return false;
+  }
+  progress.message("poses: " + in->poses.description);
+  return true;
+}
+
+// Refuses, before the large allocations, a bake estimated above the memory limit.
+bool check_memory(const BakeOptions& options, BakeInput* in, std::string* error) {
+  size_t largest = 0;
+  in->estimated_bytes =
+      estimated_peak_bytes(in->scene, options, in->poses.poses.pose_count, in->loaded_bytes, &largest);
+  if (in->estimated_bytes <= in->memory_limit) return true;
+  const SkinnedMesh& g = in->scene.meshes[largest].geometry;
+  *error = options.input + ": the bake would need about " + format_bytes(in->estimated_bytes) + " (largest mesh '" +
+           in->model.meshes[size_t(in->scene.meshes[largest].mesh)].name + "', " + std::to_string(g.triangle_count()) +
+           " triangles), more than the memory limit of " + format_bytes(in->memory_limit) +
+           " (--max-memory; --method pose or fewer --poses need less)";
+  return false;
+}
+
+// The simplifier's settings for one mesh (static for a mesh without a skin).
+SimplifyOptions simplify_options(const BakeOptions& options, const MeshSource& src, size_t target) {
+  const bool skinned = src.skin >= 0;
+  SimplifyOptions so;
+  so.method = skinned ? options.method : Method::kStatic;
+  so.placement = options.placement;
+  so.target_triangle_count = target;
+  so.max_error = options.max_error;
+  so.influence_cap = skinned ? (options.influence_cap > 0 ? std::min(options.influence_cap, src.geometry.influence_count)
+                                                          : src.geometry.influence_count)
+                             : 1;
+  so.pose_flip_check = options.pose_flip_check;
+  so.flip_check_pose_count = options.flip_check_poses;
+  so.border_weight = options.border_weight;
+  so.regularize = options.regularize;
+  so.fold_weight = options.fold_weight;
+  return so;
+}
+
+// Mesh i's measured error table, its --lods levels (measured exactly) and their coverages.
+bool measure_levels(const BakeOptions& options, const MeshSource& src, const SkinningPoses* skin_poses, size_t i,
+                    MeshReport* rep, BakeResults* r, std::string* error) {
+  const auto t_levels = Clock::now();
+  const size_t nt = src.geometry.triangle_count();
+  LevelErrorOptions lo;
+  lo.levels = options.level_error_levels;
+  lo.poses = options.level_error_poses;
+  for (double ratio : options.lods) {
+    LodReport lod;
+    lod.ratio = ratio;
+    lod.splits = r->chains[i].view().splits_for_triangles(uint32_t(std::llround(ratio * double(nt))));
+    rep->lods.push_back(lod);
+    lo.extra_splits.push_back(lod.splits);
+  }
+  if (!measure_level_errors(r->chains[i], skin_poses, lo, &r->tables[i], error)) {
+    *error = options.input + ": mesh '" + rep->name + "': " + *error;
+    return false;
+  }
+  rep->radius = bounding_radius(src.geometry);
+  double previous = kMaxCoverage;
+  std::vector<uint32_t> lod_splits;
+  for (const LodReport& lod : rep->lods) lod_splits.push_back(lod.splits);
+  r->lod_meshes[i] = level_meshes(r->chains[i], lod_splits, false);  // one playback for all levels
+  if (!rep->lods.empty()) r->lod_errors[i].push_back(0.0);          // LOD 0, the full mesh
+  for (size_t k = 0; k < rep->lods.size(); ++k) {
+    LodReport& lod = rep->lods[k];
+    lod.error = error_for_splits(r->tables[i], lod.splits);
+    lod.triangles = uint32_t(r->lod_meshes[i][k].triangle_count());
+    // The finer level is drawn down to the coverage at which this one's error projects to
+    // lod_pixels (above 1: good enough even with the character larger than the screen).
+    const double c = lod.error > 0 ? coverage_for_error(rep->radius, lod.error, options.lod_viewport, options.lod_pixels)
+                                   : kMaxCoverage;
+    previous = std::min(previous, std::min(kMaxCoverage, c));
+    r->coverages[i].push_back(previous);
+    r->lod_errors[i].push_back(lod.error);
+  }
+  if (!rep->lods.empty()) r->coverages[i].push_back(0.0);
+  r->seconds_levels += seconds(t_levels, Clock::now());
+  return true;
+}
+
+// Simplifies mesh i (and with --stream or --lods keeps its whole collapse sequence and measures
+// its levels); a target it could not reach becomes a warning.
+bool bake_mesh(const BakeOptions& options, size_t i, Progress& progress, BakeInput* in, BakeResults* r,
+               std::string* error) {
+  const MeshSource& src = in->scene.meshes[i];
+  const bool progressive = !options.stream.empty() || !options.lods.empty();
+  MeshReport rep;
+  rep.name = in->model.meshes[size_t(src.mesh)].name;
+  rep.skinned = src.skin >= 0;
+  const size_t nt = src.geometry.triangle_count();
+  rep.target = options.triangles > 0
+                   ? size_t(std::llround(double(options.triangles) * double(nt) / double(in->scene.triangle_count())))
+                   : size_t(std::llround(options.ratio * double(nt)));
+  SkinningPoses skin_poses;
+  if (rep.skinned) skin_poses = skinning_poses(in->scene.skeleton, size_t(src.skin), in->poses.poses);
+
+  SimplifyJob job;
+  job.mesh = &src.geometry;
+  job.poses = rep.skinned ? &skin_poses : nullptr;
+  job.options = simplify_options(options, src, rep.target);
+  job.progress = &Progress::callback;
+  job.progress_user = &progress;
+  job.out_mesh = &r->simplified[i];
+  job.out_stats = &rep.stats;
+  if (progressive) job.out_progressive = &r->chains[i];
+  char context[160];
+  std::snprintf(context, sizeof(context), "mesh %zu/%zu '%s' (%zu triangles) ", i + 1, in->scene.meshes.size(),
+                rep.name.c_str(), nt);
+  progress.set_context(context);
+  std::string message;
+  if (job.run(&message) != Status::kOk) {
+    *error = options.input + ": mesh '" + rep.name + "': " + message;
+    return false;
+  }
+  r->seconds_weld += rep.stats.seconds_weld;
+  r->seconds_quadrics += rep.stats.seconds_quadrics;
+  r->seconds_collapse += rep.stats.seconds_collapse;
+  r->seconds_progressive += rep.stats.seconds_progressive;
+  if (progressive) {
+    progress.message(std::string(context) + "measuring level errors");
+    if (!measure_levels(options, src, rep.skinned ? &skin_poses : nullptr, i, &rep, r, error)) return false;
+  }
+  if (!rep.stats.reached_target) {
+    char line[256];
+    std::snprintf(line, sizeof(line), "mesh '%s': stopped at %zu triangles, target %zu (%s)", rep.name.c_str(),
+                  rep.stats.output_triangle_count, rep.target,
+                  std::isfinite(options.max_error) && rep.stats.collapse_count > 0 ? "the error limit or no valid collapse left"
+                                                                                   : "no valid collapse left");
+    in->warnings.push_back(line);
+  }
+  r->reports.push_back(rep);
+  return true;
+}
+
+// Stages the glTF (the simplified meshes or the LOD chain) and the stream; nothing is in place
+// until the caller commits.
+bool stage_outputs(const BakeOptions& options, BakeInput* in, BakeResults* r, StagedFiles* files, std::string* error) {
+  tinygltf::Model out;
+  if (options.lods.empty()) {
+    if (!export_scene(in->model, in->scene, r->simplified, &out, error, &in->warnings)) {
+      *error = options.input + ": " + *error;
+      return false;
+    }
+  } else if (!export_lod_chain(in->model, in->scene, r->lod_meshes, r->coverages, r->lod_errors, &out, error,
+                               &in->warnings)) {
+    *error = options.input + ": " + *error;
+    return false;
+  }
+  std::string bytes;
+  if (!serialize_gltf(out, options.output, &bytes, error) || !files->stage(options.output, bytes, error)) return false;
+  std::string().swap(bytes);  // staged: its memory goes back before the stream is encoded
+  out = tinygltf::Model();
   if (!options.stream.empty()) {
     const auto t_encode = Clock::now();
     std::vector<uint8_t> stream;
-    if (!encode_stream(model, scene, chains, tables, options.stream_chunk_bytes, &stream, &error))
-      return fail(options.input + ": " + error);
-    seconds_encode = seconds(t_encode, Clock::now());
-    stream_bytes = stream.size();
-    if (!files.stage(options.stream, stream.data(), stream.size(), &error)) return fail(error);
-  }
-  const auto t_written = Clock::now();
-
-  size_t out_triangles = 0, in_vertices = 0, out_vertices = 0;
-  for (const MeshReport& r : reports) {
-    out_triangles += r.stats.output_triangle_count;
-    in_vertices += r.stats.input_vertex_count;
-    out_vertices += r.stats.output_vertex_count;
-  }
-
-  std::string report_text;
-  if (!options.report.empty()) {
-    nlohmann::json j;
-    j["input"] = options.input;
-    j["output"] = options.output;
-    j["method"] = to_string(options.method);
-    j["placement"] = to_string(options.placement);
-    j["regularize"] = options.regularize;
-    j["fold_weight"] = options.fold_weight;
-    j["poses"] = {{"count", any_skinned ? poses.poses.pose_count : 0},
-                  {"source", poses.source},
-                  {"description", poses.description},
-                  {"sampler", to_string(options.poses.sampler)},
-                  {"seed", options.poses.seed},
-                  {"clips", poses.clip_names},
-                  {"clip_motion_degrees", poses.clip_motion_degrees},
-                  {"humanoid_rig", poses.humanoid}};
-    j["triangles"] = {{"before", total_triangles}, {"after", out_triangles}};
-    j["memory"] = {{"estimated_peak_bytes", estimated_bytes}, {"limit_bytes", memory_limit}};
-    j["vertices"] = {{"before", in_vertices}, {"after", out_vertices}};
-    j["seconds"] = {{"load", seconds(t_start, t_loaded)},
-                    {"pose_sampling", seconds(t_loaded, t_posed)},
-                    {"weld", seconds_weld},
-                    {"quadrics", seconds_quadrics},
-                    {"collapse", seconds_collapse},
-                    {"progressive", seconds_progressive},
-                    {"level_errors", seconds_levels},
-                    {"stream_encode", seconds_encode},
-                    {"write", seconds(t_simplified, t_written) - seconds_encode},
-                    {"total", seconds(t_start, t_written)}};
-    nlohmann::json meshes = nlohmann::json::array();
-    for (size_t i = 0; i < reports.size(); ++i) {
-      const MeshReport& r = reports[i];
-      meshes.push_back({{"name", r.name},
-                        {"skinned", r.skinned},
-                        {"method", to_string(r.skinned ? options.method : Method::kStatic)},
-                        {"triangles", {{"before", r.stats.input_triangle_count}, {"after", r.stats.output_triangle_count}}},
-                        {"vertices", {{"before", r.stats.input_vertex_count}, {"after", r.stats.output_vertex_count}}},
-                        {"target_triangles", r.target},
-                        {"reached_target", r.stats.reached_target},
-                        {"collapses", r.stats.collapse_count},
-                        {"points", r.stats.point_count},
-                        {"locked_points", r.stats.locked_point_count},
-                        {"max_error", r.stats.max_error},
-                        {"seconds", {{"quadrics", r.stats.seconds_quadrics}, {"collapse", r.stats.seconds_collapse}}}});
-      if (!tables[i].empty()) {
-        nlohmann::json levels = nlohmann::json::array();
-        for (const LevelError& e : tables[i]) levels.push_back({{"splits", e.splits}, {"triangles", e.triangles}, {"error", e.error}});
-        meshes.back()["levels"] = levels;
-        meshes.back()["bounding_radius"] = r.radius;
-      }
-      if (!r.lods.empty()) {
-        // min_screen_coverage: the MSFT_screencoverage value of each level (the viewport-height
-        // share from which it is drawn; the next level takes over below it).
-        nlohmann::json lods = nlohmann::json::array();
-        const std::vector<double>& cover = coverages[i];
-        lods.push_back({{"level", 0},
-                        {"triangles", r.stats.input_triangle_count},
-                        {"error", 0.0},
-                        {"min_screen_coverage", cover[0]}});
-        for (size_t k = 0; k < r.lods.size(); ++k)
-          lods.push_back({{"level", k + 1},
-                          {"ratio", r.lods[k].ratio},
-                          {"triangles", r.lods[k].triangles},
-                          {"error", r.lods[k].error},
-                          {"min_screen_coverage", cover[k + 1]}});
-        meshes.back()["lods"] = lods;
-      }
+    if (!encode_stream(in->model, in->scene, r->chains, r->tables, options.stream_chunk_bytes, &stream, error)) {
+      *error = options.input + ": " + *error;
+      return false;
     }
-    j["meshes"] = meshes;
-    j["warnings"] = warnings;
-    if (!options.stream.empty()) j["stream"] = {{"path", options.stream}, {"bytes", stream_bytes}};
-    if (!options.lods.empty())
-      j["lod_selection"] = {{"pixels", options.lod_pixels}, {"viewport_height", options.lod_viewport}};
-    report_text = j.dump(2) + "\n";
-    if (options.report != "-" && !files.stage(options.report, report_text, &error)) return fail(error);
+    r->seconds_encode = seconds(t_encode, Clock::now());
+    r->stream_bytes = stream.size();
+    if (!files->stage(options.stream, stream.data(), stream.size(), error)) return false;
   }
-  if (!files.commit(&error)) return fail(error);
-  if (options.report == "-") std::fwrite(report_text.data(), 1, report_text.size(), stdout);  // --json
+  return true;
+}
 
-  for (const std::string& w : warnings) progress.message("warning: " + w);
+// The --report JSON: settings, counts, timings per phase, each mesh's levels and LODs, warnings.
+std::string report_json(const BakeOptions& options, const BakeInput& in, const BakeResults& results, const BakeTimes& t) {
+  const ImportedScene& scene = in.scene;
+  const PoseSetup& poses = in.poses;
+  const bool any_skinned = in.any_skinned;
+  const std::vector<MeshReport>& reports = results.reports;
+  const std::vector<std::vector<LevelError>>& tables = results.tables;
+  const std::vector<std::vector<double>>& coverages = results.coverages;
+  const std::vector<std::string>& warnings = in.warnings;
+  const uint64_t estimated_bytes = in.estimated_bytes, memory_limit = in.memory_limit;
+  const size_t stream_bytes = results.stream_bytes;
+  const double seconds_weld = results.seconds_weld, seconds_quadrics = results.seconds_quadrics,
+               seconds_collapse = results.seconds_collapse, seconds_progressive = results.seconds_progressive,
+               seconds_levels = results.seconds_levels, seconds_encode = results.seconds_encode;
+  const auto t_start = t.start, t_loaded = t.loaded, t_posed = t.posed, t_simplified = t.simplified,
+             t_written = t.written;
+  const size_t total_triangles = scene.triangle_count();
+  size_t out_triangles = 0, in_vertices = 0, out_vertices = 0;
+  for (const MeshReport& m : reports) {
+    out_triangles += m.stats.output_triangle_count;
+    in_vertices += m.stats.input_vertex_count;
+    out_vertices += m.stats.output_vertex_count;
+  }
+  nlohmann::json j;
+  j["input"] = options.input;
+  j["output"] = options.output;
+  j["method"] = to_string(options.method);
+  j["placement"] = to_string(options.placement);
+  j["regularize"] = options.regularize;
+  j["fold_weight"] = options.fold_weight;
+  j["poses"] = {{"count", any_skinned ? poses.poses.pose_count : 0},
+                {"source", poses.source},
+                {"description", poses.description},
+                {"sampler", to_string(options.poses.sampler)},
+                {"seed", options.poses.seed},
+                {"clips", poses.clip_names},
+                {"clip_motion_degrees", poses.clip_motion_degrees},
+                {"humanoid_rig", poses.humanoid}};
+  j["triangles"] = {{"before", total_triangles}, {"after", out_triangles}};
+  j["memory"] = {{"estimated_peak_bytes", estimated_bytes}, {"limit_bytes", memory_limit}};
+  j["vertices"] = {{"before", in_vertices}, {"after", out_vertices}};
+  j["seconds"] = {{"load", seconds(t_start, t_loaded)},
+                  {"pose_sampling", seconds(t_loaded, t_posed)},
+                  {"weld", seconds_weld},
+                  {"quadrics", seconds_quadrics},
+                  {"collapse", seconds_collapse},
+                  {"progressive", seconds_progressive},
+                  {"level_errors", seconds_levels},
+                  {"stream_encode", seconds_encode},
+                  {"write", seconds(t_simplified, t_written) - seconds_encode},
+                  {"total", seconds(t_start, t_written)}};
+  nlohmann::json meshes = nlohmann::json::array();
+  for (size_t i = 0; i < reports.size(); ++i) {
+    const MeshReport& r = reports[i];
+    meshes.push_back({{"name", r.name},
+                      {"skinned", r.skinned},
+                      {"method", to_string(r.skinned ? options.method : Method::kStatic)},
+                      {"triangles", {{"before", r.stats.input_triangle_count}, {"after", r.stats.output_triangle_count}}},
+                      {"vertices", {{"before", r.stats.input_vertex_count}, {"after", r.stats.output_vertex_count}}},
+                      {"target_triangles", r.target},
+                      {"reached_target", r.stats.reached_target},
+                      {"collapses", r.stats.collapse_count},
+                      {"points", r.stats.point_count},
+                      {"locked_points", r.stats.locked_point_count},
+                      {"max_error", r.stats.max_error},
+                      {"seconds", {{"quadrics", r.stats.seconds_quadrics}, {"collapse", r.stats.seconds_collapse}}}});
+    if (!tables[i].empty()) {
+      nlohmann::json levels = nlohmann::json::array();
+      for (const LevelError& e : tables[i]) levels.push_back({{"splits", e.splits}, {"triangles", e.triangles}, {"error", e.error}});
+      meshes.back()["levels"] = levels;
+      meshes.back()["bounding_radius"] = r.radius;
+    }
+    if (!r.lods.empty()) {
+      // min_screen_coverage: the MSFT_screencoverage value of each level (the viewport-height
+      // share from which it is drawn; the next level takes over below it).
+      nlohmann::json lods = nlohmann::json::array();
+      const std::vector<double>& cover = coverages[i];
+      lods.push_back({{"level", 0},
+                      {"triangles", r.stats.input_triangle_count},
+                      {"error", 0.0},
+                      {"min_screen_coverage", cover[0]}});
+      for (size_t k = 0; k < r.lods.size(); ++k)
+        lods.push_back({{"level", k + 1},
+                        {"ratio", r.lods[k].ratio},
+                        {"triangles", r.lods[k].triangles},
+                        {"error", r.lods[k].error},
+                        {"min_screen_coverage", cover[k + 1]}});
+      meshes.back()["lods"] = lods;
+    }
+  }
+  j["meshes"] = meshes;
+  j["warnings"] = warnings;
+  if (!options.stream.empty()) j["stream"] = {{"path", options.stream}, {"bytes", stream_bytes}};
+  if (!options.lods.empty())
+    j["lod_selection"] = {{"pixels", options.lod_pixels}, {"viewport_height", options.lod_viewport}};
+  return j.dump(2) + "\n";
+}
+
+// The lines on stderr after a bake: the totals, each LOD's error and coverage, the stream's size.
+void print_summary(const BakeOptions& options, const BakeInput& in, const BakeResults& results, const BakeTimes& t,
+                   Progress& progress) {
+  const std::vector<MeshReport>& reports = results.reports;
+  const std::vector<std::vector<double>>& coverages = results.coverages;
+  const size_t total_triangles = in.scene.triangle_count(), stream_bytes = results.stream_bytes;
+  const auto t_start = t.start, t_written = t.written;
+  size_t out_triangles = 0, in_vertices = 0, out_vertices = 0;
+  for (const MeshReport& m : reports) {
+    out_triangles += m.stats.output_triangle_count;
+    in_vertices += m.stats.input_vertex_count;
+    out_vertices += m.stats.output_vertex_count;
+  }
   char summary[256];
   if (options.lods.empty()) {
     std::snprintf(summary, sizeof(summary), "%s: %zu -> %zu triangles, %zu -> %zu vertices in %.2f s",
@@ -404,6 +458,66 @@ int run_bake(const BakeOptions& options, std::string* failure) {
                   reports.size());
     progress.message(summary);
   }
+}
+
+}  // namespace
+
+bool check_bake_outputs(const BakeOptions& options, std::string* error) {
+  std::vector<std::string> inputs = {options.input};
+  if (!options.pose_config.empty()) inputs.push_back(options.pose_config);
+  std::vector<OutputFile> outputs = {{options.output, "-o", {".glb", ".gltf"}}};
+  if (!options.stream.empty()) outputs.push_back({options.stream, "--stream", {".plod"}});
+  if (!options.report.empty() && options.report != "-") outputs.push_back({options.report, "--report", {}});
+  return check_outputs("bake", inputs, outputs, error);
+}
+
+int run_bake(const BakeOptions& options, std::string* failure) {
+  auto fail = [failure](const std::string& message) { return report_failure(message, failure); };
+  // The outputs' names and folders, before anything is loaded.
+  if (std::string problem; !check_bake_outputs(options, &problem)) return fail(problem);
+  std::unique_ptr<tbb::global_control> threads;
+  if (options.threads > 0)
+    threads = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism, size_t(options.threads));
+  Progress progress(options.quiet);
+  BakeTimes t;
+  t.start = Clock::now();
+  std::string error;
+
+  BakeInput in;
+  if (!load_input(options, &in, &error)) return fail(error);
+  t.loaded = Clock::now();
+  if (!choose_poses(options, progress, &in, &error)) return fail(error);
+  t.posed = Clock::now();
+  if (!check_memory(options, &in, &error)) return fail(error);
+
+  const size_t mesh_count = in.scene.meshes.size();
+  const bool progressive = !options.stream.empty() || !options.lods.empty();
+  BakeResults r;
+  r.simplified.resize(mesh_count);
+  r.chains.resize(progressive ? mesh_count : 0);
+  r.lod_meshes.resize(mesh_count);
+  r.tables.resize(mesh_count);
+  r.coverages.resize(mesh_count);
+  r.lod_errors.resize(mesh_count);
+  for (size_t i = 0; i < mesh_count; ++i)
+    if (!bake_mesh(options, i, progress, &in, &r, &error)) return fail(error);
+  progress.set_context("");
+  t.simplified = Clock::now();
+
+  // Write: every output staged, then all renamed into place.
+  StagedFiles files;
+  if (!stage_outputs(options, &in, &r, &files, &error)) return fail(error);
+  t.written = Clock::now();
+  std::string report_text;
+  if (!options.report.empty()) {
+    report_text = report_json(options, in, r, t);
+    if (options.report != "-" && !files.stage(options.report, report_text, &error)) return fail(error);
+  }
+  if (!files.commit(&error)) return fail(error);
+  if (options.report == "-") std::fwrite(report_text.data(), 1, report_text.size(), stdout);  // --json
+
+  for (const std::string& w : in.warnings) progress.message("warning: " + w);
+  print_summary(options, in, r, t, progress);
   return 0;
 }
 
