@@ -16,8 +16,13 @@ target_include_directories(poselod_gltf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(poselod_gltf PUBLIC poselod_offline poselod_files TinyGLTF::TinyGLTF PRIVATE nlohmann_json::nlohmann_json poselod_warnings)
 
 add_library(poselod_procedural STATIC
+  procedural/figure_clips.cpp
+  procedural/figure_shape.cpp
+  procedural/implicit_surface.cpp
   procedural/procedural_gltf.cpp
-  procedural/procedural_rig.cpp)
+  procedural/procedural_rig.cpp
+  procedural/rig_building.cpp
+  procedural/surface_mesher.cpp)
 target_include_directories(poselod_procedural PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(poselod_procedural PUBLIC poselod_offline poselod_gltf PRIVATE poselod_warnings)
 
