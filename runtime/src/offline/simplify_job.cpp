@@ -36,6 +36,122 @@ SkinningPoses normalized_poses(const SkinningPoses& poses, const double c[3], do
   return out;
 }
 
+// The normalized frame of the collapse engine: the bounding box centre and half its largest
+// extent, so that the points lie in [-1, 1] (float quadrics keep their precision there).
+void normalized_frame(const WeldedMesh& welded, internal::EngineSetup* setup) {
+  const size_t np = welded.point_count;
+  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  for (size_t p = 0; p < np; ++p) {
+    const double v[3] = {welded.x[p], welded.y[p], welded.z[p]};
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], v[k]);
+      hi[k] = std::max(hi[k], v[k]);
+    }
+  }
+  double extent = 0;
+  for (int k = 0; k < 3; ++k) {
+    setup->center[k] = np ? 0.5 * (lo[k] + hi[k]) : 0.0;
+    extent = std::max(extent, np ? hi[k] - lo[k] : 0.0);
+  }
+  setup->scale = extent > 0 ? 0.5 * extent : 1.0;
+}
+
+// The welded points in the normalized frame (padded streams, as the quadric job reads them).
+struct NormalizedPoints {
+  std::vector<float> x, y, z;
+};
+
+NormalizedPoints normalized_points(const WeldedMesh& welded, const internal::EngineSetup& setup) {
+  const size_t padded = padded_count(welded.point_count);
+  NormalizedPoints n;
+  n.x.resize(padded);
+  n.y.resize(padded);
+  n.z.resize(padded);
+  for (size_t p = 0; p < padded; ++p) {
+    n.x[p] = float((double(welded.x[p]) - setup.center[0]) / setup.scale);
+    n.y[p] = float((double(welded.y[p]) - setup.center[1]) / setup.scale);
+    n.z[p] = float((double(welded.z[p]) - setup.center[2]) / setup.scale);
+  }
+  return n;
+}
+
+// Each point's quadrics (one, or one per pose for dsd), point-major for the collapse loop:
+// setup->quadrics[point][slice][kQuadricCoeffCount].
+bool accumulate_quadrics(const WeldedMesh& welded, const NormalizedPoints& n, const SkinningPoses& quadric_poses,
+                         const SimplifyOptions& options, Method method, internal::EngineSetup* setup) {
+  const size_t np = welded.point_count;
+  std::vector<QuadricStreams> quadrics;
+  if (np > 0) {
+    QuadricAccumulateJob job = QuadricAccumulateJob::from_welded(welded);
+    job.x = n.x;
+    job.y = n.y;
+    job.z = n.z;
+    job.fold_weight = options.fold_weight;
+    job.border_weight = options.border_weight;
+    job.poses = &quadric_poses;
+    job.separate_poses = method == Method::kDsd;
+    job.out = &quadrics;
+    if (job.run() != Status::kOk) return false;
+  }
+  const size_t slices = quadrics.size();
+  setup->quadric_slices = std::max<size_t>(slices, 1);
+  setup->quadrics.assign(np * setup->quadric_slices * kQuadricCoeffCount, 0.0f);
+  for (size_t s = 0; s < slices; ++s)
+    for (unsigned c = 0; c < kQuadricCoeffCount; ++c) {
+      const float* src = quadrics[s].coeff[c].data();
+      for (size_t p = 0; p < np; ++p) setup->quadrics[(p * setup->quadric_slices + s) * kQuadricCoeffCount + c] = src[p];
+    }
+  return true;
+}
+
+// --regularize: a point quadric at each point's own position, in the reference pose for one
+// pose-independent quadric, in each pose for the per-pose (dsd) quadrics.
+void add_point_quadrics(const WeldedMesh& welded, const NormalizedPoints& n, const SkinningPoses& quadric_poses,
+                        double weight, internal::EngineSetup* setup) {
+  const size_t slices_n = setup->quadric_slices;
+  for (size_t p = 0; p < welded.point_count; ++p) {
+    for (size_t slice = 0; slice < slices_n; ++slice) {
+      double pos[3] = {n.x[p], n.y[p], n.z[p]};
+      if (slices_n > 1) {
+        uint16_t joints[kMaxInfluences];
+        float weights[kMaxInfluences];
+        uint32_t count = 0;
+        for (uint32_t k = 0; k < welded.influence_count; ++k)
+          if (welded.weights[k][p] != 0) joints[count] = welded.joints[k][p], weights[count++] = welded.weights[k][p];
+        double m[12];
+        quadric_poses.blend(slice, joints, weights, count, m);
+        for (int r = 0; r < 3; ++r) pos[r] = m[r * 4] * n.x[p] + m[r * 4 + 1] * n.y[p] + m[r * 4 + 2] * n.z[p] + m[r * 4 + 3];
+      }
+      float* q = &setup->quadrics[(p * slices_n + slice) * kQuadricCoeffCount];
+      const Quadric r = Quadric::from_point(pos[0], pos[1], pos[2], weight * q[kW]);
+      const double add[kQuadricCoeffCount] = {r.a00, r.a11, r.a22, r.a01, r.a02, r.a12, r.b0, r.b1, r.b2, r.c, r.w};
+      for (unsigned c = 0; c < kQuadricCoeffCount; ++c) q[c] = float(q[c] + add[c]);
+    }
+  }
+}
+
+// The flip-check poses: `count` of the sampled poses, evenly spaced through the set.
+SkinningPoses flip_check_poses(const SkinningPoses& sampled, size_t count) {
+  const size_t n = std::min<size_t>(count, sampled.pose_count);
+  std::vector<size_t> pick;
+  for (size_t i = 0; i < n; ++i) pick.push_back(i * sampled.pose_count / n);
+  return sampled.select(pick);
+}
+
+// Of a log that collapsed down to the base mesh, the collapses a plain run would have made:
+// those before the first that reaches the target's triangle count or would exceed max_error.
+// Their largest error goes to `max_error`.
+size_t plain_run_collapses(const CollapseLog& log, size_t triangles, const SimplifyOptions& options, double* max_error) {
+  size_t c = 0;
+  *max_error = 0;
+  while (c < log.collapse_count() && triangles > options.target_triangle_count && !(log.error[c] > options.max_error)) {
+    triangles -= log.killed_offsets[c + 1] - log.killed_offsets[c];
+    *max_error = std::max(*max_error, double(log.error[c]));
+    ++c;
+  }
+  return c;
+}
+
 }  // namespace
 
 const char* to_string(Method method) {
@@ -75,6 +191,8 @@ Status SimplifyJob::validate(std::string* out_message) const {
   return Status::kOk;
 }
 
+// Weld, normalize, sample the quadrics over the poses, collapse, and (with out_progressive) keep
+// the whole collapse sequence as a progressive mesh and take the plain run's level from it.
 Status SimplifyJob::run(std::string* out_message) const {
   if (Status s = validate(out_message); s != Status::kOk) return s;
   const auto t0 = std::chrono::steady_clock::now();
@@ -84,27 +202,12 @@ Status SimplifyJob::run(std::string* out_message) const {
   WeldedMesh welded = weld_mesh(*mesh);
   const double seconds_weld = seconds_since(t0);
   const auto t_quadrics = std::chrono::steady_clock::now();
-  const size_t np = welded.point_count, padded = padded_count(np), welded_triangles = welded.triangle_count();
-
-  // Normalization: bounding box centre, half the largest extent.
-  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-  for (size_t p = 0; p < np; ++p) {
-    const double v[3] = {welded.x[p], welded.y[p], welded.z[p]};
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = std::min(lo[k], v[k]);
-      hi[k] = std::max(hi[k], v[k]);
-    }
-  }
+  const size_t np = welded.point_count, welded_triangles = welded.triangle_count();
   internal::EngineSetup setup;
   setup.mesh = mesh;
   setup.welded = &welded;
   setup.options = options;
-  double extent = 0;
-  for (int k = 0; k < 3; ++k) {
-    setup.center[k] = np ? 0.5 * (lo[k] + hi[k]) : 0.0;
-    extent = std::max(extent, np ? hi[k] - lo[k] : 0.0);
-  }
-  setup.scale = extent > 0 ? 0.5 * extent : 1.0;
+  normalized_frame(welded, &setup);
 
   // Poses in normalized space.
   const size_t joint_count = std::max<size_t>(mesh->joint_count, 1);
@@ -114,77 +217,19 @@ Status SimplifyJob::run(std::string* out_message) const {
   if (have_poses) sampled = normalized_poses(*poses, setup.center, setup.scale);
   if (method != Method::kStatic) quadric_poses = sampled;
 
-  std::vector<float> xn(padded), yn(padded), zn(padded);
-  for (size_t p = 0; p < padded; ++p) {
-    xn[p] = float((double(welded.x[p]) - setup.center[0]) / setup.scale);
-    yn[p] = float((double(welded.y[p]) - setup.center[1]) / setup.scale);
-    zn[p] = float((double(welded.z[p]) - setup.center[2]) / setup.scale);
-  }
-
-  std::vector<QuadricStreams> quadrics;
   if (progress) progress(progress_user, "quadrics", 0.0);
-  if (np > 0) {
-    QuadricAccumulateJob job = QuadricAccumulateJob::from_welded(welded);
-    job.x = xn;  // normalized coordinates for float precision
-    job.y = yn;
-    job.z = zn;
-    job.fold_weight = options.fold_weight;
-    job.border_weight = options.border_weight;
-    job.poses = &quadric_poses;
-    job.separate_poses = method == Method::kDsd;
-    job.out = &quadrics;
-    if (Status s = job.run(); s != Status::kOk) return internal::invalid(out_message, "quadric accumulation failed");
+  {
+    const NormalizedPoints points = normalized_points(welded, setup);  // float precision near 0
+    if (!accumulate_quadrics(welded, points, quadric_poses, options, method, &setup))
+      return internal::invalid(out_message, "quadric accumulation failed");
+    if (progress) progress(progress_user, "quadrics", 1.0);
+    if (options.regularize > 0) add_point_quadrics(welded, points, quadric_poses, double(options.regularize), &setup);
   }
-  if (progress) progress(progress_user, "quadrics", 1.0);
   const double seconds_quadrics = seconds_since(t_quadrics);
-
-  // Point-major layout for the collapse loop: [point][slice][11].
-  const size_t slices = quadrics.size();
-  setup.quadric_slices = std::max<size_t>(slices, 1);
-  setup.quadrics.assign(np * setup.quadric_slices * kQuadricCoeffCount, 0.0f);
-  for (size_t s = 0; s < slices; ++s)
-    for (unsigned c = 0; c < kQuadricCoeffCount; ++c) {
-      const float* src = quadrics[s].coeff[c].data();
-      for (size_t p = 0; p < np; ++p) setup.quadrics[(p * setup.quadric_slices + s) * kQuadricCoeffCount + c] = src[p];
-    }
-  quadrics.clear();
-  quadrics.shrink_to_fit();
-  if (options.regularize > 0) {
-    // A point quadric at each point's own position: in the reference pose for one pose-independent
-    // quadric, in each pose for the per-pose (DSD) quadrics.
-    const size_t slices_n = setup.quadric_slices;
-    for (size_t p = 0; p < np; ++p) {
-      for (size_t slice = 0; slice < slices_n; ++slice) {
-        double pos[3] = {xn[p], yn[p], zn[p]};
-        if (slices_n > 1) {
-          uint16_t joints[kMaxInfluences];
-          float weights[kMaxInfluences];
-          uint32_t n = 0;
-          for (uint32_t k = 0; k < welded.influence_count; ++k)
-            if (welded.weights[k][p] != 0) joints[n] = welded.joints[k][p], weights[n++] = welded.weights[k][p];
-          double m[12];
-          quadric_poses.blend(slice, joints, weights, n, m);
-          for (int r = 0; r < 3; ++r) pos[r] = m[r * 4] * xn[p] + m[r * 4 + 1] * yn[p] + m[r * 4 + 2] * zn[p] + m[r * 4 + 3];
-        }
-        float* q = &setup.quadrics[(p * slices_n + slice) * kQuadricCoeffCount];
-        const Quadric r = Quadric::from_point(pos[0], pos[1], pos[2], double(options.regularize) * q[kW]);
-        const double add[kQuadricCoeffCount] = {r.a00, r.a11, r.a22, r.a01, r.a02, r.a12, r.b0, r.b1, r.b2, r.c, r.w};
-        for (unsigned c = 0; c < kQuadricCoeffCount; ++c) q[c] = float(q[c] + add[c]);
-      }
-    }
-  }
   if (method == Method::kDsd) setup.dsd_poses = &quadric_poses;
-  std::vector<float>().swap(xn);
-  std::vector<float>().swap(yn);
-  std::vector<float>().swap(zn);
-
-  // Flip-check poses: evenly spaced through the sampled set.
   SkinningPoses check;
   if (have_poses && options.pose_flip_check && options.flip_check_pose_count > 0) {
-    const size_t n = std::min<size_t>(options.flip_check_pose_count, sampled.pose_count);
-    std::vector<size_t> pick;
-    for (size_t i = 0; i < n; ++i) pick.push_back(i * sampled.pose_count / n);
-    check = sampled.select(pick);
+    check = flip_check_poses(sampled, options.flip_check_pose_count);
     setup.check_poses = &check;
   }
 
@@ -211,17 +256,8 @@ Status SimplifyJob::run(std::string* out_message) const {
     engine.reset();
     welded = WeldedMesh();  // the log has all the progressive mesh needs
     *out_progressive = build_progressive_mesh(log, mesh->attributes, mesh->joint_count);
-    // The level a plain run would have stopped at: before the first collapse that reaches the
-    // target's triangle count is passed, or that would exceed max_error.
-    size_t triangles = welded_triangles, c = 0;
-    max_error = 0;
-    while (c < log.collapse_count() && triangles > options.target_triangle_count && !(log.error[c] > options.max_error)) {
-      triangles -= log.killed_offsets[c + 1] - log.killed_offsets[c];
-      max_error = std::max(max_error, double(log.error[c]));
-      ++c;
-    }
-    collapse_count = c;
-    const uint32_t splits = uint32_t(log.collapse_count() - c);
+    collapse_count = plain_run_collapses(log, welded_triangles, options, &max_error);
+    const uint32_t splits = uint32_t(log.collapse_count() - collapse_count);
     log = CollapseLog();
     *out_mesh = level_mesh(*out_progressive, splits);
   } else {
