@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
-// ProgressiveMeshData: the owning form of a progressive mesh (playback/progressive_mesh_storage.h)
+// ProgressiveMeshData: the owning form of a progressive mesh (playback/impl/progressive_mesh_storage.h)
 // as the offline layer produces it, plus the vertex layout (which attribute each run of floats is) so
 // that levels can be turned back into SkinnedMesh for export.
 
