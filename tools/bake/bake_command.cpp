@@ -322,29 +322,26 @@ bool stage_outputs(const BakeOptions& options, BakeInput* in, BakeResults* r, St
   return true;
 }
 
+// Triangles and vertices over all meshes, before and after.
+struct BakeTotals {
+  size_t triangles_before = 0, triangles_after = 0, vertices_before = 0, vertices_after = 0;
+};
+
+BakeTotals totals(const BakeInput& in, const BakeResults& r) {
+  BakeTotals t;
+  t.triangles_before = in.scene.triangle_count();
+  for (const MeshReport& m : r.reports) {
+    t.triangles_after += m.stats.output_triangle_count;
+    t.vertices_before += m.stats.input_vertex_count;
+    t.vertices_after += m.stats.output_vertex_count;
+  }
+  return t;
+}
+
 // The --report JSON: settings, counts, timings per phase, each mesh's levels and LODs, warnings.
 std::string report_json(const BakeOptions& options, const BakeInput& in, const BakeResults& results, const BakeTimes& t) {
-  const ImportedScene& scene = in.scene;
-  const PoseSetup& poses = in.poses;
-  const bool any_skinned = in.any_skinned;
   const std::vector<MeshReport>& reports = results.reports;
-  const std::vector<std::vector<LevelError>>& tables = results.tables;
-  const std::vector<std::vector<double>>& coverages = results.coverages;
-  const std::vector<std::string>& warnings = in.warnings;
-  const uint64_t estimated_bytes = in.estimated_bytes, memory_limit = in.memory_limit;
-  const size_t stream_bytes = results.stream_bytes;
-  const double seconds_weld = results.seconds_weld, seconds_quadrics = results.seconds_quadrics,
-               seconds_collapse = results.seconds_collapse, seconds_progressive = results.seconds_progressive,
-               seconds_levels = results.seconds_levels, seconds_encode = results.seconds_encode;
-  const auto t_start = t.start, t_loaded = t.loaded, t_posed = t.posed, t_simplified = t.simplified,
-             t_written = t.written;
-  const size_t total_triangles = scene.triangle_count();
-  size_t out_triangles = 0, in_vertices = 0, out_vertices = 0;
-  for (const MeshReport& m : reports) {
-    out_triangles += m.stats.output_triangle_count;
-    in_vertices += m.stats.input_vertex_count;
-    out_vertices += m.stats.output_vertex_count;
-  }
+  const BakeTotals sum = totals(in, results);
   nlohmann::json j;
   j["input"] = options.input;
   j["output"] = options.output;
@@ -352,27 +349,27 @@ std::string report_json(const BakeOptions& options, const BakeInput& in, const B
   j["placement"] = to_string(options.placement);
   j["regularize"] = options.regularize;
   j["fold_weight"] = options.fold_weight;
-  j["poses"] = {{"count", any_skinned ? poses.poses.pose_count : 0},
-                {"source", poses.source},
-                {"description", poses.description},
+  j["poses"] = {{"count", in.any_skinned ? in.poses.poses.pose_count : 0},
+                {"source", in.poses.source},
+                {"description", in.poses.description},
                 {"sampler", to_string(options.poses.sampler)},
                 {"seed", options.poses.seed},
-                {"clips", poses.clip_names},
-                {"clip_motion_degrees", poses.clip_motion_degrees},
-                {"humanoid_rig", poses.humanoid}};
-  j["triangles"] = {{"before", total_triangles}, {"after", out_triangles}};
-  j["memory"] = {{"estimated_peak_bytes", estimated_bytes}, {"limit_bytes", memory_limit}};
-  j["vertices"] = {{"before", in_vertices}, {"after", out_vertices}};
-  j["seconds"] = {{"load", seconds(t_start, t_loaded)},
-                  {"pose_sampling", seconds(t_loaded, t_posed)},
-                  {"weld", seconds_weld},
-                  {"quadrics", seconds_quadrics},
-                  {"collapse", seconds_collapse},
-                  {"progressive", seconds_progressive},
-                  {"level_errors", seconds_levels},
-                  {"stream_encode", seconds_encode},
-                  {"write", seconds(t_simplified, t_written) - seconds_encode},
-                  {"total", seconds(t_start, t_written)}};
+                {"clips", in.poses.clip_names},
+                {"clip_motion_degrees", in.poses.clip_motion_degrees},
+                {"humanoid_rig", in.poses.humanoid}};
+  j["triangles"] = {{"before", sum.triangles_before}, {"after", sum.triangles_after}};
+  j["memory"] = {{"estimated_peak_bytes", in.estimated_bytes}, {"limit_bytes", in.memory_limit}};
+  j["vertices"] = {{"before", sum.vertices_before}, {"after", sum.vertices_after}};
+  j["seconds"] = {{"load", seconds(t.start, t.loaded)},
+                  {"pose_sampling", seconds(t.loaded, t.posed)},
+                  {"weld", results.seconds_weld},
+                  {"quadrics", results.seconds_quadrics},
+                  {"collapse", results.seconds_collapse},
+                  {"progressive", results.seconds_progressive},
+                  {"level_errors", results.seconds_levels},
+                  {"stream_encode", results.seconds_encode},
+                  {"write", seconds(t.simplified, t.written) - results.seconds_encode},
+                  {"total", seconds(t.start, t.written)}};
   nlohmann::json meshes = nlohmann::json::array();
   for (size_t i = 0; i < reports.size(); ++i) {
     const MeshReport& r = reports[i];
@@ -388,9 +385,9 @@ std::string report_json(const BakeOptions& options, const BakeInput& in, const B
                       {"locked_points", r.stats.locked_point_count},
                       {"max_error", r.stats.max_error},
                       {"seconds", {{"quadrics", r.stats.seconds_quadrics}, {"collapse", r.stats.seconds_collapse}}}});
-    if (!tables[i].empty()) {
+    if (!results.tables[i].empty()) {
       nlohmann::json levels = nlohmann::json::array();
-      for (const LevelError& e : tables[i]) levels.push_back({{"splits", e.splits}, {"triangles", e.triangles}, {"error", e.error}});
+      for (const LevelError& e : results.tables[i]) levels.push_back({{"splits", e.splits}, {"triangles", e.triangles}, {"error", e.error}});
       meshes.back()["levels"] = levels;
       meshes.back()["bounding_radius"] = r.radius;
     }
@@ -398,7 +395,7 @@ std::string report_json(const BakeOptions& options, const BakeInput& in, const B
       // min_screen_coverage: the MSFT_screencoverage value of each level (the viewport-height
       // share from which it is drawn; the next level takes over below it).
       nlohmann::json lods = nlohmann::json::array();
-      const std::vector<double>& cover = coverages[i];
+      const std::vector<double>& cover = results.coverages[i];
       lods.push_back({{"level", 0},
                       {"triangles", r.stats.input_triangle_count},
                       {"error", 0.0},
@@ -413,8 +410,8 @@ std::string report_json(const BakeOptions& options, const BakeInput& in, const B
     }
   }
   j["meshes"] = meshes;
-  j["warnings"] = warnings;
-  if (!options.stream.empty()) j["stream"] = {{"path", options.stream}, {"bytes", stream_bytes}};
+  j["warnings"] = in.warnings;
+  if (!options.stream.empty()) j["stream"] = {{"path", options.stream}, {"bytes", results.stream_bytes}};
   if (!options.lods.empty())
     j["lod_selection"] = {{"pixels", options.lod_pixels}, {"viewport_height", options.lod_viewport}};
   return j.dump(2) + "\n";
@@ -424,23 +421,15 @@ std::string report_json(const BakeOptions& options, const BakeInput& in, const B
 void print_summary(const BakeOptions& options, const BakeInput& in, const BakeResults& results, const BakeTimes& t,
                    Progress& progress) {
   const std::vector<MeshReport>& reports = results.reports;
-  const std::vector<std::vector<double>>& coverages = results.coverages;
-  const size_t total_triangles = in.scene.triangle_count(), stream_bytes = results.stream_bytes;
-  const auto t_start = t.start, t_written = t.written;
-  size_t out_triangles = 0, in_vertices = 0, out_vertices = 0;
-  for (const MeshReport& m : reports) {
-    out_triangles += m.stats.output_triangle_count;
-    in_vertices += m.stats.input_vertex_count;
-    out_vertices += m.stats.output_vertex_count;
-  }
+  const BakeTotals sum = totals(in, results);
   char summary[256];
   if (options.lods.empty()) {
     std::snprintf(summary, sizeof(summary), "%s: %zu -> %zu triangles, %zu -> %zu vertices in %.2f s",
-                  options.output.c_str(), total_triangles, out_triangles, in_vertices, out_vertices,
-                  seconds(t_start, t_written));
+                  options.output.c_str(), sum.triangles_before, sum.triangles_after, sum.vertices_before,
+                  sum.vertices_after, seconds(t.start, t.written));
   } else {
     std::snprintf(summary, sizeof(summary), "%s: LOD chain, %zu triangles at LOD0 and %zu levels per mesh, in %.2f s",
-                  options.output.c_str(), total_triangles, options.lods.size(), seconds(t_start, t_written));
+                  options.output.c_str(), sum.triangles_before, options.lods.size(), seconds(t.start, t.written));
   }
   progress.message(summary);
   for (size_t i = 0; i < reports.size(); ++i)
@@ -450,11 +439,11 @@ void print_summary(const BakeOptions& options, const BakeInput& in, const BakeRe
                     "  '%s' LOD%zu: %u triangles, pose-aware error %.4g, under %g px once the character is below %.3g "
                     "of the viewport height",
                     r.name.c_str(), k + 1, r.lods[k].triangles, double(r.lods[k].error), double(options.lod_pixels),
-                    coverages[i][k]);
+                    results.coverages[i][k]);
       progress.message(summary);
     }
   if (!options.stream.empty()) {
-    std::snprintf(summary, sizeof(summary), "%s: %zu bytes, %zu meshes", options.stream.c_str(), stream_bytes,
+    std::snprintf(summary, sizeof(summary), "%s: %zu bytes, %zu meshes", options.stream.c_str(), results.stream_bytes,
                   reports.size());
     progress.message(summary);
   }

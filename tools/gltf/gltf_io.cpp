@@ -1,13 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "gltf_io.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cerrno>
-#include <csignal>
 #include <climits>
 #include <cstdio>
 #include <cstdint>

@@ -42,16 +42,15 @@ PointTopology classify_point(uint32_t p, const uint32_t* triangles, uint32_t cou
   // A single fan: the triangles around p are connected through shared edges.
   bool single_fan = true;
   if (!non_manifold && count > 0) {
-    std::vector<uint32_t>& tris = scratch->triangles;
     std::vector<uint32_t>& stack = scratch->stack;
     std::vector<uint32_t>& seen = scratch->seen;
-    tris.assign(triangles, triangles + count);
-    stack.assign(1, tris[0]);
-    seen.assign(1, tris[0]);
+    stack.assign(1, triangles[0]);
+    seen.assign(1, triangles[0]);
     while (!stack.empty()) {
       const uint32_t t = stack.back();
       stack.pop_back();
-      for (uint32_t o : tris) {
+      for (uint32_t k = 0; k < count; ++k) {
+        const uint32_t o = triangles[k];
         if (std::find(seen.begin(), seen.end(), o) != seen.end()) continue;
         int shared = 0;
         for (int a = 0; a < 3; ++a)
@@ -63,7 +62,7 @@ PointTopology classify_point(uint32_t p, const uint32_t* triangles, uint32_t cou
         }
       }
     }
-    single_fan = seen.size() == tris.size();
+    single_fan = seen.size() == count;
   }
   PointTopology out;
   out.on_border = border_edges > 0;

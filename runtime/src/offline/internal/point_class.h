@@ -45,7 +45,7 @@ struct PointTopology {
 
 // Lists reused from point to point (one per thread).
 struct PointClassScratch {
-  std::vector<uint32_t> neighbours, uses, wedges, triangles, stack, seen;
+  std::vector<uint32_t> neighbours, uses, wedges, stack, seen;
 };
 
 // Point `p` with the `count` triangles `triangles` around it; `tri_points` and `tri_wedges` hold
