@@ -25,6 +25,13 @@ find_package(glm REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
+# GLM for small-vector and quaternion math (rigs, camera, pose frames); the hot per-vertex loops
+# are SoA kernels of our own. Value-initialized by default, so a GLM vector behaves as a struct
+# of zeros and a quaternion as the identity.
+add_library(poselod_glm INTERFACE)
+target_link_libraries(poselod_glm INTERFACE glm::glm)
+target_compile_definitions(poselod_glm INTERFACE GLM_FORCE_CTOR_INIT)
+
 # Warnings for project code only; third-party headers are included as system headers.
 add_library(poselod_warnings INTERFACE)
 target_compile_options(poselod_warnings INTERFACE -Wall -Wextra -Wshadow)

@@ -47,7 +47,8 @@ add_library(poselod_offline STATIC
   src/offline/skinning_poses.cpp
   src/offline/welded_mesh.cpp)
 target_include_directories(poselod_offline PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/offline)
-target_link_libraries(poselod_offline PUBLIC poselod_base poselod_playback PRIVATE $<BUILD_INTERFACE:poselod_warnings>)
+target_link_libraries(poselod_offline PUBLIC poselod_base poselod_playback
+  PRIVATE $<BUILD_INTERFACE:poselod_warnings> $<BUILD_INTERFACE:poselod_glm>)
 if(POSELOD_SERIAL)
   target_compile_definitions(poselod_offline PRIVATE POSELOD_SERIAL=1)
 else()

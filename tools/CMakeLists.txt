@@ -24,7 +24,7 @@ add_library(poselod_procedural STATIC
   procedural/rig_building.cpp
   procedural/surface_mesher.cpp)
 target_include_directories(poselod_procedural PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(poselod_procedural PUBLIC poselod_offline poselod_gltf PRIVATE poselod_warnings)
+target_link_libraries(poselod_procedural PUBLIC poselod_offline poselod_gltf poselod_glm PRIVATE poselod_warnings)
 
 # What every command shares: argument reading, output-file checks, progress lines.
 add_library(poselod_cli STATIC
@@ -45,7 +45,7 @@ target_link_libraries(poselod_poses PUBLIC poselod_gltf poselod_procedural PRIVA
 # Ray-cast preview pictures (Embree 3, stb_image_write) for visual checks and figures.
 add_library(poselod_preview STATIC preview/raycast_renderer.cpp)
 target_include_directories(poselod_preview PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(poselod_preview PRIVATE embree TBB::tbb poselod_warnings)
+target_link_libraries(poselod_preview PRIVATE embree TBB::tbb poselod_glm poselod_warnings)
 
 # Pose-aware Metro: posed scenes, test poses, retargeting, Embree closest-point distances.
 add_library(poselod_measure STATIC

@@ -25,22 +25,20 @@
 #include <stb/stb_image_write.h>
 #include <stb/stb_easy_font.h>
 
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
 namespace poselod {
 namespace {
 
 // ---------------------------------------------------------------------------------------------
-// Small vector helpers (double precision for the camera, the mesh stays float for Embree).
+// Camera math in doubles (GLM); the mesh stays float for Embree.
 
-struct V3 {
-  double x = 0, y = 0, z = 0;
-};
-V3 operator+(V3 a, V3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-V3 operator-(V3 a, V3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-V3 operator*(V3 a, double s) { return {a.x * s, a.y * s, a.z * s}; }
-double dot(V3 a, V3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-V3 cross(V3 a, V3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+using V3 = glm::dvec3;
+using glm::cross;
+using glm::dot;
 V3 normalized(V3 a) {
-  const double len = std::sqrt(dot(a, a));
+  const double len = glm::length(a);
   return len > 0 ? a * (1.0 / len) : a;
 }
 V3 vertex(const std::vector<float>& positions, uint32_t index) {

@@ -94,8 +94,7 @@ AnimationChannel rotation_channel(uint32_t node, const std::vector<float>& times
   for (size_t k = 0; k < keys.size(); ++k) {
     Quat q = keys[k];
     // Keep consecutive keys in the same hemisphere (slerp would flip them anyway).
-    if (k > 0 && q.x * previous.x + q.y * previous.y + q.z * previous.z + q.w * previous.w < 0)
-      q = {-q.x, -q.y, -q.z, -q.w};
+    if (k > 0 && glm::dot(q, previous) < 0) q = -q;
     previous = q;
     c.values.push_back(float(q.x));
     c.values.push_back(float(q.y));

@@ -68,6 +68,7 @@ bool CollapseEngine::link_condition(uint32_t u, uint32_t v, const EdgeScan& scan
 
 bool CollapseEngine::geometry_ok(const Candidate& c, const InfluenceSet& infl) {
   const double w[3] = {c.pos[0], c.pos[1], c.pos[2]};
+  const Vec3 moved = load3(w);
   float* wp = check_scratch_.data();  // the new point in each check pose
   const bool checks = check_count_ > 0;
   if (checks) {
@@ -83,35 +84,27 @@ bool CollapseEngine::geometry_ok(const Candidate& c, const InfluenceSet& infl) {
       const uint32_t t = adjacency_[k];
       const uint32_t* tp = &tri_points_[size_t(t) * 3];
       if (tp[0] == other || tp[1] == other || tp[2] == other) continue;  // vanishes
-      double before[3][3], after[3][3];
+      Vec3 before[3], after[3];
       for (int i = 0; i < 3; ++i) {
         const uint32_t q = tp[i];
-        before[i][0] = x_[q];
-        before[i][1] = y_[q];
-        before[i][2] = z_[q];
-        for (int j = 0; j < 3; ++j) after[i][j] = q == p ? w[j] : before[i][j];
+        before[i] = Vec3(x_[q], y_[q], z_[q]);
+        after[i] = q == p ? moved : before[i];
       }
-      double n0[3], n1[3];
-      cross(before[0], before[1], before[2], n0);
-      cross(after[0], after[1], after[2], n1);
-      const double l1 = dot3(n1, n1);
-      if (!(l1 > 1e-24)) return false;  // degenerate in the reference pose
-      if (dot3(n0, n1) <= 0.0) return false;  // turned by 90 degrees or more
+      const Vec3 n0 = triangle_normal(before[0], before[1], before[2]);
+      const Vec3 n1 = triangle_normal(after[0], after[1], after[2]);
+      if (!(glm::dot(n1, n1) > 1e-24)) return false;  // degenerate in the reference pose
+      if (glm::dot(n0, n1) <= 0.0) return false;       // turned by 90 degrees or more
       for (size_t k2 = 0; k2 < check_count_; ++k2) {
-        double pb[3][3], pa[3][3];
+        Vec3 pb[3], pa[3];
         for (int i = 0; i < 3; ++i) {
           const float* src = &check_pos_[(size_t(tp[i]) * check_count_ + k2) * 3];
-          for (int j = 0; j < 3; ++j) {
-            pb[i][j] = src[j];
-            pa[i][j] = tp[i] == p ? double(wp[k2 * 3 + j]) : pb[i][j];
-          }
+          pb[i] = Vec3(src[0], src[1], src[2]);
+          pa[i] = tp[i] == p ? Vec3(wp[k2 * 3 + 0], wp[k2 * 3 + 1], wp[k2 * 3 + 2]) : pb[i];
         }
-        double m0[3], m1[3];
-        cross(pb[0], pb[1], pb[2], m0);
-        cross(pa[0], pa[1], pa[2], m1);
-        const double l0 = dot3(m0, m0);
-        if (!(l0 > 1e-24)) continue;  // already degenerate in this pose
-        if (dot3(m0, m1) < 0.0) return false;  // flips in a sampled pose
+        const Vec3 m0 = triangle_normal(pb[0], pb[1], pb[2]);
+        const Vec3 m1 = triangle_normal(pa[0], pa[1], pa[2]);
+        if (!(glm::dot(m0, m0) > 1e-24)) continue;  // already degenerate in this pose
+        if (glm::dot(m0, m1) < 0.0) return false;  // flips in a sampled pose
       }
     }
   }

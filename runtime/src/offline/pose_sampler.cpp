@@ -11,19 +11,18 @@
 #include <cstdio>
 #include <numeric>
 
+#include <glm/gtc/type_ptr.hpp>
+
 #include "internal/random.h"
+#include "internal/vec3.h"
 
 namespace poselod {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-void cross3(const double a[3], const double b[3], double out[3]) {
-  out[0] = a[1] * b[2] - a[2] * b[1];
-  out[1] = a[2] * b[0] - a[0] * b[2];
-  out[2] = a[0] * b[1] - a[1] * b[0];
-}
+using internal::load3;
+using internal::Vec3;
 
 // Inverse of the standard normal CDF (Acklam's rational approximation, |error| < 1.2e-9).
 double normal_quantile(double p) {
@@ -76,30 +75,29 @@ double draw(const ParamDistribution& p, double u, bool equal_area) {
 }
 
 // Rotation taking unit `from` to unit `to` by the shortest arc.
-Affine3 shortest_arc(const double from[3], const double to[3]) {
-  double axis[3];
-  cross3(from, to, axis);
-  const double s = std::sqrt(dot3(axis, axis)), c = dot3(from, to);
+Affine3 shortest_arc(const Vec3& from, const Vec3& to) {
+  Vec3 axis = glm::cross(from, to);
+  const double s = glm::length(axis), c = glm::dot(from, to);
   if (s < 1e-12) return Affine3::identity();
-  for (double& a : axis) a /= s;
-  return affine_rotation(axis, std::atan2(s, c));
+  axis /= s;
+  return affine_rotation(glm::value_ptr(axis), std::atan2(s, c));
 }
 
 // Rotation of one joint from its parameters, in its parent's frame: swing(flex, side) * twist.
 Affine3 joint_rotation(const JointAxes& ax, double flex, double side, double twist, double cone_u0, double cone_u1,
                        double cone_angle) {
-  double target[3];
+  const Vec3 bone = load3(ax.bone), flex_axis = load3(ax.flex), side_axis = load3(ax.side);
+  Vec3 target;
   if (cone_angle > 0) {
     const double cos_t = 1.0 - cone_u0 * (1.0 - std::cos(cone_angle));
     const double sin_t = std::sqrt(std::max(0.0, 1.0 - cos_t * cos_t));
     const double phi = 2.0 * kPi * cone_u1;
-    for (int i = 0; i < 3; ++i)
-      target[i] = cos_t * ax.bone[i] + sin_t * (std::cos(phi) * ax.flex[i] + std::sin(phi) * ax.side[i]);
+    target = cos_t * bone + sin_t * (std::cos(phi) * flex_axis + std::sin(phi) * side_axis);
   } else {
     const double cs = std::cos(side), ss = std::sin(side), cf = std::cos(flex), sf = std::sin(flex);
-    for (int i = 0; i < 3; ++i) target[i] = cs * (cf * ax.bone[i] + sf * ax.flex[i]) + ss * ax.side[i];
+    target = cs * (cf * bone + sf * flex_axis) + ss * side_axis;
   }
-  return shortest_arc(ax.bone, target) * affine_rotation(ax.bone, twist);
+  return shortest_arc(bone, target) * affine_rotation(ax.bone, twist);
 }
 
 // Unit quaternion of the rotation part of an affine map (scale removed by normalizing columns).
@@ -110,6 +108,12 @@ void rotation_of(const Affine3& a, double out[3][3]) {
     n = std::sqrt(n);
     for (int r = 0; r < 3; ++r) out[r][c] = n > 0 ? a.m[r][c] / n : (r == c ? 1.0 : 0.0);
   }
+}
+
+// r * v for a row-major 3x3 rotation.
+Vec3 rotated(const double r[3][3], const Vec3& v) {
+  return Vec3(r[0][0] * v.x + r[0][1] * v.y + r[0][2] * v.z, r[1][0] * v.x + r[1][1] * v.y + r[1][2] * v.z,
+              r[2][0] * v.x + r[2][1] * v.y + r[2][2] * v.z);
 }
 
 double rotation_angle(const double r[3][3]) {
@@ -363,18 +367,18 @@ PoseModel fit_pose_model(const Skeleton& skeleton, const std::vector<const Anima
         delta_rotation(trs[n].matrix(), skeleton.bind_local(n), d);
         const JointAxes& ax = axes[n];
         // Swing-twist decomposition about the bone axis.
-        double s[3];
-        for (int i = 0; i < 3; ++i) s[i] = d[i][0] * ax.bone[0] + d[i][1] * ax.bone[1] + d[i][2] * ax.bone[2];
-        const double flex = std::atan2(dot3(s, ax.flex), dot3(s, ax.bone));
-        const double side = std::asin(std::min(1.0, std::max(-1.0, dot3(s, ax.side))));
-        const Affine3 swing = shortest_arc(ax.bone, s);
+        const Vec3 bone = load3(ax.bone), flex_axis = load3(ax.flex);
+        const Vec3 s = rotated(d, bone);
+        const double flex = std::atan2(glm::dot(s, flex_axis), glm::dot(s, bone));
+        const double side = std::asin(std::min(1.0, std::max(-1.0, glm::dot(s, load3(ax.side)))));
+        const Affine3 swing = shortest_arc(bone, s);
         // twist = swing^-1 * d, measured as the rotation of `flex` about the bone.
-        double fd[3], ft[3];
-        for (int i = 0; i < 3; ++i) fd[i] = d[i][0] * ax.flex[0] + d[i][1] * ax.flex[1] + d[i][2] * ax.flex[2];
-        for (int i = 0; i < 3; ++i) ft[i] = swing.m[0][i] * fd[0] + swing.m[1][i] * fd[1] + swing.m[2][i] * fd[2];
-        double bxf[3];
-        cross3(ax.bone, ax.flex, bxf);  // the direction a positive twist turns `flex` to
-        const double twist = std::atan2(dot3(ft, bxf), dot3(ft, ax.flex));
+        const Vec3 fd = rotated(d, flex_axis);
+        const Vec3 ft(swing.m[0][0] * fd.x + swing.m[1][0] * fd.y + swing.m[2][0] * fd.z,
+                      swing.m[0][1] * fd.x + swing.m[1][1] * fd.y + swing.m[2][1] * fd.z,
+                      swing.m[0][2] * fd.x + swing.m[1][2] * fd.y + swing.m[2][2] * fd.z);
+        const Vec3 bxf = glm::cross(bone, flex_axis);  // the direction a positive twist turns `flex` to
+        const double twist = std::atan2(glm::dot(ft, bxf), glm::dot(ft, flex_axis));
         const double v[3] = {flex, side, twist};
         for (int k = 0; k < 3; ++k) {
           lo[n * 3 + k] = std::min(lo[n * 3 + k], v[k]);

@@ -9,6 +9,8 @@
 #include <cctype>
 #include <cmath>
 
+#include "internal/vec3.h"
+
 namespace poselod {
 namespace {
 
@@ -153,8 +155,6 @@ Part classify(const std::string& raw, bool* rigify) {
   return Part::kUnknown;
 }
 
-double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-
 }  // namespace
 
 std::string canonical_joint_name(const std::string& name) {
@@ -197,21 +197,21 @@ PoseModel humanoid_pose_model(const Skeleton& skeleton, bool* out_recognized) {
   if (out_recognized) *out_recognized = recognized;
 
   // Body frame: +Y up (glTF); forward from the feet towards the toes when both are known.
-  double fwd[3] = {0, 0, 0};
+  internal::Vec3 fwd(0, 0, 0);
   int32_t root = -1;
   for (size_t i = 0; i < n; ++i) {
     if (parts[i] == Part::kRoot && root < 0) root = int32_t(i);
     if (parts[i] != Part::kToe) continue;
     const int32_t parent = skeleton.nodes[i].parent;
     if (parent < 0 || parts[size_t(parent)] != Part::kFoot) continue;
-    for (int k = 0; k < 3; ++k) fwd[k] += skeleton.bind_global(i).m[k][3] - skeleton.bind_global(size_t(parent)).m[k][3];
+    fwd += internal::translation_of(skeleton.bind_global(i)) - internal::translation_of(skeleton.bind_global(size_t(parent)));
   }
-  fwd[1] = 0;
-  const double len = std::sqrt(dot3(fwd, fwd));
+  fwd.y = 0;
+  const double len = glm::length(fwd);
   if (len > 1e-9) {
-    model.body.forward[0] = fwd[0] / len;
+    model.body.forward[0] = fwd.x / len;
     model.body.forward[1] = 0;
-    model.body.forward[2] = fwd[2] / len;
+    model.body.forward[2] = fwd.z / len;
   }
   if (root < 0 && !skeleton.skins.empty() && !skeleton.skins[0].joints.empty()) root = int32_t(skeleton.skins[0].joints[0]);
   model.body.root = root;

@@ -2,7 +2,9 @@
 #pragma once
 
 // Scalar reference kernels of the quadric phase. Hot loops hoist raw pointers, keep branches and
-// calls out of the body, and walk SoA streams so the compiler can vectorize them.
+// calls out of the body, and walk SoA streams so the compiler can vectorize them. Hand-written
+// rather than GLM: GLM's vec3/mat4 are one point at a time (AoS), these run one lane per vertex
+// (bench/vectorization-report lists the loops GCC vectorizes).
 
 #include <cmath>
 #include <cstddef>
