@@ -24,6 +24,12 @@ find_package(TBB REQUIRED)
 find_package(glm REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json REQUIRED)
+# The command-line parser of `poselod` (header-only; Debian: libcli11-dev, in scripts/install-deps).
+find_package(CLI11 2.1 CONFIG QUIET)
+if(NOT CLI11_FOUND)
+  message(FATAL_ERROR "CLI11 (2.1 or newer) was not found: install it (Debian: apt-get install libcli11-dev, or "
+                      "scripts/install-deps), or point CLI11_DIR at its CMake package folder")
+endif()
 
 # GLM for small-vector and quaternion math (rigs, camera, pose frames); the hot per-vertex loops
 # are SoA kernels of our own. Value-initialized by default, so a GLM vector behaves as a struct

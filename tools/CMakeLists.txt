@@ -26,12 +26,16 @@ add_library(poselod_procedural STATIC
 target_include_directories(poselod_procedural PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(poselod_procedural PUBLIC poselod_offline poselod_gltf poselod_glm PRIVATE poselod_warnings)
 
-# What every command shares: argument reading, output-file checks, progress lines.
+# What every command shares: the command line (CLI11: options declared once give the parser, the
+# --help and the usage errors), output-file checks, progress lines.
 add_library(poselod_cli STATIC
   cli/cli_args.cpp
-  cli/progress.cpp)
+  cli/command_line.cpp
+  cli/help_formatter.cpp
+  cli/progress.cpp
+  cli/value_rules.cpp)
 target_include_directories(poselod_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(poselod_cli PUBLIC poselod_files PRIVATE poselod_warnings)
+target_link_libraries(poselod_cli PUBLIC poselod_files CLI11::CLI11 PRIVATE poselod_warnings)
 
 # The pose distribution of a bake or a measurement: pose configs and pose sources.
 add_library(poselod_poses STATIC
@@ -65,6 +69,7 @@ add_library(poselod_commands STATIC
   bake/batch_command.cpp
   bake/memory_budget.cpp
   bake/stream_export.cpp
+  demo/demo_cli.cpp
   demo/demo_command.cpp
   inspect/inspect_command.cpp
   measure/measure_command.cpp
@@ -81,7 +86,7 @@ target_compile_definitions(poselod_commands PRIVATE POSELOD_VIEWER_SOURCE_DIR="$
 
 add_executable(poselod cli/main.cpp)
 target_compile_definitions(poselod PRIVATE POSELOD_VERSION="${PROJECT_VERSION}")
-target_link_libraries(poselod PRIVATE poselod_commands poselod_warnings)
+target_link_libraries(poselod PRIVATE poselod_commands CLI11::CLI11 poselod_warnings)
 install(TARGETS poselod RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT tools)
 # The viewer page next to the command (component viewer; `poselod view` looks in
 # ../share/poselod/viewer), with three.js's module builds and examples/jsm when `npm ci --prefix

@@ -350,16 +350,6 @@ std::set<std::string> options_in(const std::string& text) {
   return out;
 }
 
-// The options a command's parser accepts: every `arg == "-..."` (or `a == "-..."`) in its source.
-std::set<std::string> parsed_options(const std::string& source_file) {
-  const std::string source = test::read_file(std::string(POSELOD_SOURCE_DIR) + "/" + source_file);
-  REQUIRE(!source.empty());
-  static const std::regex compare(R"re((^|[^A-Za-z0-9_])(arg|a) == "(-[^"]+)")re");
-  std::set<std::string> out;
-  for (std::sregex_iterator it(source.begin(), source.end(), compare), end; it != end; ++it) out.insert((*it)[3]);
-  return out;
-}
-
 // Whether `word` appears in `text` as a word of its own (not inside "pose-aware").
 bool has_word(const std::string& text, const std::string& word) {
   return std::regex_search(text, std::regex("(^|[^A-Za-z0-9_-])" + word + "($|[^A-Za-z0-9_-])"));
@@ -367,32 +357,27 @@ bool has_word(const std::string& text, const std::string& word) {
 
 }  // namespace
 
-TEST_CASE("Every command's --help lists exactly the options its parser accepts", "[tools][cli]") {
-  const std::vector<std::pair<std::string, std::string>> commands = {{"bake", "tools/bake/bake_cli.cpp"},
-                                                                     {"view", "tools/view/view_command.cpp"},
-                                                                     {"measure", "tools/measure/measure_command.cpp"},
-                                                                     {"preview", "tools/preview/preview_command.cpp"},
-                                                                     {"inspect", "tools/inspect/inspect_command.cpp"},
-                                                                     {"demo", "tools/cli/main.cpp"}};
-  for (const auto& [command, source] : commands) {
+TEST_CASE("Every command's --help lists the options its parser accepts, and only those", "[tools][cli]") {
+  // The help is written from the option declarations (cli/command_line.h), so it lists what the
+  // parser accepts; check that each listed option is known and an undeclared one is not.
+  for (const std::string command : {"bake", "view", "measure", "preview", "inspect", "demo"}) {
     CAPTURE(command);
     std::string help;
     REQUIRE(test::run_poselod({command, "--help"}, &help) == 0);
-    std::set<std::string> accepted = parsed_options(source);
-    REQUIRE(accepted.count("--help"));
-    REQUIRE(accepted.count("-h"));
-    accepted.erase("--help");  // every command's; the top-level help says so
-    accepted.erase("-h");
-    REQUIRE(accepted.size() >= 1);
-    CHECK(options_in(help) == accepted);
-    // And each listed option is one the command knows (not an "unknown option" usage error).
+    REQUIRE(test::run_poselod({command, "-h"}, &help) == 0);
+    const std::set<std::string> listed = options_in(help);
+    REQUIRE(listed.size() >= 1);
+    CHECK(listed.count("--help") == 0);  // every command's; the top-level help says so
     if (command != "demo")  // demo runs when its options parse
-      for (const std::string& option : accepted) {
+      for (const std::string& option : listed) {
         CAPTURE(option);
         std::string output;
         test::run_poselod({command, option}, &output);
         CHECK(output.find("unknown option") == std::string::npos);
       }
+    std::string output;
+    CHECK(test::run_poselod({command, "--frobnicate"}, &output) == 2);
+    CHECK(output == "poselod: error: unknown option '--frobnicate' (see poselod " + command + " --help)\n");
   }
 
   // The top-level help lists the commands main dispatches, and says which methods the demo bakes.
@@ -400,10 +385,9 @@ TEST_CASE("Every command's --help lists exactly the options its parser accepts",
   REQUIRE(test::run_poselod({"--help"}, &help) == 0);
   const std::string main_source = test::read_file(std::string(POSELOD_SOURCE_DIR) + "/tools/cli/main.cpp");
   std::set<std::string> dispatched, listed;
-  static const std::regex command_compare(R"re(command == "([a-z]+)")re");
+  static const std::regex command_compare(R"re(\{"([a-z]+)", ")re");  // the entries of kCommands
   for (std::sregex_iterator it(main_source.begin(), main_source.end(), command_compare), end; it != end; ++it)
     dispatched.insert((*it)[1]);
-  dispatched.erase("help");  // `poselod help`, the same as --help
   const size_t commands_at = help.find("commands:\n");
   REQUIRE(commands_at != std::string::npos);
   const std::string command_list = help.substr(commands_at, help.find("\n\n", commands_at) - commands_at);
@@ -426,27 +410,36 @@ TEST_CASE("Every command's --help lists exactly the options its parser accepts",
 }
 
 TEST_CASE("docs/cli.md's bake table lists exactly the options of poselod bake --help", "[tools][cli]") {
+  // Every option table of docs/cli.md ("| option | default | meaning |"), each checked against the
+  // --help of the command named last before it ("`poselod COMMAND ..."); the bake table must be one.
   const std::string doc = test::read_file(std::string(POSELOD_SOURCE_DIR) + "/docs/cli.md");
-  const size_t header = doc.find("| option | default | meaning |");
-  REQUIRE(header != std::string::npos);
-  const size_t end = doc.find("\n\n", header);
-  REQUIRE(end != std::string::npos);
-  // The first cell of each row names the option and its short form.
-  std::set<std::string> documented;
-  std::istringstream rows(doc.substr(header, end - header));
-  std::string row;
-  int row_count = 0;
-  while (std::getline(rows, row)) {
-    if (row.compare(0, 3, "| `") != 0) continue;
-    ++row_count;
-    const std::set<std::string> named = options_in(row.substr(0, row.find(" | ")));
-    CAPTURE(row);
-    CHECK(!named.empty());
-    documented.insert(named.begin(), named.end());
+  std::set<std::string> tables;
+  for (size_t header = doc.find("| option | default | meaning |"); header != std::string::npos;
+       header = doc.find("| option | default | meaning |", header + 1)) {
+    const size_t named = doc.rfind("`poselod ", header);
+    REQUIRE(named != std::string::npos);
+    const std::string command = doc.substr(named + 9, doc.find_first_of(" `", named + 9) - named - 9);
+    CAPTURE(command);
+    tables.insert(command);
+    const size_t end = doc.find("\n\n", header);
+    REQUIRE(end != std::string::npos);
+    // The first cell of each row names the option and its short form.
+    std::set<std::string> documented;
+    std::istringstream rows(doc.substr(header, end - header));
+    std::string row;
+    int row_count = 0;
+    while (std::getline(rows, row)) {
+      if (row.compare(0, 3, "| `") != 0) continue;
+      ++row_count;
+      const std::set<std::string> named_options = options_in(row.substr(0, row.find(" | ")));
+      CAPTURE(row);
+      CHECK(!named_options.empty());
+      documented.insert(named_options.begin(), named_options.end());
+    }
+    if (command == "bake") CHECK(row_count >= 30);
+    std::string help;
+    REQUIRE(test::run_poselod({command, "--help"}, &help) == 0);
+    CHECK(documented == options_in(help));
   }
-  CHECK(row_count >= 30);
-  std::string help;
-  REQUIRE(test::run_poselod({"bake", "--help"}, &help) == 0);
-  std::set<std::string> listed = options_in(help);
-  CHECK(documented == listed);
+  CHECK(tables.count("bake") == 1);
 }

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// `poselod bake` options: help text and parsing into BakeOptions.
+// `poselod bake` options: one declaration each (cli/command_line.h) gives the parser, the --help
+// text and the usage error; then the checks that involve several options.
 #include <algorithm>
 #include <cstdio>
 #include <string>
@@ -7,249 +8,203 @@
 
 #include "bake_command.h"
 #include "batch_command.h"
-#include "cli/cli_args.h"
+#include "cli/command_line.h"
 #include "memory_budget.h"
 
 namespace poselod {
 namespace {
 
-const char* kBakeHelp =
+const char* kUsage =
     "usage: poselod bake IN.glb -o OUT.glb [options]      (or -i IN.glb, as gltfpack)\n"
-    "       poselod bake --batch LIST.txt|DIR -o OUTDIR [options]\n"
-    "\n"
-    "files (checked before the input is loaded; none may be the input):\n"
-    "  -o, --output OUT.glb   the simplified glTF: .glb (binary) or .gltf (JSON, buffer embedded)\n"
-    "  -i, --input IN.glb     the input, as gltfpack's -i (or give it as the first argument)\n"
-    "target (per mesh; the first limit reached stops):\n"
-    "  --ratio R, -si R       keep R of the triangles, 0 < R <= 1                 [0.5]\n"
-    "  --triangles N          keep about N triangles in the whole file (overrides --ratio)\n"
-    "  --max-error E          stop before a collapse whose error exceeds E (model units)  [none]\n"
-    "method:\n"
-    "  --method dsd|pose|static   dsd: per-pose quadrics, each collapse costed at the new vertex\n"
-    "                         skinned into every pose (Mohr & Gleicher 2003; measured best, see\n"
-    "                         bench/RESULTS.md); pose: one pose-independent quadric per vertex\n"
-    "                         (DeCoro & Rusinkiewicz 2005), 3-5x faster; static: bind pose only  [dsd]\n"
-    "  --placement optimal|subset optimal: solve for the new vertex; subset: keep an endpoint\n"
-    "                         untouched (half-edge collapse)                      [optimal]\n"
-    "poses:\n"
-    "  --poses N              poses to integrate over                             [32]\n"
-    "  --seed S               random seed                                         [1]\n"
-    "  --sampler lhs|stratified|random   lhs: Latin hypercube; stratified: the paper's recursive\n"
-    "                         stratified sampling                                 [lhs]\n"
-    "  --pose-source auto|clips|fitted|table|mixed   where poses come from (see README)  [auto]\n"
-    "  --clips all|none|NAME,NAME   clips that feed the distribution              [all]\n"
-    "  --clip-fraction F      share of clip frames in a mixed pose set            [0.5]\n"
-    "  --pose-config FILE     JSON joint patterns -> distributions (format in README)\n"
-    "  --bind-weight W        weight of the bind pose in the integral, 0 <= W < 1 [0]\n"
-    "validity:\n"
-    "  --influences N         influence cap per vertex                  [4, or 8 with JOINTS_1]\n"
-    "  --pose-flip-check on|off   reject collapses that flip a face in sampled poses  [on]\n"
-    "  --flip-check-poses N   sampled poses used by the flip check                [8]\n"
-    "  --border-weight W      weight of open-border constraint planes             [1]\n"
-    "  --fold-weight W        constraint planes along folded edges, so thin sheets and shells keep\n"
-    "                         their rims; 0 = plain QSlim                         [1]\n"
-    "  --regularize W         point quadric at each vertex, W x its area weight (meshoptimizer\n"
-    "                         1.x uses 0.1); keeps thin parts, evens out triangles     [0]\n"
-    "levels (progressive mesh):\n"
-    "  --stream OUT.plod      also write the progressive stream: base mesh, vertex splits in\n"
-    "                         checksummed chunks and the measured level errors (runtime/docs/plod_format.md)\n"
-    "  --lods R,R,...         write OUT.glb as a glTF LOD chain: the original meshes plus one\n"
-    "                         level per ratio (decreasing, each in (0, 1)), linked by MSFT_lod\n"
-    "                         with MSFT_screencoverage from the measured errors; --ratio is unused\n"
-    "  --lod-pixels P         screen error (pixels) the coverage values allow      [1]\n"
-    "  --lod-viewport H       viewport height (pixels) they assume                 [1080]\n"
-    "  --level-errors N       levels measured for the error table (log-uniform)    [24]\n"
-    "  --level-error-poses N  sampled poses the error table is measured in        [8]\n"
-    "  --stream-chunk BYTES   target size of a refinement chunk                    [65536]\n"
-    "run:\n"
-    "  --threads N            worker threads, 0 = all                             [0]\n"
-    "  --max-memory SIZE      refuse, before allocating, a bake estimated to need more memory\n"
-    "                         (bytes, or with K, M, G: 512M, 4G)      [90% of physical memory]\n"
-    "  --report FILE.json     write counts, timings and settings as JSON (- for standard output)\n"
-    "  --json                 the same report on standard output (progress stays on stderr)\n"
-    "  --quiet, -q            no progress or warnings on stderr\n"
-    "batch:\n"
-    "  --batch LIST.txt|DIR   bake every file named in LIST.txt (one per line, # comments) or\n"
-    "                         every .glb/.gltf in DIR; -o, --stream and --report then name\n"
-    "                         folders (OUT/NAME.glb, ...). Goes on past a bad file, prints a\n"
-    "                         summary with every failure; exit code 1 if any file failed\n";
+    "       poselod bake --batch LIST.txt|DIR -o OUTDIR [options]\n";
 
-int usage_error(const std::string& message) { return poselod::usage_error("bake", message); }
-
-int parse_bake(ArgReader& args, BakeOptions* o) {
-  std::vector<std::string> positional;
-  std::string arg;
-  while (args.next(&arg)) {
-    auto need = [&](std::string* v) { return args.value(v); };
-    std::string v;
-    if (arg == "--help" || arg == "-h") {
-      std::fputs(kBakeHelp, stdout);
-      return -1;
-    } else if (arg == "-o" || arg == "--output") {
-      if (!need(&o->output)) return usage_error(arg + " needs a file name");
-    } else if (arg == "-i" || arg == "--input") {  // gltfpack's -i
-      std::string in;
-      if (!need(&in)) return usage_error(arg + " needs a file name");
-      positional.push_back(in);
-    } else if (arg == "--ratio" || arg == "-si") {  // gltf-transform simplify --ratio, gltfpack -si
-      if (!need(&v) || !parse_double(v, &o->ratio) || !(o->ratio > 0 && o->ratio <= 1))
-        return usage_error(arg + " needs a number in (0, 1]");
-    } else if (arg == "--triangles") {
-      if (!need(&v) || !parse_size(v, &o->triangles) || o->triangles == 0)
-        return usage_error("--triangles needs a positive integer");
-    } else if (arg == "--max-error") {
-      if (!need(&v) || !parse_double(v, &o->max_error) || !(o->max_error >= 0))
-        return usage_error(arg + " needs a non-negative number");
-    } else if (arg == "--method") {
-      if (!need(&v)) return usage_error("--method needs pose, static or dsd");
-      if (v == "pose")
-        o->method = Method::kPose;
-      else if (v == "static")
-        o->method = Method::kStatic;
-      else if (v == "dsd")
-        o->method = Method::kDsd;
-      else
-        return usage_error("--method must be pose, static or dsd, not '" + v + "'");
-    } else if (arg == "--placement") {
-      if (!need(&v)) return usage_error("--placement needs optimal or subset");
-      if (v == "optimal")
-        o->placement = Placement::kOptimal;
-      else if (v == "subset")
-        o->placement = Placement::kSubset;
-      else
-        return usage_error("--placement must be optimal or subset, not '" + v + "'");
-    } else if (arg == "--poses") {
-      if (!need(&v) || !parse_size(v, &o->poses.pose_count) || o->poses.pose_count == 0 || o->poses.pose_count > 4096)
-        return usage_error("--poses needs an integer in [1, 4096]");
-    } else if (arg == "--seed") {
-      size_t seed = 0;
-      if (!need(&v) || !parse_size(v, &seed)) return usage_error("--seed needs a non-negative integer");
-      o->poses.seed = uint64_t(seed);
-    } else if (arg == "--sampler") {
-      if (!need(&v)) return usage_error("--sampler needs lhs, stratified or random");
-      if (v == "lhs")
-        o->poses.sampler = SamplerKind::kLatinHypercube;
-      else if (v == "stratified")
-        o->poses.sampler = SamplerKind::kStratified;
-      else if (v == "random")
-        o->poses.sampler = SamplerKind::kRandom;
-      else
-        return usage_error("--sampler must be lhs, stratified or random, not '" + v + "'");
-    } else if (arg == "--pose-source") {
-      if (!need(&v) || (v != "auto" && v != "clips" && v != "fitted" && v != "table" && v != "mixed"))
-        return usage_error("--pose-source must be auto, clips, fitted, table or mixed");
-      o->poses.source = v;
-    } else if (arg == "--clips") {
-      if (!need(&o->poses.clips) || o->poses.clips.empty()) return usage_error("--clips needs all, none or NAME,NAME");
-    } else if (arg == "--clip-fraction") {
-      if (!need(&v) || !parse_double(v, &o->poses.clip_fraction) || o->poses.clip_fraction < 0 || o->poses.clip_fraction > 1)
-        return usage_error("--clip-fraction needs a number in [0, 1]");
-    } else if (arg == "--pose-config") {
-      if (!need(&o->pose_config)) return usage_error("--pose-config needs a file name");
-    } else if (arg == "--bind-weight") {
-      if (!need(&v) || !parse_double(v, &o->poses.bind_weight) || o->poses.bind_weight < 0 || o->poses.bind_weight >= 1)
-        return usage_error("--bind-weight needs a number in [0, 1)");
-    } else if (arg == "--influences") {
-      size_t n = 0;
-      if (!need(&v) || !parse_size(v, &n) || n < 1 || n > 8) return usage_error("--influences needs an integer in [1, 8]");
-      o->influence_cap = uint32_t(n);
-    } else if (arg == "--pose-flip-check") {
-      if (!need(&v) || (v != "on" && v != "off")) return usage_error("--pose-flip-check must be on or off");
-      o->pose_flip_check = v == "on";
-    } else if (arg == "--flip-check-poses") {
-      size_t n = 0;
-      if (!need(&v) || !parse_size(v, &n) || n > 64) return usage_error("--flip-check-poses needs an integer in [0, 64]");
-      o->flip_check_poses = uint32_t(n);
-    } else if (arg == "--fold-weight") {
-      double w = 0;
-      if (!need(&v) || !parse_double(v, &w) || w < 0) return usage_error("--fold-weight needs a non-negative weight");
-      o->fold_weight = float(w);
-    } else if (arg == "--regularize") {
-      double w = 0;
-      if (!need(&v) || !parse_double(v, &w) || w < 0) return usage_error("--regularize needs a non-negative weight");
-      o->regularize = float(w);
-    } else if (arg == "--border-weight") {
-      double w = 0;
-      if (!need(&v) || !parse_double(v, &w) || w < 0) return usage_error("--border-weight needs a non-negative number");
-      o->border_weight = float(w);
-    } else if (arg == "--stream") {
-      if (!need(&o->stream) || o->stream.empty()) return usage_error("--stream needs a file name");
-    } else if (arg == "--lods") {
-      if (!need(&v)) return usage_error("--lods needs ratios, e.g. 0.5,0.25,0.1");
-      o->lods.clear();
-      size_t at = 0;
-      while (at <= v.size()) {
-        const size_t comma = std::min(v.find(',', at), v.size());
-        double r = 0;
-        if (!parse_double(v.substr(at, comma - at), &r) || !(r > 0 && r < 1) || (!o->lods.empty() && !(r < o->lods.back())))
-          return usage_error("--lods needs decreasing ratios in (0, 1), e.g. 0.5,0.25,0.1, not '" + v + "'");
-        o->lods.push_back(r);
-        at = comma + 1;
-      }
-      if (o->lods.size() > 16) return usage_error("--lods takes at most 16 levels");
-    } else if (arg == "--lod-pixels") {
-      double p = 0;
-      if (!need(&v) || !parse_double(v, &p) || !(p > 0)) return usage_error("--lod-pixels needs a positive number");
-      o->lod_pixels = float(p);
-    } else if (arg == "--lod-viewport") {
-      double h = 0;
-      if (!need(&v) || !parse_double(v, &h) || !(h >= 1)) return usage_error("--lod-viewport needs a height in pixels");
-      o->lod_viewport = float(h);
-    } else if (arg == "--level-errors") {
-      size_t n = 0;
-      if (!need(&v) || !parse_size(v, &n) || n < 2 || n > 256) return usage_error("--level-errors needs an integer in [2, 256]");
-      o->level_error_levels = uint32_t(n);
-    } else if (arg == "--level-error-poses") {
-      size_t n = 0;
-      if (!need(&v) || !parse_size(v, &n) || n < 1 || n > 256)
-        return usage_error("--level-error-poses needs an integer in [1, 256]");
-      o->level_error_poses = uint32_t(n);
-    } else if (arg == "--stream-chunk") {
-      size_t n = 0;
-      if (!need(&v) || !parse_size(v, &n) || n < 256 || n > (size_t(1) << 28))
-        return usage_error("--stream-chunk needs a size in bytes in [256, 2^28]");
-      o->stream_chunk_bytes = uint32_t(n);
-    } else if (arg == "--threads") {
-      size_t n = 0;
-      if (!need(&v) || !parse_size(v, &n) || n > 1024) return usage_error("--threads needs an integer in [0, 1024]");
-      o->threads = int(n);
-    } else if (arg == "--max-memory") {
-      if (!need(&v) || !parse_memory_size(v, &o->max_memory) || o->max_memory == 0)
-        return usage_error("--max-memory needs a size in bytes, or with K, M or G (e.g. 4G)");
-    } else if (arg == "--batch") {
-      if (!need(&o->batch) || o->batch.empty()) return usage_error("--batch needs a list file or a folder");
-    } else if (arg == "--report") {
-      if (!need(&o->report) || o->report.empty()) return usage_error("--report needs a file name (- for standard output)");
-    } else if (arg == "--json") {
-      o->report = "-";
-    } else if (arg == "--quiet" || arg == "-q") {
-      o->quiet = true;
-    } else if (arg.rfind("-", 0) == 0 && arg.size() > 1) {
-      return usage_error("unknown option '" + arg + "' for bake");
-    } else {
-      positional.push_back(arg);
-    }
+// "0.5,0.25,0.1": decreasing ratios in (0, 1), at most `max` of them (more: `*too_many`).
+bool parse_ratios(const std::string& text, std::vector<double>* ratios, bool* too_many) {
+  ratios->clear();
+  *too_many = false;
+  size_t at = 0;
+  while (at <= text.size()) {
+    const size_t comma = std::min(text.find(',', at), text.size());
+    double r = 0;
+    if (!parse_double(text.substr(at, comma - at), &r) || !(r > 0 && r < 1) || (!ratios->empty() && !(r < ratios->back())))
+      return false;
+    ratios->push_back(r);
+    at = comma + 1;
   }
+  *too_many = ratios->size() > 16;
+  return true;
+}
+
+// The --lods rule: its message names the list that breaks it.
+Rule lod_ratios() {
+  Rule rule;
+  rule.missing = "needs ratios, e.g. 0.5,0.25,0.1";
+  rule.check = CLI::Validator(
+      [](std::string& text) {
+        std::vector<double> ratios;
+        bool too_many = false;
+        if (!parse_ratios(text, &ratios, &too_many))
+          return "needs decreasing ratios in (0, 1), e.g. 0.5,0.25,0.1, not '" + text + "'";
+        return too_many ? std::string("takes at most 16 levels") : std::string();
+      },
+      "");
+  return rule;
+}
+
+void declare(CommandLine& cli, BakeOptions* o, std::vector<std::string>* positional) {
+  cli.positionals(positional);
+  cli.group("files (checked before the input is loaded; none may be the input):");
+  cli.value("-o,--output", &o->output, "OUT.glb", "the simplified glTF: .glb (binary) or .gltf (JSON, buffer embedded)",
+            text("needs a file name"));
+  cli.value("-i,--input", [positional](const std::string& in) { positional->push_back(in); }, "IN.glb",
+            "the input, as gltfpack's -i (or give it as the first argument)", text("needs a file name"));
+
+  cli.group("target (per mesh; the first limit reached stops):");
+  cli.alias("-si", "--si");  // gltfpack's -si; gltf-transform simplify's --ratio
+  cli.value("--ratio,--si", &o->ratio, "R", "keep R of the triangles, 0 < R <= 1",
+            number([](double r) { return r > 0 && r <= 1; }, "needs a number in (0, 1]"));
+  cli.value("--triangles", &o->triangles, "N", "keep about N triangles in the whole file (overrides --ratio)",
+            integer(1, SIZE_MAX, "needs a positive integer"))
+      ->default_str("");
+  cli.value("--max-error", &o->max_error, "E", "stop before a collapse whose error exceeds E (model units)",
+            number([](double e) { return e >= 0; }, "needs a non-negative number"))
+      ->default_str("none");
+
+  cli.group("method:");
+  cli.value("--method", &o->method, "dsd|pose|static",
+            "dsd: per-pose quadrics, each collapse costed at the new vertex skinned into every pose (Mohr & Gleicher "
+            "2003; measured best, see bench/RESULTS.md); pose: one pose-independent quadric per vertex (DeCoro & "
+            "Rusinkiewicz 2005), 3-5x faster; static: bind pose only",
+            choice<Method>({{"pose", Method::kPose}, {"static", Method::kStatic}, {"dsd", Method::kDsd}},
+                           "needs pose, static or dsd", "must be pose, static or dsd", true))
+      ->default_str(to_string(o->method));
+  cli.value("--placement", &o->placement, "optimal|subset",
+            "optimal: solve for the new vertex; subset: keep an endpoint untouched (half-edge collapse)",
+            choice<Placement>({{"optimal", Placement::kOptimal}, {"subset", Placement::kSubset}},
+                              "needs optimal or subset", "must be optimal or subset", true))
+      ->default_str(to_string(o->placement));
+
+  cli.group("poses:");
+  cli.value("--poses", &o->poses.pose_count, "N", "poses to integrate over", integer(1, 4096, "needs an integer in [1, 4096]"));
+  cli.value("--seed", &o->poses.seed, "S", "random seed", integer(0, SIZE_MAX, "needs a non-negative integer"));
+  cli.value("--sampler", &o->poses.sampler, "lhs|stratified|random",
+            "lhs: Latin hypercube; stratified: the paper's recursive stratified sampling",
+            choice<SamplerKind>({{"lhs", SamplerKind::kLatinHypercube},
+                                 {"stratified", SamplerKind::kStratified},
+                                 {"random", SamplerKind::kRandom}},
+                                "needs lhs, stratified or random", "must be lhs, stratified or random", true))
+      ->default_str("lhs");
+  const char* sources = "must be auto, clips, fitted, table or mixed";
+  cli.value("--pose-source", &o->poses.source, "auto|clips|fitted|table|mixed", "where poses come from (see README)",
+            choice({{"auto", "auto"}, {"clips", "clips"}, {"fitted", "fitted"}, {"table", "table"}, {"mixed", "mixed"}},
+                   sources, sources, false));
+  cli.value("--clips", &o->poses.clips, "all|none|NAME,NAME", "clips that feed the distribution",
+            text("needs all, none or NAME,NAME", false));
+  cli.value("--clip-fraction", &o->poses.clip_fraction, "F", "share of clip frames in a mixed pose set",
+            number([](double f) { return f >= 0 && f <= 1; }, "needs a number in [0, 1]"));
+  cli.value("--pose-config", &o->pose_config, "FILE", "JSON joint patterns -> distributions (format in README)",
+            text("needs a file name"));
+  cli.value("--bind-weight", &o->poses.bind_weight, "W", "weight of the bind pose in the integral, 0 <= W < 1",
+            number([](double w) { return w >= 0 && w < 1; }, "needs a number in [0, 1)"));
+
+  cli.group("validity:");
+  cli.value("--influences", &o->influence_cap, "N", "influence cap per vertex", integer(1, 8, "needs an integer in [1, 8]"))
+      ->default_str("4, or 8 with JOINTS_1");
+  const char* on_off = "must be on or off";
+  cli.value("--pose-flip-check", &o->pose_flip_check, "on|off", "reject collapses that flip a face in sampled poses",
+            choice({{"on", "1"}, {"off", "0"}}, on_off, on_off, false))
+      ->default_str(o->pose_flip_check ? "on" : "off");
+  cli.value("--flip-check-poses", &o->flip_check_poses, "N", "sampled poses used by the flip check",
+            integer(0, 64, "needs an integer in [0, 64]"));
+  auto weight = [](const std::string& message) { return number([](double w) { return w >= 0; }, message); };
+  cli.value("--border-weight", &o->border_weight, "W", "weight of open-border constraint planes",
+            weight("needs a non-negative number"));
+  cli.value("--fold-weight", &o->fold_weight, "W",
+            "constraint planes along folded edges, so thin sheets and shells keep their rims; 0 = plain QSlim",
+            weight("needs a non-negative weight"));
+  cli.value("--regularize", &o->regularize, "W",
+            "point quadric at each vertex, W x its area weight (meshoptimizer 1.x uses 0.1); keeps thin parts, evens "
+            "out triangles",
+            weight("needs a non-negative weight"));
+
+  cli.group("levels (progressive mesh):");
+  cli.value("--stream", &o->stream, "OUT.plod",
+            "also write the progressive stream: base mesh, vertex splits in checksummed chunks and the measured level "
+            "errors (runtime/docs/plod_format.md)",
+            text("needs a file name", false));
+  cli.value("--lods", [o](const std::string& text) { bool too_many = false; parse_ratios(text, &o->lods, &too_many); },
+            "R,R,...",
+            "write OUT.glb as a glTF LOD chain: the original meshes plus one level per ratio (decreasing, each in "
+            "(0, 1)), linked by MSFT_lod with MSFT_screencoverage from the measured errors; --ratio is unused",
+            lod_ratios());
+  cli.value("--lod-pixels", &o->lod_pixels, "P", "screen error (pixels) the coverage values allow",
+            number([](double p) { return p > 0; }, "needs a positive number"));
+  cli.value("--lod-viewport", &o->lod_viewport, "H", "viewport height (pixels) they assume",
+            number([](double h) { return h >= 1; }, "needs a height in pixels"));
+  cli.value("--level-errors", &o->level_error_levels, "N", "levels measured for the error table (log-uniform)",
+            integer(2, 256, "needs an integer in [2, 256]"));
+  cli.value("--level-error-poses", &o->level_error_poses, "N", "sampled poses the error table is measured in",
+            integer(1, 256, "needs an integer in [1, 256]"));
+  cli.value("--stream-chunk", &o->stream_chunk_bytes, "BYTES", "target size of a refinement chunk",
+            integer(256, size_t(1) << 28, "needs a size in bytes in [256, 2^28]"));
+
+  cli.group("run:");
+  cli.value("--threads", &o->threads, "N", "worker threads, 0 = all", integer(0, 1024, "needs an integer in [0, 1024]"));
+  cli.value("--max-memory", &o->max_memory, "SIZE",
+            "refuse, before allocating, a bake estimated to need more memory (bytes, or with K, M, G: 512M, 4G)",
+            custom(
+                [](std::string& text) {
+                  uint64_t bytes = 0;
+                  if (!parse_memory_size(text, &bytes) || bytes == 0) return false;
+                  text = std::to_string(bytes);
+                  return true;
+                },
+                "needs a size in bytes, or with K, M or G (e.g. 4G)"))
+      ->default_str("90% of physical memory");
+  // --report and --json set the same thing: the last one given wins.
+  cli.value("--report", &o->report, "FILE.json", "write counts, timings and settings as JSON (- for standard output)",
+            text("needs a file name (- for standard output)", false))
+      ->trigger_on_parse();
+  cli.flag("--json", [o] { o->report = "-"; }, "the same report on standard output (progress stays on stderr)")
+      ->trigger_on_parse();
+  cli.flag("-q,--quiet", &o->quiet, "no progress or warnings on stderr");
+
+  cli.group("batch:");
+  cli.value("--batch", &o->batch, "LIST.txt|DIR",
+            "bake every file named in LIST.txt (one per line, # comments) or every .glb/.gltf in DIR; -o, --stream "
+            "and --report then name folders (OUT/NAME.glb, ...). Goes on past a bad file, prints a summary with "
+            "every failure; exit code 1 if any file failed",
+            text("needs a list file or a folder", false));
+}
+
+// 0, or the usage error of options that do not go together.
+int check_bake(const CommandLine& cli, const std::vector<std::string>& positional, BakeOptions* o) {
   if (!o->batch.empty()) {
-    if (o->report == "-") return usage_error("--json and --report - are for one file; in batch mode --report names a folder");
-    if (!positional.empty()) return usage_error("--batch takes its inputs from the list or folder, not from the command line");
-    if (o->output.empty()) return usage_error("--batch needs an output folder (-o OUTDIR)");
+    if (o->report == "-")
+      return cli.usage_error("--json and --report - are for one file; in batch mode --report names a folder");
+    if (!positional.empty())
+      return cli.usage_error("--batch takes its inputs from the list or folder, not from the command line");
+    if (o->output.empty()) return cli.usage_error("--batch needs an output folder (-o OUTDIR)");
     return 0;
   }
-  if (positional.size() != 1) return usage_error("bake needs exactly one input file");
+  if (positional.size() != 1) return cli.usage_error("bake needs exactly one input file");
   o->input = positional[0];
-  if (o->output.empty()) return usage_error("bake needs an output file (-o OUT.glb)");
+  if (o->output.empty()) return cli.usage_error("bake needs an output file (-o OUT.glb)");
   if (!o->stream.empty() && (o->stream == o->output || o->stream == o->report))
-    return usage_error("--stream must name a file other than the other outputs");
+    return cli.usage_error("--stream must name a file other than the other outputs");
   return 0;  // the rest of the outputs' checks are run_bake's, before it loads anything
 }
 
 }  // namespace
 
-int bake_main(ArgReader& args) {
+int bake_main(const std::vector<std::string>& args) {
   BakeOptions options;
-  const int r = parse_bake(args, &options);
-  if (r < 0) return 0;  // --help
+  std::vector<std::string> positional;
+  CommandLine cli("bake", kUsage);
+  declare(cli, &options, &positional);
+  int r = cli.parse(args);
+  if (r == 0) r = check_bake(cli, positional, &options);
+  if (r == kHelpShown) return 0;
   if (r != 0) return r;
   if (!options.batch.empty()) {
     std::vector<BatchResult> results;

@@ -50,10 +50,9 @@ struct BakeOptions {
   bool quiet = false;
 };
 
-class ArgReader;
-
-// `poselod bake ...`: parses the options (bake_cli.cpp) and runs the bake; the exit code.
-int bake_main(ArgReader& args);
+// `poselod bake ...`: parses the command line after "bake" (bake_cli.cpp) and runs the bake or
+// the batch; the exit code.
+int bake_main(const std::vector<std::string>& args);
 
 // Returns the process exit code: 0 on success (also when a target was not reached, which is
 // reported), 1 when the input is bad or the bake failed: the one-line reason goes to `failure`

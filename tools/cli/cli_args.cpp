@@ -23,32 +23,6 @@ int usage_error(const std::string& command, const std::string& message) {
   return kExitUsage;
 }
 
-bool ArgReader::next(std::string* arg) {
-  if (pos_ >= args_.size()) return false;
-  *arg = args_[pos_++];
-  has_inline_ = false;
-  if (arg->rfind("--", 0) == 0) {
-    const size_t eq = arg->find('=');
-    if (eq != std::string::npos) {
-      inline_ = arg->substr(eq + 1);
-      *arg = arg->substr(0, eq);
-      has_inline_ = true;
-    }
-  }
-  return true;
-}
-
-bool ArgReader::value(std::string* out) {
-  if (has_inline_) {
-    *out = inline_;
-    has_inline_ = false;
-    return true;
-  }
-  if (pos_ >= args_.size()) return false;
-  *out = args_[pos_++];
-  return true;
-}
-
 bool parse_double(const std::string& s, double* out) {
   char* end = nullptr;
   const double v = std::strtod(s.c_str(), &end);

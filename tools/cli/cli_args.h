@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 
-// Command-line reading shared by the commands: "--name value" and "--name=value" forms,
-// positional arguments, strict number parsing, the usage-error exit code, and the checks of the
-// files a command will write, made before it does any work.
+// What the commands share around their command lines (parsed by CLI11: command_line.h): strict
+// number parsing, the usage-error exit code and message, and the checks of the files a command
+// will write, made before it does any work.
 
 #include <cstddef>
 #include <cstdint>
@@ -16,21 +16,6 @@ constexpr int kExitUsage = 2;
 
 // Prints "poselod: error: MESSAGE (see poselod COMMAND --help)" and returns kExitUsage.
 int usage_error(const std::string& command, const std::string& message);
-
-class ArgReader {
- public:
-  explicit ArgReader(std::vector<std::string> args) : args_(std::move(args)) {}
-  // Next argument; for "--name=value" returns "--name" and keeps the value for value().
-  bool next(std::string* arg);
-  // The option's value (inline or the following argument); false when there is none.
-  bool value(std::string* out);
-
- private:
-  std::vector<std::string> args_;
-  size_t pos_ = 0;
-  bool has_inline_ = false;
-  std::string inline_;
-};
 
 bool parse_double(const std::string& s, double* out);  // finite numbers only
 bool parse_size(const std::string& s, size_t* out);    // non-negative integers only

@@ -27,9 +27,7 @@ const char* kDemoHelp =
     "(DIR/figure_lods.glb) and the progressive stream (DIR/figure.plod); then pictures of the\n"
     "original and the three 10% bakes in the bind pose, a crouch and a walk\n"
     "(DIR/figure_{flat,random,area,error}.png) and their pose-aware error in the bind pose, 8\n"
-    "frames of each clip and 16 sampled poses (DIR/figure_measure.txt).\n"
-    "\n"
-    "  --quiet, -q            no progress on stderr\n";
+    "frames of each clip and 16 sampled poses (DIR/figure_measure.txt).\n";
 
 const std::vector<Method>& demo_methods() {
   static const std::vector<Method> methods = {Method::kDsd, Method::kPose, Method::kStatic};

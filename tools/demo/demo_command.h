@@ -13,6 +13,7 @@
 
 namespace poselod {
 
+// The usage line and what the demo writes: the top of `poselod demo --help` (demo_cli.cpp).
 extern const char* kDemoHelp;
 
 // The methods the demo bakes with, in order: dsd (the default), pose and static.
@@ -24,5 +25,8 @@ struct DemoOptions {
 };
 
 int run_demo(const DemoOptions& options);
+
+// `poselod demo [DIR] [--quiet]`: the command line after "demo" (demo_cli.cpp); the exit code.
+int demo_main(const std::vector<std::string>& args);
 
 }  // namespace poselod

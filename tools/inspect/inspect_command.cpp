@@ -7,21 +7,18 @@
 #include <string>
 #include <vector>
 
-#include "cli/cli_args.h"
+#include "cli/command_line.h"
 #include "poselod/playback/impl/crc32.h"
 #include "poselod/playback/plod_decoder.h"
 
 namespace poselod {
 namespace {
 
-const char* kHelp =
+const char* kUsage =
     "usage: poselod inspect FILE.plod [options]\n"
     "\n"
     "Prints the stream's header, skins, meshes and level error tables and the chunk list, checks\n"
-    "every checksum, and decodes the stream as an engine would to validate every split.\n"
-    "\n"
-    "  --chunks all|N         chunk rows to print (the first N and the last)   [40]\n"
-    "  --quiet, -q            print nothing; the exit code says whether the stream is valid\n";
+    "every checksum, and decodes the stream as an engine would to validate every split.\n";
 
 const char* chunk_name(uint32_t type) {
   switch (type) {
@@ -46,31 +43,23 @@ int failure(const std::string& path, const std::string& message) {
 
 }  // namespace
 
-int inspect_main(ArgReader& args) {
-  std::string path, arg, v;
+int inspect_main(const std::vector<std::string>& args) {
+  std::vector<std::string> files;
   size_t chunk_rows = 40;
   bool quiet = false;
-  while (args.next(&arg)) {
-    if (arg == "--help" || arg == "-h") {
-      std::fputs(kHelp, stdout);
-      return 0;
-    } else if (arg == "--chunks") {
-      if (!args.value(&v)) return usage_error("inspect", "--chunks needs all or a number");
-      if (v == "all")
-        chunk_rows = SIZE_MAX;
-      else if (!parse_size(v, &chunk_rows))
-        return usage_error("inspect", "--chunks needs all or a number");
-    } else if (arg == "--quiet" || arg == "-q") {
-      quiet = true;
-    } else if (arg.rfind("-", 0) == 0 && arg.size() > 1) {
-      return usage_error("inspect", "unknown option '" + arg + "'");
-    } else if (path.empty()) {
-      path = arg;
-    } else {
-      return usage_error("inspect", "inspect takes one file");
-    }
-  }
-  if (path.empty()) return usage_error("inspect", "inspect needs a .plod file");
+  CommandLine cli("inspect", kUsage);
+  cli.positionals(&files);
+  cli.value("--chunks", [&](const std::string& v) { chunk_rows = v == "all" ? SIZE_MAX : std::stoull(v); }, "all|N",
+            "chunk rows to print (the first N and the last)",
+            custom([](std::string& v) { size_t n = 0; return v == "all" || parse_size(v, &n); },
+                   "needs all or a number"))
+      ->default_str(std::to_string(chunk_rows));
+  cli.flag("-q,--quiet", &quiet, "print nothing; the exit code says whether the stream is valid");
+  const int parsed = cli.parse(args);
+  if (parsed != 0) return parsed == kHelpShown ? 0 : parsed;
+  if (files.size() > 1) return cli.usage_error("inspect takes one file");
+  if (files.empty()) return cli.usage_error("inspect needs a .plod file");
+  const std::string path = files[0];
   std::ifstream in(path, std::ios::binary);
   if (!in) return failure(path, "cannot open the file");
   const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

@@ -7,10 +7,12 @@
 // Exit code 0 when the stream is complete and valid, 1 otherwise (the problem named on stderr),
 // 2 for bad usage.
 
+#include <string>
+#include <vector>
+
 namespace poselod {
 
-class ArgReader;
-
-int inspect_main(ArgReader& args);
+// The command line after "inspect"; the exit code.
+int inspect_main(const std::vector<std::string>& args);
 
 }  // namespace poselod

@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli/cli_args.h"
+#include "cli/command_line.h"
 #include "gltf/gltf_io.h"
 #include "pose_aware_metro.h"
 #include "test_poses.h"
@@ -16,27 +16,12 @@
 namespace poselod {
 namespace {
 
-const char* kHelp =
+const char* kUsage =
     "usage: poselod measure REF.glb CAND.glb [options]\n"
     "\n"
     "Pose-aware Metro: in every test pose both files are skinned (each with its own weights and\n"
     "inverse bind matrices), points are sampled by area on each surface (plus all vertices), and\n"
-    "each is measured to the exact closest point of the other surface (Embree point queries).\n"
-    "\n"
-    "test poses:\n"
-    "  --no-bind              leave out the bind pose                          [included]\n"
-    "  --clips all|none|NAME,NAME   REF's clips to take frames from            [all]\n"
-    "  --frames-per-clip N    frames per clip, at the centres of equal slices   [8]\n"
-    "  --anim-from FILE       also retarget FILE's clips by joint name (repeatable)\n"
-    "  --anim-clips all|NAME,NAME   which of those clips                         [all]\n"
-    "  --sampled N            poses sampled from the pose model                 [0]\n"
-    "  --pose-config FILE     refine that model (see README)\n"
-    "  --seed S               seed of the sampled poses and of the surface samples  [7]\n"
-    "measurement:\n"
-    "  --samples N            area samples per surface and pose                 [20000]\n"
-    "  --json FILE            per-pose and aggregate numbers as JSON\n"
-    "  --threads N            worker threads, 0 = all                           [0]\n"
-    "  --quiet, -q            only errors\n";
+    "each is measured to the exact closest point of the other surface (Embree point queries).\n";
 
 nlohmann::json distances_json(const SurfaceDistance& d, double diag) {
   auto side = [&](const OneSidedDistance& s) {
@@ -89,7 +74,7 @@ bool motion_comparable(const std::vector<std::string>& files, const ImportedScen
 
 }  // namespace
 
-int measure_main(ArgReader& args) {
+int measure_main(const std::vector<std::string>& args) {
   TestPoseOptions poses;
   MetroOptions metro;
   metro.seed = 7;
@@ -97,50 +82,32 @@ int measure_main(ArgReader& args) {
   int threads = 0;
   bool quiet = false;
   std::vector<std::string> files;
-  std::string arg, v;
-  while (args.next(&arg)) {
-    size_t n = 0;
-    if (arg == "--help" || arg == "-h") {
-      std::fputs(kHelp, stdout);
-      return 0;
-    } else if (arg == "--no-bind") {
-      poses.bind = false;
-    } else if (arg == "--clips") {
-      if (!args.value(&poses.clips)) return usage_error("measure", "--clips needs all, none or NAME,NAME");
-    } else if (arg == "--frames-per-clip") {
-      if (!args.value(&v) || !parse_size(v, &n) || n == 0 || n > 10000)
-        return usage_error("measure", "--frames-per-clip needs an integer in [1, 10000]");
-      poses.frames_per_clip = n;
-    } else if (arg == "--anim-from") {
-      if (!args.value(&v)) return usage_error("measure", "--anim-from needs a file");
-      poses.anim_from.push_back(v);
-    } else if (arg == "--anim-clips") {
-      if (!args.value(&poses.anim_clips)) return usage_error("measure", "--anim-clips needs all or NAME,NAME");
-    } else if (arg == "--sampled") {
-      if (!args.value(&v) || !parse_size(v, &poses.sampled) || poses.sampled > 100000)
-        return usage_error("measure", "--sampled needs an integer in [0, 100000]");
-    } else if (arg == "--pose-config") {
-      if (!args.value(&config_path)) return usage_error("measure", "--pose-config needs a file");
-    } else if (arg == "--seed") {
-      if (!args.value(&v) || !parse_size(v, &n)) return usage_error("measure", "--seed needs a non-negative integer");
-      poses.seed = metro.seed = n;
-    } else if (arg == "--samples") {
-      if (!args.value(&v) || !parse_size(v, &metro.samples) || metro.samples == 0 || metro.samples > 100000000)
-        return usage_error("measure", "--samples needs a positive integer");
-    } else if (arg == "--json") {
-      if (!args.value(&json_path)) return usage_error("measure", "--json needs a file");
-    } else if (arg == "--threads") {
-      if (!args.value(&v) || !parse_size(v, &n) || n > 1024) return usage_error("measure", "--threads needs an integer");
-      threads = int(n);
-    } else if (arg == "--quiet" || arg == "-q") {
-      quiet = true;
-    } else if (arg.rfind("-", 0) == 0 && arg.size() > 1) {
-      return usage_error("measure", "unknown option '" + arg + "'");
-    } else {
-      files.push_back(arg);
-    }
-  }
-  if (files.size() != 2) return usage_error("measure", "measure needs REF.glb and CAND.glb");
+  CommandLine cli("measure", kUsage);
+  cli.positionals(&files);
+  cli.group("test poses:");
+  cli.flag("--no-bind", [&poses] { poses.bind = false; }, "leave out the bind pose  [included]");
+  cli.value("--clips", &poses.clips, "all|none|NAME,NAME", "REF's clips to take frames from",
+            text("needs all, none or NAME,NAME"));
+  cli.value("--frames-per-clip", &poses.frames_per_clip, "N", "frames per clip, at the centres of equal slices",
+            integer(1, 10000, "needs an integer in [1, 10000]"));
+  cli.each("--anim-from", &poses.anim_from, "FILE", "also retarget FILE's clips by joint name (repeatable)",
+           text("needs a file"));
+  cli.value("--anim-clips", &poses.anim_clips, "all|NAME,NAME", "which of those clips", text("needs all or NAME,NAME"));
+  cli.value("--sampled", &poses.sampled, "N", "poses sampled from the pose model",
+            integer(0, 100000, "needs an integer in [0, 100000]"));
+  cli.value("--pose-config", &config_path, "FILE", "refine that model (see README)", text("needs a file"));
+  cli.value("--seed", [&](const std::string& v) { poses.seed = metro.seed = std::stoull(v); }, "S",
+            "seed of the sampled poses and of the surface samples", integer(0, SIZE_MAX, "needs a non-negative integer"))
+      ->default_str(std::to_string(metro.seed));
+  cli.group("measurement:");
+  cli.value("--samples", &metro.samples, "N", "area samples per surface and pose",
+            integer(1, 100000000, "needs a positive integer"));
+  cli.value("--json", &json_path, "FILE", "per-pose and aggregate numbers as JSON", text("needs a file"));
+  cli.value("--threads", &threads, "N", "worker threads, 0 = all", integer(0, 1024, "needs an integer"));
+  cli.flag("-q,--quiet", &quiet, "only errors");
+  const int parsed = cli.parse(args);
+  if (parsed != 0) return parsed == kHelpShown ? 0 : parsed;
+  if (files.size() != 2) return cli.usage_error("measure needs REF.glb and CAND.glb");
   std::string error;
   if (!json_path.empty()) {
     // The JSON's name and folder, before anything is loaded.

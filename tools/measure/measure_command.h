@@ -9,10 +9,12 @@
 // the bind pose when CAND has no joint named as one of REF's (REF's poses cannot move it, so the
 // motion cannot be compared). Only some of CAND's joints matching is a warning.
 
+#include <string>
+#include <vector>
+
 namespace poselod {
 
-class ArgReader;
-
-int measure_main(ArgReader& args);
+// The command line after "measure"; the exit code.
+int measure_main(const std::vector<std::string>& args);
 
 }  // namespace poselod

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "cli/cli_args.h"
+#include "cli/command_line.h"
 #include "gltf/gltf_io.h"
 #include "measure/pose_aware_metro.h"
 #include "measure/retarget.h"
@@ -15,20 +15,7 @@
 namespace poselod {
 namespace {
 
-const char* kHelp =
-    "usage: poselod preview IN.glb OUT.png [options]\n"
-    "\n"
-    "  --compare A.glb [B.glb ...]   more files side by side (IN is the reference)\n"
-    "  --label NAME           column label, once per file in order   [file names]\n"
-    "  --pose SPEC            a row per pose: bind | CLIP@TIME | sampled:N | anim:FILE:CLIP@TIME  [bind]\n"
-    "  --color flat|area|random|error   face colouring: flat shaded; log face area (red = most\n"
-    "                         simplified); random per face; distance to IN in that pose  [flat]\n"
-    "  --error-max E          distance shown as full red (model units)  [2% of the diagonal]\n"
-    "  --edges                draw triangle edges\n"
-    "  --size WxH             panel size in pixels                     [320x480]\n"
-    "  --azimuth DEG --elevation DEG   camera direction (0 = front)    [25, 10]\n"
-    "  --title TEXT           a line above the picture\n"
-    "  --seed S               seed for sampled:N poses                  [7]\n";
+const char* kUsage = "usage: poselod preview IN.glb OUT.png [options]\n";
 
 struct Loaded {
   tinygltf::Model model;
@@ -221,60 +208,50 @@ bool run_preview(const PreviewRequest& request, std::string* error) {
   return write_png(image, request.output, error);
 }
 
-int preview_main(ArgReader& args) {
+int preview_main(const std::vector<std::string>& args) {
   PreviewRequest r;
   r.poses.clear();
-  std::vector<std::string> positional;
-  std::string arg, v;
-  bool in_compare = false;
-  while (args.next(&arg)) {
-    size_t n = 0;
-    if (arg == "--help" || arg == "-h") {
-      std::fputs(kHelp, stdout);
-      return 0;
-    }
-    if (arg.rfind("-", 0) != 0 || arg.size() == 1) {
-      if (in_compare)
-        r.files.push_back(arg);
-      else
-        positional.push_back(arg);
-      continue;
-    }
-    in_compare = false;
-    if (arg == "--compare") {
-      in_compare = true;
-    } else if (arg == "--label") {
-      if (!args.value(&v)) return usage_error("preview", "--label needs a name");
-      r.labels.push_back(v);
-    } else if (arg == "--pose") {
-      if (!args.value(&v)) return usage_error("preview", "--pose needs a pose");
-      r.poses.push_back(v);
-    } else if (arg == "--color") {
-      if (!args.value(&r.color) || (r.color != "flat" && r.color != "area" && r.color != "random" && r.color != "error"))
-        return usage_error("preview", "--color must be flat, area, random or error");
-    } else if (arg == "--error-max") {
-      if (!args.value(&v) || !parse_double(v, &r.error_max) || r.error_max <= 0)
-        return usage_error("preview", "--error-max needs a positive number");
-    } else if (arg == "--edges") {
-      r.edges = true;
-    } else if (arg == "--size") {
-      if (!args.value(&v) || std::sscanf(v.c_str(), "%dx%d", &r.width, &r.height) != 2 || r.width < 16 || r.height < 16 ||
-          r.width > 8192 || r.height > 8192)
-        return usage_error("preview", "--size needs WxH between 16 and 8192");
-    } else if (arg == "--azimuth" || arg == "--elevation") {
-      double d = 0;
-      if (!args.value(&v) || !parse_double(v, &d)) return usage_error("preview", arg + " needs degrees");
-      (arg == "--azimuth" ? r.azimuth : r.elevation) = float(d);
-    } else if (arg == "--title") {
-      if (!args.value(&r.title)) return usage_error("preview", "--title needs text");
-    } else if (arg == "--seed") {
-      if (!args.value(&v) || !parse_size(v, &n)) return usage_error("preview", "--seed needs a non-negative integer");
-      r.seed = n;
-    } else {
-      return usage_error("preview", "unknown option '" + arg + "'");
-    }
-  }
-  if (positional.size() != 2) return usage_error("preview", "preview needs IN.glb and OUT.png");
+  std::vector<std::string> positional, compared;
+  CommandLine cli("preview", kUsage);
+  cli.positionals(&positional);
+  // Every argument after --compare up to the next option (none is fine).
+  cli.app()
+      .add_option("--compare", compared, "more files side by side (IN is the reference)")
+      ->type_name("A.glb [B.glb ...]")
+      ->expected(0, CLI::detail::expected_max_vector_size)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  cli.each("--label", &r.labels, "NAME", "column label, once per file in order  [file names]", text("needs a name"));
+  cli.each("--pose", &r.poses, "SPEC", "a row per pose: bind | CLIP@TIME | sampled:N | anim:FILE:CLIP@TIME  [bind]",
+           text("needs a pose"));
+  const char* colors = "must be flat, area, random or error";
+  cli.value("--color", &r.color, "flat|area|random|error",
+            "face colouring: flat shaded; log face area (red = most simplified); random per face; distance to IN in "
+            "that pose",
+            choice({{"flat", "flat"}, {"area", "area"}, {"random", "random"}, {"error", "error"}}, colors, colors, false));
+  cli.value("--error-max", &r.error_max, "E", "distance shown as full red (model units)",
+            number([](double e) { return e > 0; }, "needs a positive number"))
+      ->default_str("2% of the diagonal");
+  cli.flag("--edges", &r.edges, "draw triangle edges");
+  cli.value("--size",
+            [&r](const std::string& v) { std::sscanf(v.c_str(), "%dx%d", &r.width, &r.height); }, "WxH",
+            "panel size in pixels",
+            custom(
+                [](std::string& v) {
+                  int w = 0, h = 0;
+                  return std::sscanf(v.c_str(), "%dx%d", &w, &h) == 2 && w >= 16 && h >= 16 && w <= 8192 && h <= 8192;
+                },
+                "needs WxH between 16 and 8192"))
+      ->default_str(std::to_string(r.width) + "x" + std::to_string(r.height));
+  const Rule degrees = number([](double) { return true; }, "needs degrees");
+  cli.value("--azimuth", &r.azimuth, "DEG", "camera direction around the vertical axis (0 = front)", degrees);
+  cli.value("--elevation", &r.elevation, "DEG", "camera elevation", degrees);
+  cli.value("--title", &r.title, "TEXT", "a line above the picture", text("needs text"));
+  cli.value("--seed", &r.seed, "S", "seed for sampled:N poses", integer(0, SIZE_MAX, "needs a non-negative integer"));
+  const int parsed = cli.parse(args);
+  if (parsed != 0) return parsed == kHelpShown ? 0 : parsed;
+  for (const std::string& file : compared)
+    if (!file.empty()) r.files.push_back(file);
+  if (positional.size() != 2) return cli.usage_error("preview needs IN.glb and OUT.png");
   r.files.insert(r.files.begin(), positional[0]);
   r.output = positional[1];
   if (r.poses.empty()) r.poses.push_back("bind");

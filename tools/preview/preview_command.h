@@ -23,8 +23,6 @@
 
 namespace poselod {
 
-class ArgReader;
-
 struct PreviewRequest {
   std::vector<std::string> files;  // the first is the reference
   std::vector<std::string> labels; // column labels (default: file names)
@@ -44,6 +42,7 @@ struct PreviewRequest {
 // Renders and writes the picture; on failure returns false with a message.
 bool run_preview(const PreviewRequest& request, std::string* error);
 
-int preview_main(ArgReader& args);
+// The command line after "preview"; the exit code.
+int preview_main(const std::vector<std::string>& args);
 
 }  // namespace poselod

@@ -19,7 +19,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli/cli_args.h"
+#include "cli/command_line.h"
 #include "http_server.h"
 
 #ifndef POSELOD_VIEWER_SOURCE_DIR
@@ -31,20 +31,12 @@ namespace {
 
 constexpr size_t kDefaultPort = 8765;
 
-const char* kHelp =
+const char* kUsage =
     "usage: poselod view BAKED [options]\n"
     "\n"
     "Serves the browser viewer on http://127.0.0.1:PORT/ for a baked file until Ctrl-C. BAKED is a\n"
-    ".glb/.gltf (one level or an MSFT_lod chain) or a .plod stream (which then needs --original).\n"
-    "\n"
-    "  --original IN.glb      the file that was baked, shown side by side (.glb or .gltf)\n"
-    "  --stream S.plod        the progressive stream, refined in the page\n"
-    "  --port N               port on 127.0.0.1, 0 = any free port            [8765]\n"
-    "  --viewer-dir DIR       the viewer page (index.html, node_modules/three)\n"
-    "                         [$POSELOD_VIEWER_DIR, then <bin>/../share/poselod/viewer, then the\n"
-    "                          source tree's tools/viewer]\n"
-    "  -v, --verbose          one line per request on stderr\n"
-    "\n"
+    ".glb/.gltf (one level or an MSFT_lod chain) or a .plod stream (which then needs --original).\n";
+const char* kFooter =
     "Only the named files (and the buffers and images a glTF names in its folder) and the page\n"
     "are served, under a random token that the printed address carries.\n";
 
@@ -189,46 +181,37 @@ std::vector<std::string> referenced_files(const Role& r) {
 
 }  // namespace
 
-int view_main(ArgReader& args) {
-  std::string arg, v, viewer_dir;
+int view_main(const std::vector<std::string>& args) {
+  std::string viewer_dir;
   std::vector<std::string> positional;
   Role baked, original, stream;
   size_t port = kDefaultPort;
   bool verbose = false;
-  while (args.next(&arg)) {
-    if (arg == "--help" || arg == "-h") {
-      std::fputs(kHelp, stdout);
-      return 0;
-    } else if (arg == "--original") {
-      if (!args.value(&original.path)) return usage_error("view", "--original needs a .glb or .gltf file");
-    } else if (arg == "--stream") {
-      if (!args.value(&stream.path)) return usage_error("view", "--stream needs a .plod file");
-    } else if (arg == "--port") {
-      if (!args.value(&v) || !parse_size(v, &port) || port > 65535)
-        return usage_error("view", "--port needs a number from 0 to 65535");
-    } else if (arg == "--viewer-dir") {
-      if (!args.value(&viewer_dir) || viewer_dir.empty()) return usage_error("view", "--viewer-dir needs a folder");
-    } else if (arg == "--verbose" || arg == "-v") {
-      verbose = true;
-    } else if (arg.rfind("-", 0) == 0 && arg.size() > 1) {
-      return usage_error("view", "unknown option '" + arg + "'");
-    } else {
-      positional.push_back(arg);
-    }
-  }
-  if (positional.empty()) return usage_error("view", "view needs a baked .glb, .gltf or .plod file");
-  if (positional.size() > 1) return usage_error("view", "view takes one baked file (see --original, --stream)");
+  CommandLine cli("view", kUsage, kFooter);
+  cli.positionals(&positional);
+  cli.value("--original", &original.path, "IN.glb", "the file that was baked, shown side by side (.glb or .gltf)",
+            text("needs a .glb or .gltf file"));
+  cli.value("--stream", &stream.path, "S.plod", "the progressive stream, refined in the page", text("needs a .plod file"));
+  cli.value("--port", &port, "N", "port on 127.0.0.1, 0 = any free port", integer(0, 65535, "needs a number from 0 to 65535"));
+  cli.value("--viewer-dir", &viewer_dir, "DIR", "the viewer page (index.html, node_modules/three)",
+            text("needs a folder", false))
+      ->default_str("$POSELOD_VIEWER_DIR, then <bin>/../share/poselod/viewer, then the source tree's tools/viewer");
+  cli.flag("-v,--verbose", &verbose, "one line per request on stderr");
+  const int parsed = cli.parse(args);
+  if (parsed != 0) return parsed == kHelpShown ? 0 : parsed;
+  if (positional.empty()) return cli.usage_error("view needs a baked .glb, .gltf or .plod file");
+  if (positional.size() > 1) return cli.usage_error("view takes one baked file (see --original, --stream)");
 
   const std::string first = positional[0], first_ext = extension_of(first);
   if (first_ext == "plod") {
-    if (!stream.path.empty()) return usage_error("view", first + " is a stream already: --stream is not needed");
+    if (!stream.path.empty()) return cli.usage_error(first + " is a stream already: --stream is not needed");
     if (original.path.empty())
-      return usage_error("view", "a .plod stream needs --original IN.glb (it carries no node hierarchy or animation)");
+      return cli.usage_error("a .plod stream needs --original IN.glb (it carries no node hierarchy or animation)");
     stream.path = first;
   } else if (first_ext == "glb" || first_ext == "gltf") {
     baked.path = first;
   } else {
-    return usage_error("view", first + ": not a .glb, .gltf or .plod file");
+    return cli.usage_error(first + ": not a .glb, .gltf or .plod file");
   }
   for (Role* r : {&baked, &original, &stream}) {
     if (r->path.empty()) continue;
@@ -236,9 +219,9 @@ int view_main(ArgReader& args) {
     r->name = base_name(r->path);
   }
   if (!original.path.empty() && original.kind != "glb" && original.kind != "gltf")
-    return usage_error("view", "--original " + original.path + ": not a .glb or .gltf file");
+    return cli.usage_error("--original " + original.path + ": not a .glb or .gltf file");
   if (!stream.path.empty() && stream.kind != "plod")
-    return usage_error("view", "--stream " + stream.path + ": not a .plod file");
+    return cli.usage_error("--stream " + stream.path + ": not a .plod file");
   for (const Role* r : {&baked, &original, &stream}) {
     if (r->path.empty()) continue;
     const std::string problem = file_problem(r->path);

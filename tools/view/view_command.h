@@ -31,10 +31,12 @@
 // (Ctrl-C to stop)"; requests are not logged unless --verbose. Exit codes: 1 for a missing or
 // unreadable file, no viewer page, or a port that cannot be bound; 2 for bad usage.
 
+#include <string>
+#include <vector>
+
 namespace poselod {
 
-class ArgReader;
-
-int view_main(ArgReader& args);
+// The command line after "view"; the exit code.
+int view_main(const std::vector<std::string>& args);
 
 }  // namespace poselod
