@@ -33,6 +33,8 @@ catch_discover_tests(poselod_tests_offline)
 
 # The playback tests make their streams with the offline layer.
 add_executable(poselod_tests_playback
+  playback/test_decoder_misuse.cpp
+  playback/test_lod_misuse.cpp
   playback/test_lod_select.cpp
   playback/test_playback_misuse.cpp
   playback/test_plod.cpp

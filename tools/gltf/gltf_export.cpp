@@ -227,18 +227,21 @@ bool write_mesh(const tinygltf::Model& input, const MeshSource& source, const Sk
   return true;
 }
 
-}  // namespace
+// ---- pack_buffers' steps ----
 
-bool pack_buffers(tinygltf::Model* model, const std::vector<unsigned char>& appended, std::string* error,
-                  std::vector<std::string>* warnings) {
-  for (const std::string& ext : model->extensionsUsed)
+void warn_unknown_extensions(const tinygltf::Model& model, std::vector<std::string>* warnings) {
+  for (const std::string& ext : model.extensionsUsed)
     if (!extension_is_safe(ext))
       warnings->push_back("extension " + printable_text(ext, 80) +
                           " is kept as it is; if it refers to accessors or buffer views by index, check the output");
-  // Referenced accessors. Parts of the file the import did not read (morph targets, unused
-  // samplers, other meshes' primitives, instancing) can refer to accessors that do not exist:
-  // that is an error here, before any index is remapped.
-  std::vector<uint8_t> used_accessor(model->accessors.size(), 0);
+}
+
+// Referenced accessors. Parts of the file the import did not read (morph targets, unused
+// samplers, other meshes' primitives, instancing) can refer to accessors that do not exist:
+// that is an error here, before any index is remapped.
+bool find_used_accessors(const tinygltf::Model& model, std::vector<uint8_t>* used, std::string* error) {
+  std::vector<uint8_t>& used_accessor = *used;
+  used_accessor.assign(model.accessors.size(), 0);
   std::string bad_reference;
   auto use_accessor = [&](int a, const std::string& where) {
     if (a >= 0 && size_t(a) < used_accessor.size())
@@ -246,24 +249,24 @@ bool pack_buffers(tinygltf::Model* model, const std::vector<unsigned char>& appe
     else if (a >= 0 && bad_reference.empty())
       bad_reference = where + " refers to accessor " + std::to_string(a) + ", which does not exist";
   };
-  for (size_t mi = 0; mi < model->meshes.size(); ++mi)
-    for (size_t pi = 0; pi < model->meshes[mi].primitives.size(); ++pi) {
-      const tinygltf::Primitive& p = model->meshes[mi].primitives[pi];
+  for (size_t mi = 0; mi < model.meshes.size(); ++mi)
+    for (size_t pi = 0; pi < model.meshes[mi].primitives.size(); ++pi) {
+      const tinygltf::Primitive& p = model.meshes[mi].primitives[pi];
       const std::string where = "mesh " + std::to_string(mi) + " primitive " + std::to_string(pi);
       for (const auto& kv : p.attributes) use_accessor(kv.second, where + " " + kv.first);
       for (const auto& t : p.targets)
         for (const auto& kv : t) use_accessor(kv.second, where + " morph target " + kv.first);
       use_accessor(p.indices, where + " indices");
     }
-  for (size_t i = 0; i < model->skins.size(); ++i)
-    use_accessor(model->skins[i].inverseBindMatrices, "skin " + std::to_string(i));
-  for (size_t i = 0; i < model->animations.size(); ++i)
-    for (const tinygltf::AnimationSampler& s : model->animations[i].samplers) {
+  for (size_t i = 0; i < model.skins.size(); ++i)
+    use_accessor(model.skins[i].inverseBindMatrices, "skin " + std::to_string(i));
+  for (size_t i = 0; i < model.animations.size(); ++i)
+    for (const tinygltf::AnimationSampler& s : model.animations[i].samplers) {
       use_accessor(s.input, "animation " + std::to_string(i));
       use_accessor(s.output, "animation " + std::to_string(i));
     }
-  for (size_t i = 0; i < model->nodes.size(); ++i) {
-    const tinygltf::Node& n = model->nodes[i];
+  for (size_t i = 0; i < model.nodes.size(); ++i) {
+    const tinygltf::Node& n = model.nodes[i];
     auto it = n.extensions.find("EXT_mesh_gpu_instancing");
     if (it == n.extensions.end() || !it->second.Has("attributes")) continue;
     const tinygltf::Value& attrs = it->second.Get("attributes");
@@ -274,58 +277,78 @@ bool pack_buffers(tinygltf::Model* model, const std::vector<unsigned char>& appe
     *error = bad_reference;
     return false;
   }
-  // Referenced buffer views.
-  std::vector<uint8_t> used_view(model->bufferViews.size(), 0);
+  return true;
+}
+
+// Referenced buffer views: those of the used accessors (sparse ones' too) and of the images, each
+// reference checked to name a view that exists.
+bool find_used_views(const tinygltf::Model& model, const std::vector<uint8_t>& used_accessor, std::vector<uint8_t>* used,
+                     std::string* error) {
+  std::vector<uint8_t>& used_view = *used;
+  used_view.assign(model.bufferViews.size(), 0);
   auto use_view = [&](int v) {
     if (v >= 0 && size_t(v) < used_view.size()) used_view[size_t(v)] = 1;
   };
-  for (size_t i = 0; i < model->accessors.size(); ++i) {
+  for (size_t i = 0; i < model.accessors.size(); ++i) {
     if (!used_accessor[i]) continue;
-    const tinygltf::Accessor& a = model->accessors[i];
+    const tinygltf::Accessor& a = model.accessors[i];
     use_view(a.bufferView);
     if (a.sparse.isSparse) {
       use_view(a.sparse.indices.bufferView);
       use_view(a.sparse.values.bufferView);
     }
   }
-  for (size_t i = 0; i < model->images.size(); ++i) {
-    const int v = model->images[i].bufferView;
-    if (v >= int(model->bufferViews.size())) {
+  for (size_t i = 0; i < model.images.size(); ++i) {
+    const int v = model.images[i].bufferView;
+    if (v >= int(model.bufferViews.size())) {
       *error = "image " + std::to_string(i) + " refers to buffer view " + std::to_string(v) + ", which does not exist";
       return false;
     }
     use_view(v);
   }
-  for (size_t i = 0; i < model->accessors.size(); ++i) {
+  for (size_t i = 0; i < model.accessors.size(); ++i) {
     if (!used_accessor[i]) continue;
-    const tinygltf::Accessor& a = model->accessors[i];
+    const tinygltf::Accessor& a = model.accessors[i];
     for (int v : {a.bufferView, a.sparse.isSparse ? a.sparse.indices.bufferView : -1,
                   a.sparse.isSparse ? a.sparse.values.bufferView : -1})
-      if (v >= int(model->bufferViews.size())) {
+      if (v >= int(model.bufferViews.size())) {
         *error = "accessor " + std::to_string(i) + " refers to buffer view " + std::to_string(v) + ", which does not exist";
         return false;
       }
   }
+  return true;
+}
 
-  // New single buffer: kept input views, then the appended bytes.
+// The single buffer the packed model has, its views, and where each input view went (-1: dropped).
+struct PackedViews {
   std::vector<unsigned char> data;
-  std::vector<int> view_remap(model->bufferViews.size(), -1);
+  std::vector<int> view_remap;
   std::vector<tinygltf::BufferView> views;
+};
+
+// New single buffer: kept input views (each from a 16-byte boundary), then the appended bytes (the
+// views in them, buffer kNewBuffer, moved past the kept ones), padded to 4 bytes.
+bool pack_views(const tinygltf::Model& model, const std::vector<uint8_t>& used_view,
+                const std::vector<unsigned char>& appended, PackedViews* out, std::string* error) {
+  std::vector<unsigned char>& data = out->data;
+  std::vector<int>& view_remap = out->view_remap;
+  std::vector<tinygltf::BufferView>& views = out->views;
+  view_remap.assign(model.bufferViews.size(), -1);
   std::vector<size_t> appended_views;
-  for (size_t i = 0; i < model->bufferViews.size(); ++i) {
+  for (size_t i = 0; i < model.bufferViews.size(); ++i) {
     if (!used_view[i]) continue;
-    tinygltf::BufferView v = model->bufferViews[i];
+    tinygltf::BufferView v = model.bufferViews[i];
     if (v.buffer == kNewBuffer) {
       appended_views.push_back(views.size());
     } else {
-      if (v.buffer < 0 || size_t(v.buffer) >= model->buffers.size() ||
-          v.byteOffset > model->buffers[size_t(v.buffer)].data.size() ||
-          v.byteLength > model->buffers[size_t(v.buffer)].data.size() - v.byteOffset) {
+      if (v.buffer < 0 || size_t(v.buffer) >= model.buffers.size() ||
+          v.byteOffset > model.buffers[size_t(v.buffer)].data.size() ||
+          v.byteLength > model.buffers[size_t(v.buffer)].data.size() - v.byteOffset) {
         *error = "buffer view " + std::to_string(i) + " runs past the end of its buffer";
         return false;
       }
       while (data.size() % 16) data.push_back(0);
-      const unsigned char* src = model->buffers[size_t(v.buffer)].data.data() + v.byteOffset;
+      const unsigned char* src = model.buffers[size_t(v.buffer)].data.data() + v.byteOffset;
       const size_t offset = data.size();
       data.insert(data.end(), src, src + v.byteLength);
       v.byteOffset = offset;
@@ -342,21 +365,32 @@ bool pack_buffers(tinygltf::Model* model, const std::vector<unsigned char>& appe
     views[k].buffer = 0;
   }
   while (data.size() % 4) data.push_back(0);
+  return true;
+}
 
-  // Accessors.
-  std::vector<int> acc_remap(model->accessors.size(), -1);
+// The used accessors, in order, on the packed views; ACC_REMAP gets where each input accessor
+// went (-1: dropped).
+std::vector<tinygltf::Accessor> kept_accessors(const tinygltf::Model& model, const std::vector<uint8_t>& used_accessor,
+                                               const std::vector<int>& view_remap, std::vector<int>* acc_remap) {
+  acc_remap->assign(model.accessors.size(), -1);
   std::vector<tinygltf::Accessor> accessors;
-  for (size_t i = 0; i < model->accessors.size(); ++i) {
+  for (size_t i = 0; i < model.accessors.size(); ++i) {
     if (!used_accessor[i]) continue;
-    tinygltf::Accessor a = model->accessors[i];
+    tinygltf::Accessor a = model.accessors[i];
     if (a.bufferView >= 0) a.bufferView = view_remap[size_t(a.bufferView)];
     if (a.sparse.isSparse) {
       a.sparse.indices.bufferView = view_remap[size_t(a.sparse.indices.bufferView)];
       a.sparse.values.bufferView = view_remap[size_t(a.sparse.values.bufferView)];
     }
-    acc_remap[i] = int(accessors.size());
+    (*acc_remap)[i] = int(accessors.size());
     accessors.push_back(std::move(a));
   }
+  return accessors;
+}
+
+// Every accessor index in the model (primitives, morph targets, skins, animation samplers,
+// EXT_mesh_gpu_instancing) renumbered by ACC_REMAP.
+void remap_accessor_references(const std::vector<int>& acc_remap, tinygltf::Model* model) {
   auto remap_accessor = [&](int& a) {
     if (a >= 0) a = size_t(a) < acc_remap.size() ? acc_remap[size_t(a)] : -1;
   };
@@ -386,19 +420,39 @@ bool pack_buffers(tinygltf::Model* model, const std::vector<unsigned char>& appe
     ext["attributes"] = tinygltf::Value(attrs);
     it->second = tinygltf::Value(ext);
   }
-  for (tinygltf::Image& img : model->images)
-    if (img.bufferView >= 0) img.bufferView = view_remap[size_t(img.bufferView)];
+}
 
+// The model's accessors, views and buffers replaced by the packed ones (the one buffer keeps the
+// first input buffer's name and extras; none when it is empty).
+void replace_buffers(std::vector<tinygltf::Accessor> accessors, PackedViews packed, tinygltf::Model* model) {
   model->accessors = std::move(accessors);
-  model->bufferViews = std::move(views);
+  model->bufferViews = std::move(packed.views);
   tinygltf::Buffer buffer;
-  buffer.data = std::move(data);
+  buffer.data = std::move(packed.data);
   if (!model->buffers.empty()) {
     buffer.name = model->buffers[0].name;
     buffer.extras = model->buffers[0].extras;
   }
   model->buffers.clear();
   if (!buffer.data.empty()) model->buffers.push_back(std::move(buffer));
+}
+
+}  // namespace
+
+bool pack_buffers(tinygltf::Model* model, const std::vector<unsigned char>& appended, std::string* error,
+                  std::vector<std::string>* warnings) {
+  warn_unknown_extensions(*model, warnings);
+  std::vector<uint8_t> used_accessor, used_view;
+  if (!find_used_accessors(*model, &used_accessor, error)) return false;
+  if (!find_used_views(*model, used_accessor, &used_view, error)) return false;
+  PackedViews packed;
+  if (!pack_views(*model, used_view, appended, &packed, error)) return false;
+  std::vector<int> acc_remap;
+  std::vector<tinygltf::Accessor> accessors = kept_accessors(*model, used_accessor, packed.view_remap, &acc_remap);
+  remap_accessor_references(acc_remap, model);
+  for (tinygltf::Image& img : model->images)
+    if (img.bufferView >= 0) img.bufferView = packed.view_remap[size_t(img.bufferView)];
+  replace_buffers(std::move(accessors), std::move(packed), model);
   return true;
 }
 

@@ -1,0 +1,311 @@
+// SPDX-License-Identifier: MIT
+// The .plod decoder and the CRC-32 used wrongly: an empty decoder, null data, refused headers
+// and chunks, out-of-range meshes, bytes after the end, a decoder moved from. Every refusal names
+// itself and leaves nothing of the refused bytes behind. The sanitizer build runs these too.
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <limits>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "misuse_support.h"
+#include "poselod/offline/plod_writer.h"
+#include "poselod/playback/impl/crc32.h"
+#include "poselod/playback/plod_decoder.h"
+
+using namespace poselod;
+using namespace poselod::misuse_test;
+using test::Baked;
+
+namespace {
+
+// A .plod stream of the leg (skin 0, one mesh with a level table), and its chunks' offsets.
+struct Stream {
+  std::vector<uint8_t> bytes;
+  std::vector<size_t> chunks;  // offset of each chunk header
+};
+
+const Stream& stream() {
+  static const Stream built = [] {
+    Stream s;
+    const Baked& b = leg();
+    PlodSkinSource skin;
+    for (uint32_t j = 0; j < b.data.joint_count; ++j) {
+      skin.joints.push_back("joint" + std::to_string(j));
+      for (int k = 0; k < 16; ++k) skin.inverse_bind.push_back(k % 5 == 0 ? 1.0f : 0.0f);
+    }
+    PlodMeshSource mesh;
+    mesh.name = "leg";
+    mesh.node = "Leg";
+    mesh.skin = 0;
+    mesh.data = &b.data;
+    const uint32_t n = b.data.split_count;
+    mesh.levels = {{0, b.data.view().base_triangle_count(), 0.5f}, {n / 2, 0, 0.1f}, {n, 0, 0.0f}};
+    PlodWriteOptions options;
+    options.chunk_bytes = 2048;
+    REQUIRE(write_plod({skin}, {mesh}, options, &s.bytes, nullptr) == Status::kOk);
+    for (size_t at = 48; at + 16 <= s.bytes.size();) {
+      s.chunks.push_back(at);
+      uint32_t payload;
+      std::memcpy(&payload, &s.bytes[at + 8], 4);
+      at += 16 + ((payload + 3) & ~size_t(3));
+    }
+    return s;
+  }();
+  return built;
+}
+
+uint32_t load(const std::vector<uint8_t>& b, size_t at) {
+  uint32_t v;
+  std::memcpy(&v, &b[at], 4);
+  return v;
+}
+void store(std::vector<uint8_t>& b, size_t at, uint32_t v) { std::memcpy(&b[at], &v, 4); }
+
+// The stream with chunk `type` of mesh 0 (or the file-level one) changed by `edit(payload
+// offset)`, its CRC fixed so that the decoder reaches the payload's contents.
+template <class Edit>
+std::vector<uint8_t> with_chunk_edited(PlodChunk type, Edit edit) {
+  std::vector<uint8_t> b = stream().bytes;
+  for (size_t at : stream().chunks) {
+    if (load(b, at) != uint32_t(type)) continue;
+    edit(b, at + 16);
+    store(b, at + 12, crc32(&b[at + 16], load(b, at + 8)));
+    return b;
+  }
+  FAIL("no such chunk");
+  return b;
+}
+
+}  // namespace
+
+TEST_CASE("Decoder misuse: an empty decoder answers every call safely", "[plod][misuse]") {
+  PlodDecoder d;
+  CHECK(d.status() == Status::kOk);
+  CHECK(d.message().empty());
+  CHECK(!d.header_received());
+  CHECK(!d.complete());
+  CHECK(d.version() == 0);
+  CHECK(d.flags() == 0);
+  CHECK(d.chunks_received() == 0);
+  CHECK(d.chunk_count() == 0);
+  CHECK(d.bytes_received() == 0);
+  CHECK(d.total_bytes() == 0);
+  CHECK(d.skins().empty());
+  CHECK(d.mesh_count() == 0);
+  for (uint32_t m : {0u, 1u, 0xFFFFFFFFu}) {
+    const PlodMeshInfo& info = d.mesh_info(m);
+    CHECK(info.name.empty());
+    CHECK(info.vertex_count == 0);
+    CHECK(info.split_count == 0);
+    CHECK(info.skin == -1);
+    CHECK(info.levels.empty());
+    CHECK(!d.mesh_ready(m));
+    CHECK(d.splits_received(m) == 0);
+    CHECK(d.view(m).validate() != Status::kOk);
+  }
+  // Empty feeds do nothing, with or without data.
+  const uint8_t byte = 'P';
+  CHECK(d.feed(nullptr, 0) == Status::kOk);
+  CHECK(d.feed(&byte, 0) == Status::kOk);
+  CHECK(d.bytes_received() == 0);
+  // The view of a mesh that is not there plays as nothing.
+  ProgressivePlayback p;
+  std::vector<uint32_t> indices(16);
+  CHECK(p.reset(d.view(0), {indices, {}, {}, {}}) == Status::kInvalidArgument);
+  CHECK(says(p.message(), "does not validate"));
+}
+
+TEST_CASE("Decoder misuse: null data is an error that names itself and stays", "[plod][misuse]") {
+  const Stream& s = stream();
+  PlodDecoder d;
+  REQUIRE(d.feed(s.bytes.data(), 100) == Status::kOk);  // the header and part of the first chunk
+  REQUIRE(d.header_received());
+  CHECK(d.feed(nullptr, 64) == Status::kInvalidArgument);
+  CHECK(d.status() == Status::kInvalidArgument);
+  CHECK(says(d.message(), "null"));
+  CHECK(d.bytes_received() == 100);
+  // The error stays: the rest of the stream is not read.
+  CHECK(d.feed(s.bytes.data() + 100, s.bytes.size() - 100) == Status::kInvalidArgument);
+  CHECK(d.bytes_received() == 100);
+  CHECK(!d.complete());
+  CHECK(!d.mesh_ready(0));
+  CHECK(d.mesh_info(0).name.empty());
+  // From the start too.
+  PlodDecoder e;
+  CHECK(e.feed(nullptr, size_t(1) << 40) == Status::kInvalidArgument);
+  CHECK(says(e.message(), "null"));
+  CHECK(!e.header_received());
+}
+
+TEST_CASE("Decoder misuse: a refused header leaves nothing received", "[plod][misuse]") {
+  const Stream& s = stream();
+  {
+    std::vector<uint8_t> b = s.bytes;
+    b[0] = 'X';
+    PlodDecoder d;
+    CHECK(d.feed(b.data(), b.size()) == Status::kCorruptData);
+    CHECK(says(d.message(), "magic"));
+    CHECK(!d.header_received());
+    CHECK(d.version() == 0);
+    CHECK(d.mesh_count() == 0);
+    CHECK(d.chunk_count() == 0);
+    CHECK(d.mesh_info(0).vertex_count == 0);
+    CHECK(!d.mesh_ready(0));
+  }
+  {
+    std::vector<uint8_t> b = s.bytes;
+    b[4] = 7;  // the version, checksum not fixed: the header's fields cannot be trusted
+    PlodDecoder d;
+    CHECK(d.feed(b.data(), b.size()) == Status::kCorruptData);
+    CHECK(says(d.message(), "checksum"));
+    CHECK(!d.header_received());
+    CHECK(d.version() == 0);
+    CHECK(d.flags() == 0);
+  }
+  {
+    std::vector<uint8_t> b = s.bytes;
+    b[4] = 2;  // version 2, checksum fixed up: the version is known, the header not accepted
+    store(b, 44, crc32(b.data(), 44));
+    PlodDecoder d;
+    CHECK(d.feed(b.data(), b.size()) == Status::kUnsupportedVersion);
+    CHECK(says(d.message(), "version 2"));
+    CHECK(d.version() == 2);
+    CHECK(!d.header_received());
+    CHECK(d.mesh_count() == 0);
+    CHECK(d.chunk_count() == 0);
+  }
+  {
+    std::vector<uint8_t> b = s.bytes;
+    store(b, 12, 5000);  // mesh count beyond the limit
+    store(b, 44, crc32(b.data(), 44));
+    PlodDecoder d;
+    CHECK(d.feed(b.data(), b.size()) == Status::kCorruptData);
+    CHECK(says(d.message(), "out of range"));
+    CHECK(!d.header_received());
+    CHECK(d.mesh_count() == 0);
+    CHECK(d.chunk_count() == 0);
+    CHECK(d.total_bytes() == 0);
+  }
+  for (size_t limit : {size_t(0), size_t(100)}) {
+    PlodDecoder d(limit);
+    CHECK(d.feed(s.bytes.data(), s.bytes.size()) == Status::kOutOfMemory);
+    CHECK(says(d.message(), "memory limit"));
+    CHECK(!d.header_received());
+  }
+  // The largest limit decodes as usual.
+  PlodDecoder d(std::numeric_limits<size_t>::max());
+  CHECK(d.feed(s.bytes.data(), s.bytes.size()) == Status::kOk);
+  CHECK(d.complete());
+}
+
+TEST_CASE("Decoder misuse: a refused chunk leaves nothing of itself behind", "[plod][misuse]") {
+  {
+    // SKINS: the last inverse bind value is NaN, found after the joint names were read.
+    std::vector<uint8_t> b = with_chunk_edited(PlodChunk::kSkins, [](std::vector<uint8_t>& bytes, size_t payload) {
+      const size_t end = payload + load(bytes, payload - 8);
+      store(bytes, end - 4, 0x7FC00000u);
+    });
+    PlodDecoder d;
+    CHECK(d.feed(b.data(), b.size()) == Status::kCorruptData);
+    CHECK(says(d.message(), "inverse bind"));
+    REQUIRE(d.skins().size() == 1);
+    CHECK(d.skins()[0].joints.empty());
+    CHECK(d.skins()[0].inverse_bind.empty());
+  }
+  {
+    // MESH: zero materials, found after the name and counts were read.
+    std::vector<uint8_t> b = with_chunk_edited(PlodChunk::kMesh, [](std::vector<uint8_t>& bytes, size_t payload) {
+      size_t at = payload;
+      for (int str = 0; str < 2; ++str) at += 4 + ((load(bytes, at) + 3) & ~3u);  // name, node
+      store(bytes, at + 16, 0);  // skin, vertex_count, base_vertex_count, triangle_count, material_count
+    });
+    PlodDecoder d;
+    CHECK(d.feed(b.data(), b.size()) == Status::kCorruptData);
+    CHECK(says(d.message(), "mesh counts"));
+    CHECK(d.mesh_count() == 1);
+    const PlodMeshInfo& info = d.mesh_info(0);
+    CHECK(info.name.empty());
+    CHECK(info.vertex_count == 0);
+    CHECK(info.triangle_count == 0);
+    CHECK(!d.mesh_ready(0));
+    CHECK(d.view(0).validate() != Status::kOk);
+  }
+  {
+    // LEVELS: the middle entry's error above the first's.
+    std::vector<uint8_t> b = with_chunk_edited(PlodChunk::kLevels, [](std::vector<uint8_t>& bytes, size_t payload) {
+      REQUIRE(load(bytes, payload) == 3);
+      const float error = 0.9f;
+      uint32_t u;
+      std::memcpy(&u, &error, 4);
+      store(bytes, payload + 4 + 12 + 8, u);
+    });
+    PlodDecoder d;
+    CHECK(d.feed(b.data(), b.size()) == Status::kCorruptData);
+    CHECK(says(d.message(), "level table"));
+    CHECK(d.mesh_info(0).name == "leg");  // the MESH chunk before it was accepted
+    CHECK(d.mesh_info(0).levels.empty());
+  }
+}
+
+TEST_CASE("Decoder misuse: out-of-range meshes and bytes after the end", "[plod][misuse]") {
+  const Stream& s = stream();
+  PlodDecoder d;
+  REQUIRE(d.feed(s.bytes.data(), s.bytes.size()) == Status::kOk);
+  REQUIRE(d.complete());
+  REQUIRE(d.mesh_count() == 1);
+  for (uint32_t m : {1u, 2u, 1024u, 0xFFFFFFFFu}) {
+    CHECK(d.mesh_info(m).name.empty());
+    CHECK(d.mesh_info(m).levels.empty());
+    CHECK(!d.mesh_ready(m));
+    CHECK(d.splits_received(m) == 0);
+    CHECK(d.view(m).validate() != Status::kOk);
+  }
+  CHECK(d.mesh_info(0).name == "leg");
+  const uint8_t extra[4] = {0, 0, 0, 0};
+  CHECK(d.feed(extra, 0) == Status::kOk);  // nothing: still complete and good
+  CHECK(d.feed(extra, 4) == Status::kCorruptData);
+  CHECK(says(d.message(), "after the END"));
+  CHECK(d.mesh_ready(0));  // the meshes stay
+  CHECK(d.view(0).validate() == Status::kOk);
+  // A truncated stream: meshes not yet declared answer as empty.
+  PlodDecoder t;
+  REQUIRE(t.feed(s.bytes.data(), s.chunks[1]) == Status::kOk);  // the header and SKINS only
+  CHECK(t.header_received());
+  CHECK(t.mesh_info(0).name.empty());
+  CHECK(t.mesh_info(0).levels.empty());
+  CHECK(!t.mesh_ready(0));
+}
+
+TEST_CASE("Decoder misuse: a decoder moved from part way refuses more bytes", "[plod][misuse]") {
+  const Stream& s = stream();
+  for (size_t cut : {size_t(0), size_t(20), size_t(48), size_t(100), s.chunks[1] + 4}) {
+    CAPTURE(cut);
+    PlodDecoder a;
+    REQUIRE(a.feed(s.bytes.data(), cut) == Status::kOk);
+    PlodDecoder b = std::move(a);
+    // The new owner carries on.
+    CHECK(b.feed(s.bytes.data() + cut, s.bytes.size() - cut) == Status::kOk);
+    CHECK(b.complete());
+    // The old one holds no stream: more bytes are refused (or, before anything was read, start a
+    // stream of their own), never written past its buffers.
+    const Status st = a.feed(s.bytes.data() + cut, s.bytes.size() - cut);
+    if (cut == 0) {
+      CHECK(st == Status::kOk);
+    } else {
+      CHECK(st != Status::kOk);
+      CHECK(!a.message().empty());
+    }
+    for (uint32_t m = 0; m < 2; ++m) (void)a.view(m).validate();
+  }
+}
+
+TEST_CASE("CRC-32 misuse: null data reads as no bytes", "[plod][misuse]") {
+  CHECK(crc32(nullptr, 0) == 0u);
+  CHECK(crc32(nullptr, 64) == 0u);
+  CHECK(crc32(nullptr, size_t(1) << 40, 0x12345678u) == 0x12345678u);
+  const uint8_t bytes[3] = {1, 2, 3};
+  CHECK(crc32(bytes, 0, 0xCAFEu) == 0xCAFEu);
+}
