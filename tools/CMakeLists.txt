@@ -48,9 +48,15 @@ target_link_libraries(poselod_poses PUBLIC poselod_gltf poselod_procedural PRIVA
 
 
 # Ray-cast preview pictures (Embree 3, stb_image_write) for visual checks and figures.
-add_library(poselod_preview STATIC preview/raycast_renderer.cpp)
+add_library(poselod_preview STATIC
+  preview/embree_scene.cpp
+  preview/face_colors.cpp
+  preview/panel_camera.cpp
+  preview/png_file.cpp
+  preview/raycast_renderer.cpp
+  preview/text_overlay.cpp)
 target_include_directories(poselod_preview PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(poselod_preview PRIVATE embree TBB::tbb poselod_glm poselod_warnings)
+target_link_libraries(poselod_preview PRIVATE embree TBB::tbb poselod_files poselod_glm poselod_warnings)
 
 # Pose-aware Metro: posed scenes, test poses, retargeting, Embree closest-point distances.
 add_library(poselod_measure STATIC

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "preview/face_colors.h"
+#include "preview/png_file.h"
 #include "preview/raycast_renderer.h"
 #include "support/test_support.h"
 

@@ -10,6 +10,8 @@
 #include "measure/pose_aware_metro.h"
 #include "measure/retarget.h"
 #include "measure/test_poses.h"
+#include "face_colors.h"
+#include "png_file.h"
 #include "raycast_renderer.h"
 
 namespace poselod {

@@ -12,7 +12,8 @@
 // normal of the counter-clockwise winding pointing away from the camera) are drawn dark with a
 // magenta tint so holes and flipped faces stand out.
 //
-// Deterministic: the same input gives the same bytes for any thread count.
+// Deterministic: the same input gives the same bytes for any thread count. Face colourings are
+// in face_colors.h, PNG files in png_file.h.
 
 #include <cstdint>
 #include <string>
@@ -49,21 +50,5 @@ struct Image {
 // Renders the panels. Fails (returns false, message in `error`) when Embree cannot be
 // initialized or the input is malformed (index out of range, colour count mismatch).
 bool render_panels(const std::vector<PreviewPanel>& panels, const RenderOptions& options, Image* out, std::string* error);
-
-// Writes an 8-bit RGB PNG (stb_image_write) through a temporary file and a rename.
-bool write_png(const Image& image, const std::string& path, std::string* error);
-
-// Face colourings.
-// Flat: one colour for every face.
-std::vector<Rgb> flat_colors(size_t triangle_count, Rgb color = {200, 180, 160});
-// Random per face (a hash of the face index and `seed`), to show the triangulation.
-std::vector<Rgb> random_colors(size_t triangle_count, uint32_t seed = 1);
-// By face area on a log scale, as in the paper's figures: blue where faces are as small as
-// `reference_area` (e.g. the original mesh's median face area) or smaller, red at
-// `reference_area * 10^decades` and above (the most simplified), through green and yellow.
-std::vector<Rgb> area_colors(const std::vector<float>& positions, const std::vector<uint32_t>& indices,
-                             double reference_area, double decades = 3.0);
-// Heat map of per-face values: white-blue at 0, through yellow, to red at `max_value` and above.
-std::vector<Rgb> heat_colors(const std::vector<float>& values, double max_value);
 
 }  // namespace poselod
