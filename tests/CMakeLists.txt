@@ -43,7 +43,10 @@ target_link_libraries(poselod_tests_playback PRIVATE poselod_test_support poselo
 catch_discover_tests(poselod_tests_playback)
 
 add_executable(poselod_tests_tools
+  tools/bad_input_glb.cpp
+  tools/test_bad_input_geometry.cpp
   tools/test_bad_input_matrix.cpp
+  tools/test_bad_input_skins.cpp
   tools/test_bake.cpp
   tools/test_batch.cpp
   tools/test_gltf_import.cpp
@@ -58,7 +61,9 @@ add_executable(poselod_tests_tools
   tools/test_raycast_renderer.cpp
   tools/test_shared_models.cpp
   tools/test_view_command.cpp
-  tools/test_viewer_page.cpp)
+  tools/test_view_hostile_clients.cpp
+  tools/test_viewer_page.cpp
+  tools/view_client.cpp)
 target_link_libraries(poselod_tests_tools PRIVATE poselod_test_support poselod_commands poselod_preview
   nlohmann_json::nlohmann_json poselod_warnings)
 add_dependencies(poselod_tests_tools poselod)

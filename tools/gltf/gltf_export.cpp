@@ -91,131 +91,189 @@ void flat_frames(const SkinnedMesh& mesh, const std::vector<uint32_t>& order,
   }
 }
 
-// New primitives for one simplified mesh, written into out->meshes[dest].
+// ---- write_mesh's steps ----
+
+// The output vertices of one slot (mesh vertices in `order`) and its triangles (`indices`, three
+// per triangle, into `order`).
+struct SlotVertices {
+  std::vector<uint32_t> order, indices;
+};
+
+// The slot's vertices in their order in the mesh (the input's order, maybe cache-optimized); a
+// flat-shaded slot gets three vertices per triangle again, in triangle order.
+SlotVertices gather_slot_vertices(const SkinnedMesh& mesh, size_t si, bool flat_shaded) {
+  const size_t nt = mesh.triangle_count();
+  SlotVertices sv;
+  std::vector<uint32_t>& order = sv.order;
+  std::vector<uint32_t>& indices = sv.indices;
+  std::vector<uint32_t> remap(mesh.vertex_count(), ~0u);
+  if (flat_shaded) {
+    for (size_t t = 0; t < nt; ++t)
+      if (mesh.materials[t] == si)
+        for (int k = 0; k < 3; ++k) {
+          indices.push_back(uint32_t(order.size()));
+          order.push_back(mesh.indices[t * 3 + size_t(k)]);
+        }
+  } else {
+    for (size_t t = 0; t < nt; ++t)
+      if (mesh.materials[t] == si)
+        for (int k = 0; k < 3; ++k) remap[mesh.indices[t * 3 + size_t(k)]] = 0;
+    for (uint32_t v = 0; v < remap.size(); ++v)
+      if (remap[v] == 0) {
+        remap[v] = uint32_t(order.size());
+        order.push_back(v);
+      }
+    for (size_t t = 0; t < nt; ++t)
+      if (mesh.materials[t] == si)
+        for (int k = 0; k < 3; ++k) indices.push_back(remap[mesh.indices[t * 3 + size_t(k)]]);
+  }
+  return sv;
+}
+
+// The input primitive of the slot (material, extensions, extras) as triangles, without its
+// attributes, with one empty morph target per target of the slot.
+tinygltf::Primitive start_primitive(const tinygltf::Mesh& in_mesh, const PrimitiveSlot& slot) {
+  tinygltf::Primitive prim = in_mesh.primitives[size_t(slot.primitive)];
+  prim.mode = TINYGLTF_MODE_TRIANGLES;
+  prim.attributes.clear();
+  prim.targets.assign(slot.targets.size(), {});
+  return prim;
+}
+
+void write_positions(const SkinnedMesh& mesh, const std::vector<uint32_t>& order, tinygltf::Model* out,
+                     AccessorWriter* writer, tinygltf::Primitive* prim) {
+  const size_t nv = order.size();
+  std::vector<float> pos(nv * 3);
+  for (size_t i = 0; i < nv; ++i) {
+    pos[i * 3] = mesh.x[order[i]];
+    pos[i * 3 + 1] = mesh.y[order[i]];
+    pos[i * 3 + 2] = mesh.z[order[i]];
+  }
+  prim->attributes["POSITION"] =
+      writer->add_floats(out, pos, TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT, false, true, TINYGLTF_TARGET_ARRAY_BUFFER);
+}
+
+// Where a mesh attribute goes in the slot's primitive: an attribute, or ("TARGETn/NAME") attribute
+// NAME of morph target n; `format` is null when the slot has no such attribute.
+struct AttributePlace {
+  const AttributeFormat* format = nullptr;
+  bool is_target = false;
+  size_t target = 0;
+  std::string name;
+};
+
+AttributePlace find_attribute_place(const PrimitiveSlot& slot, const VertexAttribute& a) {
+  AttributePlace place;
+  const size_t slash = a.name.find('/');
+  place.is_target = a.name.rfind("TARGET", 0) == 0 && slash != std::string::npos;
+  place.name = a.name;
+  if (place.is_target) {
+    place.target = size_t(std::stoul(a.name.substr(6, slash - 6)));
+    place.name = a.name.substr(slash + 1);
+    if (place.target >= slot.targets.size()) return place;
+    auto it = slot.targets[place.target].find(place.name);
+    if (it != slot.targets[place.target].end()) place.format = &it->second;
+  } else {
+    auto it = slot.attributes.find(a.name);
+    if (it != slot.attributes.end()) place.format = &it->second;
+  }
+  return place;
+}
+
+// Every vertex attribute and morph target attribute the slot had, in the mesh's attribute order:
+// floats, except discrete attributes in their own component type; a flat-shaded slot's normals
+// and tangents per face.
+void write_attributes(const SkinnedMesh& mesh, const PrimitiveSlot& slot, const std::vector<uint32_t>& order,
+                      tinygltf::Model* out, AccessorWriter* writer, tinygltf::Primitive* prim) {
+  const size_t nv = order.size();
+  for (const VertexAttribute& a : mesh.attributes) {
+    const AttributePlace place = find_attribute_place(slot, a);
+    if (!place.format) continue;
+    const AttributeFormat* format = place.format;
+    const uint32_t nc = std::min<uint32_t>(a.component_count, uint32_t(component_count(format->type)));
+    std::vector<float> values(nv * nc);
+    for (size_t i = 0; i < nv; ++i)
+      for (uint32_t c = 0; c < nc; ++c) values[i * nc + c] = a.values[size_t(order[i]) * a.component_count + c];
+    if (slot.flat_shaded && !place.is_target && (a.kind == AttributeKind::kNormal || a.kind == AttributeKind::kTangent))
+      flat_frames(mesh, order, a.kind == AttributeKind::kNormal, nc, &values);
+    int component = TINYGLTF_COMPONENT_TYPE_FLOAT;
+    bool normalized = false;
+    if (a.kind == AttributeKind::kDiscrete) {
+      component = format->component_type;
+      normalized = format->normalized;
+    }
+    const int index = writer->add_floats(out, values, format->type, component, normalized,
+                                         place.is_target && place.name == "POSITION", TINYGLTF_TARGET_ARRAY_BUFFER);
+    if (place.is_target)
+      prim->targets[place.target][place.name] = index;
+    else
+      prim->attributes[a.name] = index;
+  }
+}
+
+// JOINTS_n and WEIGHTS_n for every set of four influences the slot had: joints in their own type
+// (unsigned short when one is past 255), weights in theirs, quantized so that they sum to one.
+void write_influences(const SkinnedMesh& mesh, const PrimitiveSlot& slot, const std::vector<uint32_t>& order,
+                      tinygltf::Model* out, AccessorWriter* writer, tinygltf::Primitive* prim) {
+  if (mesh.influence_count == 0) return;
+  const size_t nv = order.size();
+  uint32_t max_joint = 0;
+  for (size_t i = 0; i < nv; ++i)
+    for (uint32_t s = 0; s < mesh.influence_count; ++s) max_joint = std::max<uint32_t>(max_joint, mesh.joints[s][order[i]]);
+  for (uint32_t set = 0; set < mesh.influence_count / 4; ++set) {
+    const std::string jn = "JOINTS_" + std::to_string(set), wn = "WEIGHTS_" + std::to_string(set);
+    auto jf = slot.attributes.find(jn);
+    auto wf = slot.attributes.find(wn);
+    if (jf == slot.attributes.end() || wf == slot.attributes.end()) continue;
+    int jtype = jf->second.component_type;
+    if (max_joint > 255) jtype = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+    std::vector<uint32_t> joints(nv * 4);
+    std::vector<float> weights(nv * 4);
+    const int wmax = weight_type_max(wf->second.component_type);
+    for (size_t i = 0; i < nv; ++i) {
+      const uint32_t v = order[i];
+      float w[kMaxInfluences];
+      for (uint32_t s = 0; s < mesh.influence_count; ++s) w[s] = mesh.weights[s][v];
+      uint32_t q[kMaxInfluences];
+      if (wmax > 0) quantize_weights(w, mesh.influence_count, uint32_t(wmax), q);
+      for (uint32_t k = 0; k < 4; ++k) {
+        const uint32_t s = set * 4 + k;
+        joints[i * 4 + k] = w[s] > 0 ? mesh.joints[s][v] : 0;
+        weights[i * 4 + k] = wmax > 0 ? float(q[s]) / float(wmax) : w[s];
+      }
+    }
+    prim->attributes[jn] = writer->add_uints(out, joints, TINYGLTF_TYPE_VEC4, jtype, TINYGLTF_TARGET_ARRAY_BUFFER);
+    prim->attributes[wn] = writer->add_floats(out, weights, TINYGLTF_TYPE_VEC4, wf->second.component_type,
+                                              wf->second.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT, false,
+                                              TINYGLTF_TARGET_ARRAY_BUFFER);
+  }
+}
+
+// The triangles, as unsigned shorts when every vertex index fits.
+void write_indices(const SlotVertices& sv, tinygltf::Model* out, AccessorWriter* writer, tinygltf::Primitive* prim) {
+  const int itype = sv.order.size() <= 65535 ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
+  prim->indices = writer->add_uints(out, sv.indices, TINYGLTF_TYPE_SCALAR, itype, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+}
+
+// New primitives for one simplified mesh, written into out->meshes[dest]: one per slot that kept
+// triangles, then the untouched (point and line) primitives.
 bool write_mesh(const tinygltf::Model& input, const MeshSource& source, const SkinnedMesh& mesh, size_t dest,
                 tinygltf::Model* out, AccessorWriter* writer, std::string* error, std::vector<std::string>* warnings) {
   const tinygltf::Mesh& in_mesh = input.meshes[size_t(source.mesh)];
   std::vector<tinygltf::Primitive> primitives;
-  const size_t nt = mesh.triangle_count();
   for (size_t si = 0; si < source.slots.size(); ++si) {
     const PrimitiveSlot& slot = source.slots[si];
-    // Triangles and vertices of this slot.
-    // The slot's vertices in their order in the mesh (the input's order, maybe cache-optimized);
-    // a flat-shaded slot gets three vertices per triangle again, in triangle order.
-    std::vector<uint32_t> remap(mesh.vertex_count(), ~0u), order, indices;
-    if (slot.flat_shaded) {
-      for (size_t t = 0; t < nt; ++t)
-        if (mesh.materials[t] == si)
-          for (int k = 0; k < 3; ++k) {
-            indices.push_back(uint32_t(order.size()));
-            order.push_back(mesh.indices[t * 3 + size_t(k)]);
-          }
-    } else {
-      for (size_t t = 0; t < nt; ++t)
-        if (mesh.materials[t] == si)
-          for (int k = 0; k < 3; ++k) remap[mesh.indices[t * 3 + size_t(k)]] = 0;
-      for (uint32_t v = 0; v < remap.size(); ++v)
-        if (remap[v] == 0) {
-          remap[v] = uint32_t(order.size());
-          order.push_back(v);
-        }
-      for (size_t t = 0; t < nt; ++t)
-        if (mesh.materials[t] == si)
-          for (int k = 0; k < 3; ++k) indices.push_back(remap[mesh.indices[t * 3 + size_t(k)]]);
-    }
-    if (indices.empty()) {
+    const SlotVertices sv = gather_slot_vertices(mesh, si, slot.flat_shaded);
+    if (sv.indices.empty()) {
       warnings->push_back("mesh " + std::to_string(source.mesh) + " primitive " + std::to_string(slot.primitive) +
                           " lost all its triangles and was dropped");
       continue;
     }
-    const size_t nv = order.size();
-    tinygltf::Primitive prim = in_mesh.primitives[size_t(slot.primitive)];
-    prim.mode = TINYGLTF_MODE_TRIANGLES;
-    prim.attributes.clear();
-    prim.targets.assign(slot.targets.size(), {});
-
-    std::vector<float> pos(nv * 3);
-    for (size_t i = 0; i < nv; ++i) {
-      pos[i * 3] = mesh.x[order[i]];
-      pos[i * 3 + 1] = mesh.y[order[i]];
-      pos[i * 3 + 2] = mesh.z[order[i]];
-    }
-    prim.attributes["POSITION"] =
-        writer->add_floats(out, pos, TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT, false, true, TINYGLTF_TARGET_ARRAY_BUFFER);
-
-    for (const VertexAttribute& a : mesh.attributes) {
-      const size_t slash = a.name.find('/');
-      const bool is_target = a.name.rfind("TARGET", 0) == 0 && slash != std::string::npos;
-      const AttributeFormat* format = nullptr;
-      size_t target = 0;
-      std::string name = a.name;
-      if (is_target) {
-        target = size_t(std::stoul(a.name.substr(6, slash - 6)));
-        name = a.name.substr(slash + 1);
-        if (target >= slot.targets.size()) continue;
-        auto it = slot.targets[target].find(name);
-        if (it == slot.targets[target].end()) continue;
-        format = &it->second;
-      } else {
-        auto it = slot.attributes.find(a.name);
-        if (it == slot.attributes.end()) continue;
-        format = &it->second;
-      }
-      const uint32_t nc = std::min<uint32_t>(a.component_count, uint32_t(component_count(format->type)));
-      std::vector<float> values(nv * nc);
-      for (size_t i = 0; i < nv; ++i)
-        for (uint32_t c = 0; c < nc; ++c) values[i * nc + c] = a.values[size_t(order[i]) * a.component_count + c];
-      if (slot.flat_shaded && !is_target && (a.kind == AttributeKind::kNormal || a.kind == AttributeKind::kTangent))
-        flat_frames(mesh, order, a.kind == AttributeKind::kNormal, nc, &values);
-      const int type = format->type;
-      int component = TINYGLTF_COMPONENT_TYPE_FLOAT;
-      bool normalized = false;
-      if (a.kind == AttributeKind::kDiscrete) {
-        component = format->component_type;
-        normalized = format->normalized;
-      }
-      const int index = writer->add_floats(out, values, type, component, normalized, is_target && name == "POSITION",
-                                           TINYGLTF_TARGET_ARRAY_BUFFER);
-      if (is_target)
-        prim.targets[target][name] = index;
-      else
-        prim.attributes[a.name] = index;
-    }
-
-    if (mesh.influence_count > 0) {
-      uint32_t max_joint = 0;
-      for (size_t i = 0; i < nv; ++i)
-        for (uint32_t s = 0; s < mesh.influence_count; ++s) max_joint = std::max<uint32_t>(max_joint, mesh.joints[s][order[i]]);
-      for (uint32_t set = 0; set < mesh.influence_count / 4; ++set) {
-        const std::string jn = "JOINTS_" + std::to_string(set), wn = "WEIGHTS_" + std::to_string(set);
-        auto jf = slot.attributes.find(jn);
-        auto wf = slot.attributes.find(wn);
-        if (jf == slot.attributes.end() || wf == slot.attributes.end()) continue;
-        int jtype = jf->second.component_type;
-        if (max_joint > 255) jtype = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
-        std::vector<uint32_t> joints(nv * 4);
-        std::vector<float> weights(nv * 4);
-        const int wmax = weight_type_max(wf->second.component_type);
-        for (size_t i = 0; i < nv; ++i) {
-          const uint32_t v = order[i];
-          float w[kMaxInfluences];
-          for (uint32_t s = 0; s < mesh.influence_count; ++s) w[s] = mesh.weights[s][v];
-          uint32_t q[kMaxInfluences];
-          if (wmax > 0) quantize_weights(w, mesh.influence_count, uint32_t(wmax), q);
-          for (uint32_t k = 0; k < 4; ++k) {
-            const uint32_t s = set * 4 + k;
-            joints[i * 4 + k] = w[s] > 0 ? mesh.joints[s][v] : 0;
-            weights[i * 4 + k] = wmax > 0 ? float(q[s]) / float(wmax) : w[s];
-          }
-        }
-        prim.attributes[jn] = writer->add_uints(out, joints, TINYGLTF_TYPE_VEC4, jtype, TINYGLTF_TARGET_ARRAY_BUFFER);
-        prim.attributes[wn] = writer->add_floats(out, weights, TINYGLTF_TYPE_VEC4, wf->second.component_type,
-                                                 wf->second.component_type != TINYGLTF_COMPONENT_TYPE_FLOAT, false,
-                                                 TINYGLTF_TARGET_ARRAY_BUFFER);
-      }
-    }
-    const int itype = nv <= 65535 ? TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT : TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT;
-    prim.indices = writer->add_uints(out, indices, TINYGLTF_TYPE_SCALAR, itype, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+    tinygltf::Primitive prim = start_primitive(in_mesh, slot);
+    write_positions(mesh, sv.order, out, writer, &prim);
+    write_attributes(mesh, slot, sv.order, out, writer, &prim);
+    write_influences(mesh, slot, sv.order, out, writer, &prim);
+    write_indices(sv, out, writer, &prim);
     primitives.push_back(std::move(prim));
   }
   for (int p : source.untouched_primitives) primitives.push_back(in_mesh.primitives[size_t(p)]);

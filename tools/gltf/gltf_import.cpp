@@ -247,49 +247,72 @@ size_t ImportedScene::triangle_count() const {
 
 namespace {
 
-bool import_checked(const tinygltf::Model& model, ImportedScene* out, std::string* error) {
-  ImportedScene scene;
-  std::vector<SingularJoint> singular;
-  if (!read_nodes(model, &scene, &singular, error)) return false;
+// ---- import_checked's steps ----
 
-  // Nodes of the default scene (scene 0 when none is named; every root when there are no scenes).
+// The roots of the default scene (scene 0 when none is named; every root when there are no
+// scenes), each checked to name a node.
+bool find_scene_roots(const tinygltf::Model& model, const Skeleton& sk, std::vector<int>* roots, std::string* error) {
   const size_t n = model.nodes.size();
-  scene.in_scene.assign(n, 0);
-  std::vector<int> roots;
   if (!model.scenes.empty()) {
     const int s = model.defaultScene >= 0 ? model.defaultScene : 0;
     if (size_t(s) >= model.scenes.size()) {
       *error = "the default scene " + std::to_string(s) + " does not exist";
       return false;
     }
-    roots = model.scenes[size_t(s)].nodes;
+    *roots = model.scenes[size_t(s)].nodes;
   } else {
     for (size_t i = 0; i < n; ++i)
-      if (scene.skeleton.nodes[i].parent < 0) roots.push_back(int(i));
+      if (sk.nodes[i].parent < 0) roots->push_back(int(i));
   }
-  std::vector<int> stack;
-  for (size_t k = roots.size(); k-- > 0;) {  // reversed: the first root is visited first
-    const int r = roots[k];
+  for (size_t k = roots->size(); k-- > 0;) {  // from the last: the last bad one is named
+    const int r = (*roots)[k];
     if (r < 0 || size_t(r) >= n) {
       *error = "the scene lists node " + std::to_string(r) + ", which does not exist";
       return false;
     }
-    stack.push_back(r);
   }
+  return true;
+}
+
+// Marks the nodes reachable from `roots` in scene->in_scene; returns them depth first, the first
+// root and the first child first.
+std::vector<int> walk_scene(const tinygltf::Model& model, const std::vector<int>& roots, ImportedScene* scene) {
+  scene->in_scene.assign(model.nodes.size(), 0);
+  std::vector<int> stack(roots.rbegin(), roots.rend());  // reversed: the first root is visited first
   std::vector<int> order;
   while (!stack.empty()) {
     const int i = stack.back();
     stack.pop_back();
-    if (scene.in_scene[size_t(i)]) continue;
-    scene.in_scene[size_t(i)] = 1;
+    if (scene->in_scene[size_t(i)]) continue;
+    scene->in_scene[size_t(i)] = 1;
     order.push_back(i);
     const auto& children = model.nodes[size_t(i)].children;
     for (size_t k = children.size(); k-- > 0;) stack.push_back(children[k]);
   }
+  return order;
+}
 
-  if (!read_clips(model, &scene, error)) return false;
+// A mesh of the default scene with the skin and the node of its first instancing node.
+struct SceneMesh {
+  int mesh, skin, node;
+};
 
-  // Meshes in scene order, each with the skin of its first instancing node.
+// A skinned node's joints must all be in the scene.
+bool check_joints_in_scene(const ImportedScene& scene, int skin, std::string* error) {
+  for (uint32_t j : scene.skeleton.skins[size_t(skin)].joints) {
+    if (!scene.in_scene[j]) {
+      *error = "skin " + std::to_string(skin) + " uses joint node " + std::to_string(j) + " ('" +
+               scene.skeleton.nodes[j].name + "'), which is not in the scene";
+      return false;
+    }
+  }
+  return true;
+}
+
+// The meshes the scene's nodes (in `order`) instance, in that order, each once; a mesh instanced
+// with different skins keeps the first, with a warning.
+bool find_scene_meshes(const tinygltf::Model& model, const std::vector<int>& order, ImportedScene* scene,
+                       std::vector<SceneMesh>* meshes, std::string* error) {
   std::vector<int> mesh_skin(model.meshes.size(), -2), mesh_node(model.meshes.size(), -1);
   std::vector<int> mesh_order;
   for (int i : order) {
@@ -308,28 +331,41 @@ bool import_checked(const tinygltf::Model& model, ImportedScene* out, std::strin
       mesh_node[size_t(node.mesh)] = i;
       mesh_order.push_back(node.mesh);
     } else if (mesh_skin[size_t(node.mesh)] != node.skin) {
-      scene.warnings.push_back(mesh_label(model, node.mesh) + " is instanced with different skins; using the first");
+      scene->warnings.push_back(mesh_label(model, node.mesh) + " is instanced with different skins; using the first");
     }
-    if (node.skin >= 0) {
-      for (uint32_t j : scene.skeleton.skins[size_t(node.skin)].joints) {
-        if (!scene.in_scene[j]) {
-          *error = "skin " + std::to_string(node.skin) + " uses joint node " + std::to_string(j) + " ('" +
-                   scene.skeleton.nodes[j].name + "'), which is not in the scene";
-          return false;
-        }
-      }
-    }
+    if (node.skin >= 0 && !check_joints_in_scene(*scene, node.skin, error)) return false;
   }
-  for (int m : mesh_order) {
+  for (int m : mesh_order) meshes->push_back({m, mesh_skin[size_t(m)], mesh_node[size_t(m)]});
+  return true;
+}
+
+// Each scene mesh's geometry and primitive slots; one without triangle primitives is left out.
+bool read_scene_meshes(const tinygltf::Model& model, const std::vector<SceneMesh>& meshes, ImportedScene* scene,
+                       std::string* error) {
+  for (const SceneMesh& m : meshes) {
     MeshSource source;
-    source.node = mesh_node[size_t(m)];
-    if (!read_mesh(model, m, mesh_skin[size_t(m)], &scene, &source, error)) return false;
-    if (!source.slots.empty()) scene.meshes.push_back(std::move(source));
+    source.node = m.node;
+    if (!read_mesh(model, m.mesh, m.skin, scene, &source, error)) return false;
+    if (!source.slots.empty()) scene->meshes.push_back(std::move(source));
   }
-  if (scene.triangle_count() == 0) {
+  if (scene->triangle_count() == 0) {
     *error = "no triangles in the default scene";
     return false;
   }
+  return true;
+}
+
+bool import_checked(const tinygltf::Model& model, ImportedScene* out, std::string* error) {
+  ImportedScene scene;
+  std::vector<SingularJoint> singular;
+  if (!read_nodes(model, &scene, &singular, error)) return false;
+  std::vector<int> roots;
+  if (!find_scene_roots(model, scene.skeleton, &roots, error)) return false;
+  const std::vector<int> order = walk_scene(model, roots, &scene);
+  if (!read_clips(model, &scene, error)) return false;
+  std::vector<SceneMesh> meshes;
+  if (!find_scene_meshes(model, order, &scene, &meshes, error)) return false;
+  if (!read_scene_meshes(model, meshes, &scene, error)) return false;
   if (!check_singular_joints(singular, &scene, error)) return false;
   *out = std::move(scene);
   return true;
