@@ -24,6 +24,7 @@ set_target_properties(poselod_playback PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(poselod_offline STATIC
   src/offline/animation_clip.cpp
+  src/offline/character_budget_job.cpp
   src/offline/collapse_apply.cpp
   src/offline/collapse_candidates.cpp
   src/offline/collapse_engine.cpp

@@ -18,6 +18,7 @@ target_compile_definitions(poselod_test_support PUBLIC
 
 # One executable per layer: the offline simplifier, the playback library, the tools.
 add_executable(poselod_tests_offline
+  offline/test_character_budget_job.cpp
   offline/test_influences.cpp
   offline/test_leg.cpp
   offline/test_pose_sampler.cpp
@@ -48,6 +49,7 @@ add_executable(poselod_tests_tools
   tools/test_bad_input_matrix.cpp
   tools/test_bad_input_skins.cpp
   tools/test_bake.cpp
+  tools/test_character_budget.cpp
   tools/test_batch.cpp
   tools/test_gltf_import.cpp
   tools/test_gltf_validator.cpp

@@ -74,6 +74,7 @@ add_library(poselod_commands STATIC
   bake/bake_cli.cpp
   bake/bake_command.cpp
   bake/batch_command.cpp
+  bake/character_budget.cpp
   bake/memory_budget.cpp
   bake/stream_export.cpp
   demo/demo_cli.cpp

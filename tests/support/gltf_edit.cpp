@@ -14,14 +14,18 @@
 namespace poselod {
 namespace test {
 
+tinygltf::Model rig_model(const ProceduralRig& rig) {
+  tinygltf::Model m;
+  std::string error;
+  if (!rig_to_gltf(rig, &m, &error)) FAIL(error);
+  return m;
+}
+
 tinygltf::Model leg_model(size_t rings, size_t segments) {
   LegOptions o;
   o.rings = rings;
   o.segments = segments;
-  tinygltf::Model m;
-  std::string error;
-  if (!rig_to_gltf(make_leg(o), &m, &error)) FAIL(error);
-  return m;
+  return rig_model(make_leg(o));
 }
 
 std::string write_figure(const std::string& dir, size_t resolution) {

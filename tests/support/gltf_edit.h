@@ -9,8 +9,13 @@
 
 #include <tiny_gltf.h>
 
+#include "procedural/procedural_rig.h"
+
 namespace poselod {
 namespace test {
+
+// A procedural rig (procedural_rig.h) as a glTF model (fails the test if it cannot be written).
+tinygltf::Model rig_model(const ProceduralRig& rig);
 
 // The procedural leg (make_leg: two joints, a bend clip) as a glTF model.
 tinygltf::Model leg_model(size_t rings, size_t segments);

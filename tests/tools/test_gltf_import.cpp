@@ -24,14 +24,9 @@
 
 using namespace poselod;
 
-namespace {
+using test::rig_model;
 
-tinygltf::Model rig_model(const ProceduralRig& rig) {
-  tinygltf::Model m;
-  std::string error;
-  REQUIRE(rig_to_gltf(rig, &m, &error));
-  return m;
-}
+namespace {
 
 tinygltf::Model bake(const tinygltf::Model& in, const std::string& name, const std::vector<std::string>& extra,
                      nlohmann::json* report = nullptr) {

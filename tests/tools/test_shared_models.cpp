@@ -45,10 +45,12 @@ TEST_CASE("Soldier and Xbot bake with every method and placement", "[tools][mode
           CHECK(result.skins[0].joints == input.skins[0].joints);
           CHECK(result.animations.size() == input.animations.size());
           const nlohmann::json r = nlohmann::json::parse(test::read_file(out + ".json"));
-          for (const auto& m : r["meshes"]) {
-            const double target = m["target_triangles"].get<double>(), after = m["triangles"]["after"].get<double>();
-            CHECK(std::fabs(after - target) <= std::max(0.02 * target, 1.0));
-          }
+          // Both characters have two meshes: the target is the character's (character_budget.h).
+          CHECK(r["budget"]["mode"] == "character");
+          const double target = r["budget"]["target_triangles"].get<double>();
+          const double after = r["triangles"]["after"].get<double>();
+          CHECK(after <= target);
+          CHECK(after >= 0.98 * target);
         }
       }
     }

@@ -59,16 +59,20 @@ void declare(CommandLine& cli, BakeOptions* o, std::vector<std::string>* positio
   cli.value("-i,--input", [positional](const std::string& in) { positional->push_back(in); }, "IN.glb",
             "the input, as gltfpack's -i (or give it as the first argument)", text("needs a file name"));
 
-  cli.group("target (per mesh; the first limit reached stops):");
+  cli.group("target (the whole file's; the first limit reached stops):");
   cli.alias("-si", "--si");  // gltfpack's -si; gltf-transform simplify's --ratio
   cli.value("--ratio,--si", &o->ratio, "R", "keep R of the triangles, 0 < R <= 1",
             number([](double r) { return r > 0 && r <= 1; }, "needs a number in (0, 1]"));
   cli.value("--triangles", &o->triangles, "N", "keep about N triangles in the whole file (overrides --ratio)",
             integer(1, SIZE_MAX, "needs a positive integer"))
       ->default_str("");
-  cli.value("--max-error", &o->max_error, "E", "stop before a collapse whose error exceeds E (model units)",
+  cli.value("--max-error", &o->max_error, "E", "no mesh's error above E (world units; model units with --per-mesh)",
             number([](double e) { return e >= 0; }, "needs a non-negative number"))
       ->default_str("none");
+
+  cli.flag("--per-mesh", &o->per_mesh,
+           "simplify each mesh on its own to R of its triangles (by default the triangles go where the error over "
+           "the whole character is lowest)");
 
   cli.group("method:");
   cli.value("--method", &o->method, "dsd|pose|static",

@@ -17,6 +17,8 @@
 #include "measure/level_errors.h"
 #include "memory_budget.h"
 #include "cli/progress.h"
+#include "bake_state.h"
+#include "character_budget.h"
 #include "stream_export.h"
 #include "poselod/offline/pose_set.h"
 
@@ -36,21 +38,6 @@ int report_failure(const std::string& message, std::string* failure) {
     std::fprintf(stderr, "poselod: error: %s\n", message.c_str());
   return 1;
 }
-
-struct LodReport {
-  double ratio = 0;
-  uint32_t splits = 0, triangles = 0;
-  float error = 0;
-};
-
-struct MeshReport {
-  std::string name;
-  bool skinned = false;
-  SimplifyStats stats;
-  size_t target = 0;
-  std::vector<LodReport> lods;
-  double radius = 0;
-};
 
 // Screen coverage written for a level that is never distinguishable from the full mesh.
 constexpr double kMaxCoverage = 1000.0;
@@ -82,7 +69,7 @@ uint64_t estimated_peak_bytes(const ImportedScene& scene, const BakeOptions& opt
     shape.influence_slots = skinned ? g.influence_count : 0;
     shape.quadric_slices = skinned && options.method == Method::kDsd ? std::max<size_t>(1, pose_count) : 1;
     for (const VertexAttribute& a : g.attributes) shape.float_stride += a.component_count;
-    shape.progressive = !options.stream.empty() || !options.lods.empty();
+    shape.progressive = !options.stream.empty() || !options.lods.empty() || uses_character_budget(options, scene);
     for (double r : options.lods) shape.lod_fraction += r;
     kept += bake_result_bytes(shape, options.ratio);
     const uint64_t w = bake_working_bytes(shape);
@@ -94,33 +81,6 @@ uint64_t estimated_peak_bytes(const ImportedScene& scene, const BakeOptions& opt
   for (double r : options.lods) written += r;
   return kept + uint64_t(3.0 * written * double(loaded_bytes)) + working;
 }
-
-// What the bake knows once its input is read: the glTF, its scene and the pose distribution.
-struct BakeInput {
-  tinygltf::Model model;
-  ImportedScene scene;
-  PoseConfig config;
-  PoseSetup poses;
-  bool any_skinned = false;
-  uint64_t loaded_bytes = 0;   // the file's buffers and images
-  uint64_t memory_limit = 0;   // --max-memory, or the default
-  uint64_t estimated_bytes = 0;
-  std::vector<std::string> warnings;
-};
-
-// Every mesh's results, kept until the outputs are written.
-struct BakeResults {
-  std::vector<SkinnedMesh> simplified;
-  std::vector<ProgressiveMeshData> chains;           // with --stream or --lods
-  std::vector<std::vector<SkinnedMesh>> lod_meshes;  // the --lods levels
-  std::vector<std::vector<LevelError>> tables;       // measured level errors
-  std::vector<std::vector<double>> coverages;        // MSFT_screencoverage
-  std::vector<std::vector<double>> lod_errors;       // poselod_lod_errors
-  std::vector<MeshReport> reports;
-  double seconds_weld = 0, seconds_quadrics = 0, seconds_collapse = 0, seconds_progressive = 0, seconds_levels = 0;
-  size_t stream_bytes = 0;
-  double seconds_encode = 0;
-};
 
 struct BakeTimes {
   Clock::time_point start, loaded, posed, simplified, written;
@@ -195,17 +155,20 @@ SimplifyOptions simplify_options(const BakeOptions& options, const MeshSource& s
 }
 
 // Mesh i's measured error table, its --lods levels (measured exactly) and their coverages.
+// `lod_splits`: each --lods level's splits of this mesh (the character's budget), or null for
+// the level holding that ratio of this mesh's own triangles.
 bool measure_levels(const BakeOptions& options, const MeshSource& src, const SkinningPoses* skin_poses, size_t i,
-                    MeshReport* rep, BakeResults* r, std::string* error) {
+                    const std::vector<uint32_t>* lod_splits, MeshReport* rep, BakeResults* r, std::string* error) {
   const auto t_levels = Clock::now();
   const size_t nt = src.geometry.triangle_count();
   LevelErrorOptions lo;
   lo.levels = options.level_error_levels;
   lo.poses = options.level_error_poses;
-  for (double ratio : options.lods) {
+  for (size_t k = 0; k < options.lods.size(); ++k) {
     LodReport lod;
-    lod.ratio = ratio;
-    lod.splits = r->chains[i].view().splits_for_triangles(uint32_t(std::llround(ratio * double(nt))));
+    lod.ratio = options.lods[k];
+    lod.splits = lod_splits ? (*lod_splits)[k]
+                            : r->chains[i].view().splits_for_triangles(uint32_t(std::llround(lod.ratio * double(nt))));
     rep->lods.push_back(lod);
     lo.extra_splits.push_back(lod.splits);
   }
@@ -215,9 +178,9 @@ bool measure_levels(const BakeOptions& options, const MeshSource& src, const Ski
   }
   rep->radius = bounding_radius(src.geometry);
   double previous = kMaxCoverage;
-  std::vector<uint32_t> lod_splits;
-  for (const LodReport& lod : rep->lods) lod_splits.push_back(lod.splits);
-  r->lod_meshes[i] = level_meshes(r->chains[i], lod_splits, false);  // one playback for all levels
+  std::vector<uint32_t> splits;
+  for (const LodReport& lod : rep->lods) splits.push_back(lod.splits);
+  r->lod_meshes[i] = level_meshes(r->chains[i], splits, false);  // one playback for all levels
   if (!rep->lods.empty()) r->lod_errors[i].push_back(0.0);          // LOD 0, the full mesh
   for (size_t k = 0; k < rep->lods.size(); ++k) {
     LodReport& lod = rep->lods[k];
@@ -238,10 +201,13 @@ bool measure_levels(const BakeOptions& options, const MeshSource& src, const Ski
 
 // Simplifies mesh i (and with --stream or --lods keeps its whole collapse sequence and measures
 // its levels); a target it could not reach becomes a warning.
+// With the character's budget (character_budget.h) the mesh is collapsed to its base with the
+// whole sequence kept, and its level is chosen and measured once every mesh is done.
 bool bake_mesh(const BakeOptions& options, size_t i, Progress& progress, BakeInput* in, BakeResults* r,
                std::string* error) {
   const MeshSource& src = in->scene.meshes[i];
-  const bool progressive = !options.stream.empty() || !options.lods.empty();
+  const bool character = uses_character_budget(options, in->scene);
+  const bool progressive = !options.stream.empty() || !options.lods.empty() || character;
   MeshReport rep;
   rep.name = in->model.meshes[size_t(src.mesh)].name;
   rep.skinned = src.skin >= 0;
@@ -255,7 +221,8 @@ bool bake_mesh(const BakeOptions& options, size_t i, Progress& progress, BakeInp
   SimplifyJob job;
   job.mesh = &src.geometry;
   job.poses = rep.skinned ? &skin_poses : nullptr;
-  job.options = simplify_options(options, src, rep.target);
+  job.options = simplify_options(options, src, character ? 0 : rep.target);
+  if (character) job.options.max_error = HUGE_VAL;
   job.progress = &Progress::callback;
   job.progress_user = &progress;
   job.out_mesh = &r->simplified[i];
@@ -274,9 +241,13 @@ bool bake_mesh(const BakeOptions& options, size_t i, Progress& progress, BakeInp
   r->seconds_quadrics += rep.stats.seconds_quadrics;
   r->seconds_collapse += rep.stats.seconds_collapse;
   r->seconds_progressive += rep.stats.seconds_progressive;
+  if (character) {
+    r->reports.push_back(rep);
+    return true;
+  }
   if (progressive) {
     progress.message(std::string(context) + "measuring level errors");
-    if (!measure_levels(options, src, rep.skinned ? &skin_poses : nullptr, i, &rep, r, error)) return false;
+    if (!measure_levels(options, src, rep.skinned ? &skin_poses : nullptr, i, nullptr, &rep, r, error)) return false;
   }
   if (!rep.stats.reached_target) {
     char line[256];
@@ -287,6 +258,31 @@ bool bake_mesh(const BakeOptions& options, size_t i, Progress& progress, BakeInp
     in->warnings.push_back(line);
   }
   r->reports.push_back(rep);
+  return true;
+}
+
+// The character's budget over the meshes bake_mesh collapsed to their bases: each mesh's level,
+// then (with --stream or --lods) the measured level errors and the --lods levels under the same
+// budget. Without either, the collapse sequences are dropped once the levels are taken.
+bool bake_character_levels(const BakeOptions& options, Progress& progress, BakeInput* in, BakeResults* r,
+                           std::string* error) {
+  progress.message("choosing every mesh's level under the character's budget");
+  if (!apply_character_budget(options, in, r, error)) return false;
+  if (options.stream.empty() && options.lods.empty()) {
+    std::vector<ProgressiveMeshData>().swap(r->chains);
+    return true;
+  }
+  std::vector<std::vector<uint32_t>> lod_splits;
+  if (!character_lod_splits(options, *in, *r, &lod_splits, error)) return false;
+  for (size_t i = 0; i < in->scene.meshes.size(); ++i) {
+    const MeshSource& src = in->scene.meshes[i];
+    progress.message("mesh '" + r->reports[i].name + "': measuring level errors");
+    SkinningPoses skin_poses;
+    if (src.skin >= 0) skin_poses = skinning_poses(in->scene.skeleton, size_t(src.skin), in->poses.poses);
+    if (!measure_levels(options, src, src.skin >= 0 ? &skin_poses : nullptr, i, &lod_splits[i], &r->reports[i], r,
+                        error))
+      return false;
+  }
   return true;
 }
 
@@ -358,6 +354,9 @@ std::string report_json(const BakeOptions& options, const BakeInput& in, const B
                 {"clip_motion_degrees", in.poses.clip_motion_degrees},
                 {"humanoid_rig", in.poses.humanoid}};
   j["triangles"] = {{"before", sum.triangles_before}, {"after", sum.triangles_after}};
+  j["budget"] = {{"mode", results.character ? "character" : "per_mesh"}};
+  if (results.character)
+    j["budget"].update({{"target_triangles", results.target}, {"reached_target", results.reached_target}});
   j["memory"] = {{"estimated_peak_bytes", in.estimated_bytes}, {"limit_bytes", in.memory_limit}};
   j["vertices"] = {{"before", sum.vertices_before}, {"after", sum.vertices_after}};
   j["seconds"] = {{"load", seconds(t.start, t.loaded)},
@@ -366,6 +365,7 @@ std::string report_json(const BakeOptions& options, const BakeInput& in, const B
                   {"quadrics", results.seconds_quadrics},
                   {"collapse", results.seconds_collapse},
                   {"progressive", results.seconds_progressive},
+                  {"budget", results.seconds_budget},
                   {"level_errors", results.seconds_levels},
                   {"stream_encode", results.seconds_encode},
                   {"write", seconds(t.simplified, t.written) - results.seconds_encode},
@@ -385,6 +385,15 @@ std::string report_json(const BakeOptions& options, const BakeInput& in, const B
                       {"locked_points", r.stats.locked_point_count},
                       {"max_error", r.stats.max_error},
                       {"seconds", {{"quadrics", r.stats.seconds_quadrics}, {"collapse", r.stats.seconds_collapse}}}});
+    if (results.character) {
+      // The level the character's budget gave this mesh: its error in world units, and why.
+      nlohmann::json& m = meshes.back();
+      m.erase("target_triangles");
+      m["splits"] = r.splits;
+      m["error"] = r.error;
+      m["error_scale"] = r.error_scale;
+      m["stop"] = r.stop;
+    }
     if (!results.tables[i].empty()) {
       nlohmann::json levels = nlohmann::json::array();
       for (const LevelError& e : results.tables[i]) levels.push_back({{"splits", e.splits}, {"triangles", e.triangles}, {"error", e.error}});
@@ -483,14 +492,16 @@ int run_bake(const BakeOptions& options, std::string* failure) {
   const bool progressive = !options.stream.empty() || !options.lods.empty();
   BakeResults r;
   r.simplified.resize(mesh_count);
-  r.chains.resize(progressive ? mesh_count : 0);
   r.lod_meshes.resize(mesh_count);
   r.tables.resize(mesh_count);
   r.coverages.resize(mesh_count);
   r.lod_errors.resize(mesh_count);
+  const bool character = uses_character_budget(options, in.scene);
+  r.chains.resize(progressive || character ? mesh_count : 0);
   for (size_t i = 0; i < mesh_count; ++i)
     if (!bake_mesh(options, i, progress, &in, &r, &error)) return fail(error);
   progress.set_context("");
+  if (character && !bake_character_levels(options, progress, &in, &r, &error)) return fail(error);
   t.simplified = Clock::now();
 
   // Write: every output staged, then all renamed into place.

@@ -20,9 +20,12 @@ namespace poselod {
 
 struct BakeOptions {
   std::string input, output, report;
-  double ratio = 0.5;           // target triangles / input triangles, per mesh
+  // The targets are the character's: the triangles go where the pose-aware error is lowest over
+  // all its meshes (character_budget.h), unless per_mesh gives each mesh its own share.
+  double ratio = 0.5;           // target triangles / input triangles
   size_t triangles = 0;         // absolute target for the whole file (0: use ratio)
-  double max_error = std::numeric_limits<double>::infinity();  // model units
+  double max_error = std::numeric_limits<double>::infinity();  // world units (model units, per_mesh)
+  bool per_mesh = false;        // each mesh simplified on its own to `ratio` of its triangles
   // The default is the method that measured best on held-out motion (bench/RESULTS.md): per-pose
   // quadrics costed at the new vertex skinned into every pose. kPose is 3-5x faster to collapse.
   Method method = Method::kDsd;

@@ -1,0 +1,172 @@
+// SPDX-License-Identifier: MIT
+#include "character_budget.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+
+#include "poselod/offline/character_budget_job.h"
+
+namespace poselod {
+namespace {
+
+double scale_of(const Affine3& a) {
+  const double s = std::cbrt(std::fabs(a.determinant3()));
+  return s > 0 && std::isfinite(s) ? s : 1.0;
+}
+
+// The joint (index into the skin) carrying the most weight over the mesh's vertices.
+size_t heaviest_joint(const SkinnedMesh& g) {
+  std::vector<double> weight(g.joint_count, 0.0);
+  for (uint32_t s = 0; s < g.influence_count; ++s)
+    for (size_t v = 0; v < g.vertex_count(); ++v)
+      if (g.joints[s][v] < weight.size()) weight[g.joints[s][v]] += g.weights[s][v];
+  size_t best = 0;
+  for (size_t j = 1; j < weight.size(); ++j)
+    if (weight[j] > weight[best]) best = j;
+  return best;
+}
+
+// Why mesh i is at its level: "error_limit" (a coarser level would exceed --max-error), "budget"
+// (the character's shared error: coarser levels went to other meshes' larger errors), "locked"
+// (at its base, every point locked), "floor" (at its base: no valid collapse left).
+std::string stop_reason(const ProgressiveMeshView& levels, const MeshReport& rep, double max_error) {
+  if (rep.splits > 0) {
+    if (std::isfinite(max_error) && double(levels.error_at(rep.splits - 1)) * rep.error_scale > max_error)
+      return "error_limit";
+    return "budget";
+  }
+  if (rep.stats.point_count > 0 && rep.stats.locked_point_count >= rep.stats.point_count) return "locked";
+  return "floor";
+}
+
+// "'NAME' (every point locked)" or "'NAME' (no valid collapse left, L of P points locked)".
+std::string floor_label(const MeshReport& rep) {
+  char line[256];
+  if (rep.stop == "locked")
+    std::snprintf(line, sizeof(line), "'%s' (%zu triangles, every point locked)", rep.name.c_str(),
+                  rep.stats.output_triangle_count);
+  else
+    std::snprintf(line, sizeof(line), "'%s' (%zu triangles, no valid collapse left, %zu of %zu points locked)",
+                  rep.name.c_str(), rep.stats.output_triangle_count, rep.stats.locked_point_count,
+                  rep.stats.point_count);
+  return line;
+}
+
+// The warning of a character that stayed above its target: the total, and the meshes at their
+// base (at most 8 named).
+std::string short_of_target(const BakeResults& r, size_t triangles) {
+  std::string names;
+  size_t named = 0, at_floor = 0;
+  for (const MeshReport& rep : r.reports) {
+    if (rep.stop != "locked" && rep.stop != "floor") continue;
+    ++at_floor;
+    if (named < 8) names += std::string(named++ ? ", " : "") + floor_label(rep);
+  }
+  if (at_floor > named) names += ", and " + std::to_string(at_floor - named) + " more";
+  std::string line = "stopped at " + std::to_string(triangles) + " triangles for a target of " +
+                     std::to_string(r.target);
+  if (at_floor == 1) line += ": 1 mesh is at its simplest level: " + names;
+  else if (at_floor > 1) line += ": " + std::to_string(at_floor) + " meshes are at their simplest level: " + names;
+  else line += " (the error limit)";
+  return line;
+}
+
+bool run_budget(const BakeResults& r, size_t target, double max_error, const std::string& input, CharacterBudget* out,
+                std::string* error) {
+  CharacterBudgetJob job;
+  for (size_t i = 0; i < r.chains.size(); ++i) job.meshes.push_back({r.chains[i].view(), r.reports[i].error_scale});
+  job.target_triangle_count = target;
+  job.max_error = max_error;
+  job.out = out;
+  std::string message;
+  if (job.run(&message) != Status::kOk) {
+    *error = input + ": the character's budget: " + message;
+    return false;
+  }
+  return true;
+}
+
+// The target plus, for every mesh whose base holds more triangles than its share of the target
+// (its triangles times the target's ratio), that excess.
+size_t relaxed_target(const BakeResults& r, size_t target) {
+  size_t all = 0, excess = 0;
+  for (const ProgressiveMeshData& c : r.chains) all += c.view().triangle_count();
+  if (all == 0) return target;
+  for (const ProgressiveMeshData& c : r.chains) {
+    const ProgressiveMeshView v = c.view();
+    const double share = double(target) * double(v.triangle_count()) / double(all);
+    if (double(v.triangles_at(0)) > share) excess += size_t(std::ceil(double(v.triangles_at(0)) - share));
+  }
+  return target + excess;
+}
+
+}  // namespace
+
+bool uses_character_budget(const BakeOptions& options, const ImportedScene& scene) {
+  return !options.per_mesh && scene.meshes.size() > 1;
+}
+
+double mesh_error_scale(const ImportedScene& scene, size_t i) {
+  const MeshSource& src = scene.meshes[i];
+  const Skeleton& sk = scene.skeleton;
+  if (src.skin < 0 || size_t(src.skin) >= sk.skins.size()) {
+    if (src.node < 0 || size_t(src.node) >= sk.nodes.size()) return 1.0;
+    return scale_of(sk.rest_global(size_t(src.node)));
+  }
+  const Skin& skin = sk.skins[size_t(src.skin)];
+  const size_t j = heaviest_joint(src.geometry);
+  if (j >= skin.joints.size() || j >= skin.inverse_bind.size()) return 1.0;
+  return scale_of(sk.rest_global(skin.joints[j]) * skin.inverse_bind[j]);
+}
+
+size_t character_target(const BakeOptions& options, const ImportedScene& scene) {
+  if (options.triangles > 0) return options.triangles;
+  return size_t(std::llround(options.ratio * double(scene.triangle_count())));
+}
+
+bool apply_character_budget(const BakeOptions& options, BakeInput* in, BakeResults* r, std::string* error) {
+  const auto start = std::chrono::steady_clock::now();
+  r->character = true;
+  r->target = character_target(options, in->scene);
+  for (size_t i = 0; i < r->reports.size(); ++i) r->reports[i].error_scale = mesh_error_scale(in->scene, i);
+  CharacterBudget budget;
+  if (!run_budget(*r, r->target, options.max_error, options.input, &budget, error)) return false;
+  r->reached_target = budget.reached_target;
+  // Bases alone above the target: the meshes that cannot go below their share keep their bases,
+  // and the others share what is left as if those had taken only their share (rather than all
+  // going to their bases for a target no level reaches).
+  if (const size_t relaxed = relaxed_target(*r, r->target); !budget.reached_target && relaxed > r->target)
+    if (!run_budget(*r, relaxed, options.max_error, options.input, &budget, error)) return false;
+  for (size_t i = 0; i < r->reports.size(); ++i) {
+    MeshReport& rep = r->reports[i];
+    const ProgressiveMeshView levels = r->chains[i].view();
+    rep.splits = budget.split_counts[i];
+    rep.error = budget.errors[i];
+    rep.stats.max_error = double(levels.error_at(rep.splits));
+    rep.stats.reached_target = r->reached_target;
+    rep.stats.output_triangle_count = levels.triangles_at(rep.splits);
+    rep.stop = stop_reason(levels, rep, options.max_error);
+    if (options.lods.empty()) {  // the output is this level (with --lods, the chain's levels)
+      r->simplified[i] = level_mesh(r->chains[i], rep.splits);
+      rep.stats.output_vertex_count = r->simplified[i].vertex_count();
+    }
+  }
+  if (!r->reached_target && options.lods.empty()) in->warnings.push_back(short_of_target(*r, budget.triangle_count));
+  r->seconds_budget += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return true;
+}
+
+bool character_lod_splits(const BakeOptions& options, const BakeInput& in, const BakeResults& r,
+                          std::vector<std::vector<uint32_t>>* splits, std::string* error) {
+  splits->assign(r.chains.size(), {});
+  for (double ratio : options.lods) {
+    CharacterBudget budget;
+    const size_t target = size_t(std::llround(ratio * double(in.scene.triangle_count())));
+    if (!run_budget(r, std::max<size_t>(target, 1), HUGE_VAL, options.input, &budget, error)) return false;
+    for (size_t i = 0; i < r.chains.size(); ++i) (*splits)[i].push_back(budget.split_counts[i]);
+  }
+  return true;
+}
+
+}  // namespace poselod
