@@ -20,6 +20,7 @@ add_library(poselod_procedural STATIC
   procedural/figure_clips.cpp
   procedural/figure_shape.cpp
   procedural/implicit_surface.cpp
+  procedural/piece_split.cpp
   procedural/procedural_gltf.cpp
   procedural/procedural_rig.cpp
   procedural/rig_building.cpp
@@ -76,6 +77,7 @@ add_library(poselod_commands STATIC
   bake/batch_command.cpp
   bake/character_budget.cpp
   bake/memory_budget.cpp
+  bake/shared_borders.cpp
   bake/stream_export.cpp
   demo/demo_cli.cpp
   demo/demo_command.cpp

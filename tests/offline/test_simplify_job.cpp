@@ -110,6 +110,40 @@ TEST_CASE("SimplifyJob validates its inputs", "[build][simplify]") {
   CHECK(out.vertex_count() == 0);
 }
 
+TEST_CASE("SimplifyJob never removes or moves a locked vertex", "[build][simplify]") {
+  const SkinnedMesh m = grid(8, false, false);
+  // Lock the vertices of the grid's middle row: a polyline that must survive every collapse.
+  std::vector<uint8_t> locked(m.vertex_count(), 0);
+  std::set<std::pair<float, float>> row;
+  for (size_t v = 0; v < m.vertex_count(); ++v)
+    if (m.y[v] == 4.0f) locked[v] = 1, row.insert({m.x[v], m.y[v]});
+  REQUIRE(row.size() == 9);
+  SkinnedMesh out;
+  SimplifyJob job;
+  job.mesh = &m;
+  job.out_mesh = &out;
+  job.options.method = Method::kStatic;
+  job.options.target_triangle_count = 2;
+  std::vector<uint8_t> wrong(m.vertex_count() - 1, 0);
+  job.locked_vertices = wrong;
+  std::string message;
+  CHECK(job.run(&message) == Status::kInvalidArgument);
+  CHECK(message.find("locked_vertices") != std::string::npos);
+  job.locked_vertices = locked;
+  SimplifyStats stats;
+  job.out_stats = &stats;
+  REQUIRE(job.run(&message) == Status::kOk);
+  CHECK(out.triangle_count() > 2);  // the locked row keeps triangles on both sides
+  std::set<std::pair<float, float>> kept;
+  for (size_t v = 0; v < out.vertex_count(); ++v)
+    if (out.y[v] == 4.0f) kept.insert({out.x[v], out.y[v]});
+  CHECK(kept == row);
+  // Without the lock the same target is reached and the row does not survive.
+  job.locked_vertices = {};
+  REQUIRE(job.run(&message) == Status::kOk);
+  CHECK(out.triangle_count() == 2);
+}
+
 TEST_CASE("SimplifyJob stops short, without error, on a tetrahedron", "[build][simplify]") {
   //   a closed tetrahedron: every edge collapse would leave two coincident faces
   SkinnedMesh m;

@@ -192,8 +192,8 @@ TEST_CASE("bake: a mesh that cannot be simplified is named when the character st
   CHECK(meshes[1]["triangles"]["after"] == 200);
   const std::string stop = meshes[1]["stop"];
   CHECK((stop == "floor" || stop == "locked"));
-  CHECK(c.output.find("1 mesh is at its simplest level") != std::string::npos);
-  CHECK(c.output.find("'scattered' (200 triangles") != std::string::npos);
+  CHECK(c.output.find("(1 mesh is at its simplest level)") != std::string::npos);
+  CHECK(c.output.find("'scattered' (200 triangles, no valid collapse left") != std::string::npos);
 }
 
 TEST_CASE("bake: LOD levels and the stream follow the character's budget", "[tools][bake][budget][lods]") {

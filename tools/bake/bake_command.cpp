@@ -103,6 +103,7 @@ bool load_input(const BakeOptions& options, BakeInput* in, std::string* error) {
     return false;
   }
   in->warnings.insert(in->warnings.end(), in->scene.warnings.begin(), in->scene.warnings.end());
+  in->borders = find_shared_borders(in->scene);
   return true;
 }
 
@@ -223,6 +224,7 @@ bool bake_mesh(const BakeOptions& options, size_t i, Progress& progress, BakeInp
   job.poses = rep.skinned ? &skin_poses : nullptr;
   job.options = simplify_options(options, src, character ? 0 : rep.target);
   if (character) job.options.max_error = HUGE_VAL;
+  if (in->borders.counts[i] > 0) job.locked_vertices = in->borders.locked[i];
   job.progress = &Progress::callback;
   job.progress_user = &progress;
   job.out_mesh = &r->simplified[i];
@@ -383,6 +385,7 @@ std::string report_json(const BakeOptions& options, const BakeInput& in, const B
                       {"collapses", r.stats.collapse_count},
                       {"points", r.stats.point_count},
                       {"locked_points", r.stats.locked_point_count},
+                      {"shared_border_vertices", in.borders.counts[i]},
                       {"max_error", r.stats.max_error},
                       {"seconds", {{"quadrics", r.stats.seconds_quadrics}, {"collapse", r.stats.seconds_collapse}}}});
     if (results.character) {

@@ -16,6 +16,7 @@
 #include "poselod/offline/simplify_job.h"
 #include "poses/pose_config.h"
 #include "poses/pose_setup.h"
+#include "shared_borders.h"
 
 namespace poselod {
 
@@ -37,6 +38,8 @@ struct MeshReport {
   double error = 0;            // that level's error, world units
   double error_scale = 1;      // world units per model unit
   std::string stop;            // why the mesh is at that level (character_budget.cpp)
+  size_t base_triangles = 0;   // its simplest level
+  size_t shared_border = 0;    // its vertices on borders shared with other meshes (locked)
 };
 
 // What the bake knows once its input is read: the glTF, its scene and the pose distribution.
@@ -49,6 +52,7 @@ struct BakeInput {
   uint64_t loaded_bytes = 0;   // the file's buffers and images
   uint64_t memory_limit = 0;   // --max-memory, or the default
   uint64_t estimated_bytes = 0;
+  SharedBorders borders;       // where the meshes meet: locked for the bake
   std::vector<std::string> warnings;
 };
 

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "character_budget.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -40,36 +41,40 @@ std::string stop_reason(const ProgressiveMeshView& levels, const MeshReport& rep
   return "floor";
 }
 
-// "'NAME' (every point locked)" or "'NAME' (no valid collapse left, L of P points locked)".
+// "'NAME' (B triangles, every point locked)", or with "no valid collapse left" (at its base) or
+// "at its simplest", how many of its points are locked and how many vertices lie on shared borders.
 std::string floor_label(const MeshReport& rep) {
-  char line[256];
-  if (rep.stop == "locked")
-    std::snprintf(line, sizeof(line), "'%s' (%zu triangles, every point locked)", rep.name.c_str(),
-                  rep.stats.output_triangle_count);
-  else
-    std::snprintf(line, sizeof(line), "'%s' (%zu triangles, no valid collapse left, %zu of %zu points locked)",
-                  rep.name.c_str(), rep.stats.output_triangle_count, rep.stats.locked_point_count,
-                  rep.stats.point_count);
+  char line[320];
+  if (rep.stop == "locked") {
+    std::snprintf(line, sizeof(line), "'%s' (%zu triangles, every point locked)", rep.name.c_str(), rep.base_triangles);
+  } else {
+    std::snprintf(line, sizeof(line), "'%s' (%zu triangles%s; %zu of %zu points locked, %zu vertices on borders shared with "
+                  "other meshes)", rep.name.c_str(), rep.base_triangles,
+                  rep.stop == "floor" ? ", no valid collapse left" : " at its simplest", rep.stats.locked_point_count,
+                  rep.stats.point_count, rep.shared_border);
+  }
   return line;
 }
 
-// The warning of a character that stayed above its target: the total, and the meshes at their
-// base (at most 8 named).
+// The warning of a character that stayed above its target: the total, what the meshes' simplest
+// levels hold together, and the meshes holding most of it (at most 8 named, largest first).
 std::string short_of_target(const BakeResults& r, size_t triangles) {
+  std::vector<const MeshReport*> order;
+  size_t bases = 0;
+  for (const MeshReport& rep : r.reports) order.push_back(&rep), bases += rep.base_triangles;
+  std::stable_sort(order.begin(), order.end(),
+                   [](const MeshReport* a, const MeshReport* b) { return a->base_triangles > b->base_triangles; });
   std::string names;
-  size_t named = 0, at_floor = 0;
-  for (const MeshReport& rep : r.reports) {
-    if (rep.stop != "locked" && rep.stop != "floor") continue;
-    ++at_floor;
-    if (named < 8) names += std::string(named++ ? ", " : "") + floor_label(rep);
-  }
-  if (at_floor > named) names += ", and " + std::to_string(at_floor - named) + " more";
+  for (size_t k = 0; k < order.size() && k < 8; ++k) names += std::string(k ? ", " : "") + floor_label(*order[k]);
+  if (order.size() > 8) names += ", and " + std::to_string(order.size() - 8) + " more";
+  size_t at_floor = 0;
+  for (const MeshReport& rep : r.reports) at_floor += rep.stop == "locked" || rep.stop == "floor";
   std::string line = "stopped at " + std::to_string(triangles) + " triangles for a target of " +
-                     std::to_string(r.target);
-  if (at_floor == 1) line += ": 1 mesh is at its simplest level: " + names;
-  else if (at_floor > 1) line += ": " + std::to_string(at_floor) + " meshes are at their simplest level: " + names;
-  else line += " (the error limit)";
-  return line;
+                     std::to_string(r.target) + ": the meshes' simplest levels hold " + std::to_string(bases) +
+                     " triangles together";
+  if (at_floor == 1) line += " (1 mesh is at its simplest level)";
+  else if (at_floor > 1) line += " (" + std::to_string(at_floor) + " meshes are at their simplest level)";
+  return line + "; most in " + names;
 }
 
 bool run_budget(const BakeResults& r, size_t target, double max_error, const std::string& input, CharacterBudget* out,
@@ -147,6 +152,8 @@ bool apply_character_budget(const BakeOptions& options, BakeInput* in, BakeResul
     rep.stats.reached_target = r->reached_target;
     rep.stats.output_triangle_count = levels.triangles_at(rep.splits);
     rep.stop = stop_reason(levels, rep, options.max_error);
+    rep.base_triangles = levels.triangles_at(0);
+    rep.shared_border = in->borders.counts[i];
     if (options.lods.empty()) {  // the output is this level (with --lods, the chain's levels)
       r->simplified[i] = level_mesh(r->chains[i], rep.splits);
       rep.stats.output_vertex_count = r->simplified[i].vertex_count();

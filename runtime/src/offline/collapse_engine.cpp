@@ -124,7 +124,8 @@ void CollapseEngine::classify_points() {
     for (size_t p = block_begin; p < block_end; ++p) {
       const PointTopology topology = classify_point(uint32_t(p), adjacency_.data() + adj_offset_[p], adj_count_[p],
                                                     tri_points_.data(), tri_wedges_.data(), &scratch);
-      point_class_[p] = topology.point_class;
+      const bool locked = !setup_.locked_points.empty() && setup_.locked_points[p];
+      point_class_[p] = locked ? PointClass::kLocked : topology.point_class;
       on_border_[p] = topology.on_border;
     }
   });

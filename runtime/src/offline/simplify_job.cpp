@@ -187,6 +187,9 @@ Status SimplifyJob::validate(std::string* out_message) const {
     return internal::invalid(out_message, "border and fold weights must be non-negative numbers");
   if (!(options.regularize >= 0) || !std::isfinite(options.regularize))
     return internal::invalid(out_message, "regularize must be a non-negative number");
+  if (!locked_vertices.empty() && locked_vertices.size() != mesh->vertex_count())
+    return internal::invalid(out_message, "locked_vertices has " + std::to_string(locked_vertices.size()) +
+                                              " entries for " + std::to_string(mesh->vertex_count()) + " vertices");
 
   return Status::kOk;
 }
@@ -207,6 +210,11 @@ Status SimplifyJob::run(std::string* out_message) const {
   setup.mesh = mesh;
   setup.welded = &welded;
   setup.options = options;
+  if (!locked_vertices.empty()) {
+    setup.locked_points.assign(np, 0);
+    for (size_t v = 0; v < locked_vertices.size(); ++v)
+      if (locked_vertices[v]) setup.locked_points[welded.point_of_vertex[v]] = 1;
+  }
   normalized_frame(welded, &setup);
 
   // Poses in normalized space.

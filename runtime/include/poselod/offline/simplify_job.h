@@ -32,6 +32,7 @@
 #include <string>
 #include <vector>
 
+#include "poselod/base/span.h"
 #include "poselod/base/status.h"
 #include "poselod/offline/progressive_mesh_data.h"
 #include "poselod/offline/skinned_mesh.h"
@@ -92,7 +93,8 @@ struct SimplifyJob {
   //  - the mesh is skinned, the method is not kStatic and poses is null or fails validate(), or
   //    poses->joint_count is smaller than mesh->joint_count;
   //  - options.influence_cap is 0 or larger than mesh->influence_count (skinned meshes);
-  //  - options.regularize is negative or not finite.
+  //  - options.regularize is negative or not finite;
+  //  - locked_vertices is not empty and not mesh->vertex_count() long.
   Status validate(std::string* out_message = nullptr) const;
   Status run(std::string* out_message = nullptr) const;  // validate() first
 
@@ -101,6 +103,10 @@ struct SimplifyJob {
   SimplifyOptions options;
   ProgressFn progress = nullptr;
   void* progress_user = nullptr;
+  // Optional, one per vertex of `mesh`: a nonzero entry locks the vertex's point (it is never
+  // removed and never moves), e.g. where the mesh's border meets another mesh's, so that the two
+  // stay joined at every level. Not owned; empty: nothing locked beyond the topology's own.
+  span<const uint8_t> locked_vertices;
 
   SkinnedMesh* out_mesh = nullptr;                   // replaced by the simplified mesh
   std::vector<CollapseRecord>* out_records = nullptr;  // optional, fine to coarse

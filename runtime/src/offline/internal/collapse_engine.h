@@ -36,6 +36,7 @@ struct EngineSetup {
   const SkinningPoses* dsd_poses = nullptr;    // normalized space, kDsd only
   const SkinningPoses* check_poses = nullptr;  // normalized space, may be null
   CollapseLog* log = nullptr;                  // when set, every collapse is recorded
+  std::vector<uint8_t> locked_points;          // empty, or per point: nonzero = kLocked
 };
 
 class CollapseEngine {

@@ -1,0 +1,121 @@
+// SPDX-License-Identifier: MIT
+#include "shared_borders.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <tuple>
+#include <unordered_map>
+
+namespace poselod {
+namespace {
+
+// Every vertex of mesh i where the file draws it (rest pose, world units).
+std::vector<double> world_positions(const ImportedScene& scene, size_t i) {
+  const MeshSource& src = scene.meshes[i];
+  const SkinnedMesh& g = src.geometry;
+  const Skeleton& sk = scene.skeleton;
+  std::vector<double> out(g.vertex_count() * 3);
+  const bool skinned = src.skin >= 0 && size_t(src.skin) < sk.skins.size() && g.influence_count > 0;
+  std::vector<Affine3> k;
+  if (skinned) {
+    const Skin& skin = sk.skins[size_t(src.skin)];
+    for (size_t j = 0; j < skin.joints.size(); ++j) k.push_back(sk.rest_global(skin.joints[j]) * skin.inverse_bind[j]);
+  }
+  const Affine3 node = src.node >= 0 && size_t(src.node) < sk.nodes.size() ? sk.rest_global(size_t(src.node))
+                                                                          : Affine3::identity();
+  for (size_t v = 0; v < g.vertex_count(); ++v) {
+    const double p[3] = {g.x[v], g.y[v], g.z[v]};
+    double* w = &out[v * 3];
+    if (!skinned) {
+      node.apply(p, w);
+      continue;
+    }
+    w[0] = w[1] = w[2] = 0;
+    for (uint32_t s = 0; s < g.influence_count; ++s) {
+      const float weight = g.weights[s][v];
+      if (!(weight > 0) || g.joints[s][v] >= k.size()) continue;
+      double q[3];
+      k[g.joints[s][v]].apply(p, q);
+      for (int a = 0; a < 3; ++a) w[a] += weight * q[a];
+    }
+  }
+  return out;
+}
+
+// 1 for the vertices on an open border: an edge used by one triangle once the mesh's corners at
+// one position are welded.
+std::vector<uint8_t> border_vertices(const SkinnedMesh& g) {
+  std::map<std::tuple<float, float, float>, uint32_t> ids;
+  std::vector<uint32_t> point(g.vertex_count());
+  for (size_t v = 0; v < g.vertex_count(); ++v)
+    point[v] = ids.emplace(std::make_tuple(g.x[v], g.y[v], g.z[v]), uint32_t(ids.size())).first->second;
+  std::unordered_map<uint64_t, uint32_t> uses;
+  const auto key = [](uint32_t a, uint32_t b) { return (uint64_t(std::min(a, b)) << 32) | std::max(a, b); };
+  const size_t nt = g.triangle_count();
+  for (size_t t = 0; t < nt; ++t)
+    for (int e = 0; e < 3; ++e) ++uses[key(point[g.indices[t * 3 + e]], point[g.indices[t * 3 + (e + 1) % 3]])];
+  std::vector<uint8_t> on_border_point(ids.size(), 0);
+  for (const auto& [edge, count] : uses)
+    if (count == 1) on_border_point[edge >> 32] = on_border_point[edge & 0xffffffffu] = 1;
+  std::vector<uint8_t> out(g.vertex_count());
+  for (size_t v = 0; v < out.size(); ++v) out[v] = on_border_point[point[v]];
+  return out;
+}
+
+}  // namespace
+
+SharedBorders find_shared_borders(const ImportedScene& scene) {
+  const size_t n = scene.meshes.size();
+  SharedBorders out;
+  out.locked.resize(n);
+  out.counts.assign(n, 0);
+  std::vector<std::vector<double>> world(n);
+  std::vector<std::vector<uint8_t>> border(n);
+  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  for (size_t i = 0; i < n; ++i) {
+    out.locked[i].assign(scene.meshes[i].geometry.vertex_count(), 0);
+    if (n < 2) continue;
+    world[i] = world_positions(scene, i);
+    border[i] = border_vertices(scene.meshes[i].geometry);
+    for (size_t k = 0; k < world[i].size(); ++k) lo[k % 3] = std::min(lo[k % 3], world[i][k]), hi[k % 3] = std::max(hi[k % 3], world[i][k]);
+  }
+  if (n < 2) return out;
+  const double diagonal = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                                    (hi[2] - lo[2]) * (hi[2] - lo[2]));
+  const double tolerance = std::max(1e-6 * diagonal, 1e-12);
+  // Border vertices by grid cell of the tolerance's size; a match is within the tolerance in one
+  // of the 27 cells around.
+  const auto cell = [&](const double* p, int dx, int dy, int dz) {
+    const int64_t c[3] = {int64_t(std::floor(p[0] / tolerance)) + dx, int64_t(std::floor(p[1] / tolerance)) + dy,
+                          int64_t(std::floor(p[2] / tolerance)) + dz};
+    return uint64_t(c[0]) * 73856093u ^ uint64_t(c[1]) * 19349663u ^ uint64_t(c[2]) * 83492791u;
+  };
+  std::unordered_map<uint64_t, std::vector<std::pair<uint32_t, uint32_t>>> grid;
+  for (size_t i = 0; i < n; ++i)
+    for (size_t v = 0; v < border[i].size(); ++v)
+      if (border[i][v]) grid[cell(&world[i][v * 3], 0, 0, 0)].push_back({uint32_t(i), uint32_t(v)});
+  for (size_t i = 0; i < n; ++i)
+    for (size_t v = 0; v < border[i].size(); ++v) {
+      if (!border[i][v] || out.locked[i][v]) continue;
+      const double* p = &world[i][v * 3];
+      for (int d = 0; d < 27 && !out.locked[i][v]; ++d) {
+        const auto it = grid.find(cell(p, d % 3 - 1, d / 3 % 3 - 1, d / 9 - 1));
+        if (it == grid.end()) continue;
+        for (const auto& [j, u] : it->second) {
+          if (j == i) continue;
+          const double* q = &world[j][size_t(u) * 3];
+          const double dd = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]);
+          if (dd <= tolerance * tolerance) {
+            out.locked[i][v] = 1;
+            out.locked[j][u] = 1;
+          }
+        }
+      }
+    }
+  for (size_t i = 0; i < n; ++i) out.counts[i] = size_t(std::count(out.locked[i].begin(), out.locked[i].end(), 1));
+  return out;
+}
+
+}  // namespace poselod

@@ -1,0 +1,28 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+
+// Where separately meshed pieces of a character meet: a head piece's open border lying on a neck
+// piece's. Such borders are locked in both meshes for the bake (SimplifyJob::locked_vertices),
+// so that the pieces stay joined, without a crack, at every level of every output.
+// Internal to the bake command.
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "gltf/gltf_import.h"
+
+namespace poselod {
+
+struct SharedBorders {
+  std::vector<std::vector<uint8_t>> locked;  // per mesh, per vertex: 1 on a shared border
+  std::vector<size_t> counts;                // per mesh: its vertices on a shared border
+};
+
+// The vertices on an open border of their mesh (an edge of one triangle, the mesh's corners at
+// one position welded) that lie where an open-border vertex of another mesh lies, as the file
+// draws them (rest pose, world units: static meshes through their node, skinned ones through
+// their skin), within 1e-6 of the scene's bounding-box diagonal.
+SharedBorders find_shared_borders(const ImportedScene& scene);
+
+}  // namespace poselod
