@@ -77,6 +77,37 @@ double error_spread(const nlohmann::json& report, const char* field) {
   return lo > 0 ? hi / lo : HUGE_VAL;
 }
 
+// The leg and, next to it, a static mesh of 200 separate triangles (each its own piece: nothing
+// can collapse).
+tinygltf::Model leg_and_scattered() {
+  tinygltf::Model in = rig_model(make_leg());
+  std::vector<float> positions, indices;
+  for (int t = 0; t < 200; ++t) {
+    const float x = 0.3f + 0.02f * float(t % 20), y = 0.02f * float(t / 20);
+    static const float kCorners[3][2] = {{0, 0}, {0.01f, 0}, {0, 0.01f}};
+    for (const auto& c : kCorners) {
+      positions.insert(positions.end(), {x + c[0], y + c[1], 0.0f});
+      indices.push_back(float(indices.size()));
+    }
+  }
+  tinygltf::Primitive prim;
+  prim.mode = TINYGLTF_MODE_TRIANGLES;
+  prim.attributes["POSITION"] = test::add_accessor(&in, positions, TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT, false);
+  in.accessors.back().minValues = {0.3, 0.0, 0.0};
+  in.accessors.back().maxValues = {0.69, 0.19, 0.0};
+  prim.indices = test::add_accessor(&in, indices, TINYGLTF_TYPE_SCALAR, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, false);
+  tinygltf::Mesh scattered;
+  scattered.name = "scattered";
+  scattered.primitives.push_back(prim);
+  in.meshes.push_back(scattered);
+  tinygltf::Node node;
+  node.mesh = int(in.meshes.size() - 1);
+  in.nodes.push_back(node);
+  in.scenes[size_t(in.defaultScene < 0 ? 0 : in.defaultScene)].nodes.push_back(int(in.nodes.size() - 1));
+
+  return in;
+}
+
 }  // namespace
 
 TEST_CASE("bake: the target is the character's, and its meshes end at about one error", "[tools][bake][budget]") {
@@ -152,32 +183,7 @@ TEST_CASE("bake: --max-error holds for every mesh of the character", "[tools][ba
 }
 
 TEST_CASE("bake: a mesh that cannot be simplified is named when the character stops short", "[tools][bake][budget]") {
-  // Next to the leg, a static mesh of separate triangles (each its own piece: nothing can collapse).
-  tinygltf::Model in = rig_model(make_leg());
-  std::vector<float> positions, indices;
-  for (int t = 0; t < 200; ++t) {
-    const float x = 0.3f + 0.02f * float(t % 20), y = 0.02f * float(t / 20);
-    static const float kCorners[3][2] = {{0, 0}, {0.01f, 0}, {0, 0.01f}};
-    for (const auto& c : kCorners) {
-      positions.insert(positions.end(), {x + c[0], y + c[1], 0.0f});
-      indices.push_back(float(indices.size()));
-    }
-  }
-  tinygltf::Primitive prim;
-  prim.mode = TINYGLTF_MODE_TRIANGLES;
-  prim.attributes["POSITION"] = test::add_accessor(&in, positions, TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT, false);
-  in.accessors.back().minValues = {0.3, 0.0, 0.0};
-  in.accessors.back().maxValues = {0.69, 0.19, 0.0};
-  prim.indices = test::add_accessor(&in, indices, TINYGLTF_TYPE_SCALAR, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, false);
-  tinygltf::Mesh scattered;
-  scattered.name = "scattered";
-  scattered.primitives.push_back(prim);
-  in.meshes.push_back(scattered);
-  tinygltf::Node node;
-  node.mesh = int(in.meshes.size() - 1);
-  in.nodes.push_back(node);
-  in.scenes[size_t(in.defaultScene < 0 ? 0 : in.defaultScene)].nodes.push_back(int(in.nodes.size() - 1));
-
+  const tinygltf::Model in = leg_and_scattered();
   const size_t before = triangles(in);
   const Baked c = bake(in, "floor", {"--ratio", "0.05"});
   CHECK(c.report["budget"]["reached_target"] == false);
@@ -228,4 +234,32 @@ TEST_CASE("bake: a mesh's error counts in world units", "[tools][bake][budget]")
   CHECK(meshes[1]["error_scale"].get<double>() == Approx(4.0));
   CHECK(meshes[1]["triangles"]["after"].get<size_t>() > meshes[0]["triangles"]["after"].get<size_t>());
   CHECK(meshes[1]["error"].get<double>() <= 1.5 * meshes[0]["error"].get<double>());
+}
+
+TEST_CASE("bake: a LOD level that would repeat the finer one is not written", "[tools][bake][budget][lods]") {
+  const tinygltf::Model in = leg_and_scattered();
+  const Baked c = bake(in, "duplicate_levels", {"--lods", "0.5,0.2,0.1"});
+  const auto& meshes = c.report["meshes"];
+  REQUIRE(meshes.size() == 2);
+  // The scattered triangles cannot change: every level would be LOD 0 again.
+  const auto& scattered = meshes[1]["lods"];
+  REQUIRE(scattered.size() == 4);
+  for (size_t k = 1; k < 4; ++k) {
+    CHECK(scattered[k]["duplicate"] == true);
+    CHECK(scattered[k]["triangles"] == 200);
+    CHECK_FALSE(scattered[k].contains("min_screen_coverage"));
+  }
+  CHECK(c.output.find("'scattered' LOD1: the same 200 triangles as LOD0, not written") != std::string::npos);
+  // The leg's levels are all written, each smaller than the one before.
+  const auto& leg = meshes[0]["lods"];
+  for (size_t k = 1; k < leg.size(); ++k) {
+    CHECK_FALSE(leg[k].contains("duplicate"));
+    CHECK(leg[k]["triangles"].get<size_t>() < leg[k - 1]["triangles"].get<size_t>());
+  }
+  // In the file: the leg's three levels, none for the scattered mesh (no MSFT_lod on its node).
+  size_t level_meshes = 0;
+  for (const tinygltf::Mesh& m : c.model.meshes) level_meshes += m.name.find("_LOD") != std::string::npos;
+  CHECK(level_meshes == 3);
+  for (const tinygltf::Node& n : c.model.nodes)
+    if (n.mesh >= 0 && c.model.meshes[size_t(n.mesh)].name == "scattered") CHECK(n.extensions.count("MSFT_lod") == 0);
 }

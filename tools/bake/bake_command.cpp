@@ -178,15 +178,30 @@ bool measure_levels(const BakeOptions& options, const MeshSource& src, const Ski
     return false;
   }
   rep->radius = bounding_radius(src.geometry);
-  double previous = kMaxCoverage;
+  // A level with the splits of the one before (LOD 0: all of them) would be the same mesh again:
+  // it is not written (the report and the summary say so).
   std::vector<uint32_t> splits;
-  for (const LodReport& lod : rep->lods) splits.push_back(lod.splits);
+  uint32_t finer = r->chains[i].split_count;
+  for (LodReport& lod : rep->lods) {
+    lod.duplicate = lod.splits == finer;
+    if (!lod.duplicate) splits.push_back(lod.splits), finer = lod.splits;
+  }
   r->lod_meshes[i] = level_meshes(r->chains[i], splits, false);  // one playback for all levels
-  if (!rep->lods.empty()) r->lod_errors[i].push_back(0.0);          // LOD 0, the full mesh
-  for (size_t k = 0; k < rep->lods.size(); ++k) {
-    LodReport& lod = rep->lods[k];
+  if (splits.empty()) {
+    for (LodReport& lod : rep->lods) lod.triangles = r->chains[i].view().triangle_count();
+    r->seconds_levels += seconds(t_levels, Clock::now());
+    return true;
+  }
+  r->lod_errors[i].push_back(0.0);  // LOD 0, the full mesh
+  double previous = kMaxCoverage;
+  size_t level = 0;
+  for (LodReport& lod : rep->lods) {
     lod.error = error_for_splits(r->tables[i], lod.splits);
-    lod.triangles = uint32_t(r->lod_meshes[i][k].triangle_count());
+    if (lod.duplicate) {
+      lod.triangles = r->chains[i].view().triangles_at(lod.splits);
+      continue;
+    }
+    lod.triangles = uint32_t(r->lod_meshes[i][level++].triangle_count());
     // The finer level is drawn down to the coverage at which this one's error projects to
     // lod_pixels (above 1: good enough even with the character larger than the screen).
     const double c = lod.error > 0 ? coverage_for_error(rep->radius, lod.error, options.lod_viewport, options.lod_pixels)
@@ -195,7 +210,7 @@ bool measure_levels(const BakeOptions& options, const MeshSource& src, const Ski
     r->coverages[i].push_back(previous);
     r->lod_errors[i].push_back(lod.error);
   }
-  if (!rep->lods.empty()) r->coverages[i].push_back(0.0);
+  r->coverages[i].push_back(0.0);
   r->seconds_levels += seconds(t_levels, Clock::now());
   return true;
 }
@@ -407,17 +422,19 @@ std::string report_json(const BakeOptions& options, const BakeInput& in, const B
       // min_screen_coverage: the MSFT_screencoverage value of each level (the viewport-height
       // share from which it is drawn; the next level takes over below it).
       nlohmann::json lods = nlohmann::json::array();
+      // A level equal to the finer one is listed with "duplicate": true and no coverage (not written).
       const std::vector<double>& cover = results.coverages[i];
-      lods.push_back({{"level", 0},
-                      {"triangles", r.stats.input_triangle_count},
-                      {"error", 0.0},
-                      {"min_screen_coverage", cover[0]}});
-      for (size_t k = 0; k < r.lods.size(); ++k)
+      size_t written = 0;
+      lods.push_back({{"level", 0}, {"triangles", r.stats.input_triangle_count}, {"error", 0.0}});
+      if (!cover.empty()) lods.back()["min_screen_coverage"] = cover[written++];
+      for (size_t k = 0; k < r.lods.size(); ++k) {
         lods.push_back({{"level", k + 1},
                         {"ratio", r.lods[k].ratio},
                         {"triangles", r.lods[k].triangles},
-                        {"error", r.lods[k].error},
-                        {"min_screen_coverage", cover[k + 1]}});
+                        {"error", r.lods[k].error}});
+        if (r.lods[k].duplicate) lods.back()["duplicate"] = true;
+        else lods.back()["min_screen_coverage"] = cover[written++];
+      }
       meshes.back()["lods"] = lods;
     }
   }
@@ -444,16 +461,22 @@ void print_summary(const BakeOptions& options, const BakeInput& in, const BakeRe
                   options.output.c_str(), sum.triangles_before, options.lods.size(), seconds(t.start, t.written));
   }
   progress.message(summary);
-  for (size_t i = 0; i < reports.size(); ++i)
-    for (size_t k = 0; k < reports[i].lods.size(); ++k) {
-      const MeshReport& r = reports[i];
-      std::snprintf(summary, sizeof(summary),
-                    "  '%s' LOD%zu: %u triangles, pose-aware error %.4g, under %g px once the character is below %.3g "
-                    "of the viewport height",
-                    r.name.c_str(), k + 1, r.lods[k].triangles, double(r.lods[k].error), double(options.lod_pixels),
-                    results.coverages[i][k]);
+  for (size_t i = 0; i < reports.size(); ++i) {
+    const MeshReport& r = reports[i];
+    size_t written = 0;
+    for (size_t k = 0; k < r.lods.size(); ++k) {
+      if (r.lods[k].duplicate)
+        std::snprintf(summary, sizeof(summary), "  '%s' LOD%zu: the same %u triangles as LOD%zu, not written",
+                      r.name.c_str(), k + 1, r.lods[k].triangles, k);
+      else
+        std::snprintf(summary, sizeof(summary),
+                      "  '%s' LOD%zu: %u triangles, pose-aware error %.4g, under %g px once the character is below "
+                      "%.3g of the viewport height",
+                      r.name.c_str(), k + 1, r.lods[k].triangles, double(r.lods[k].error), double(options.lod_pixels),
+                      results.coverages[i][written++]);
       progress.message(summary);
     }
+  }
   if (!options.stream.empty()) {
     std::snprintf(summary, sizeof(summary), "%s: %zu bytes, %zu meshes", options.stream.c_str(), results.stream_bytes,
                   reports.size());

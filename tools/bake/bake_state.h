@@ -24,6 +24,7 @@ struct LodReport {
   double ratio = 0;
   uint32_t splits = 0, triangles = 0;
   float error = 0;
+  bool duplicate = false;  // the same mesh as the finer level: not written
 };
 
 struct MeshReport {

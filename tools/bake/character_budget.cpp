@@ -106,6 +106,19 @@ size_t relaxed_target(const BakeResults& r, size_t target) {
   return target + excess;
 }
 
+// The budget at `target`; when the bases alone exceed it, the meshes that cannot go below their
+// share keep their bases and the others share what is left as if those had taken only their
+// share (rather than all going to their bases for a target no level reaches). `reached`: the
+// requested target was met.
+bool budget_levels(const BakeResults& r, size_t target, double max_error, const std::string& input,
+                   CharacterBudget* out, bool* reached, std::string* error) {
+  if (!run_budget(r, target, max_error, input, out, error)) return false;
+  *reached = out->reached_target;
+  const size_t relaxed = relaxed_target(r, target);
+  if (!out->reached_target && relaxed > target) return run_budget(r, relaxed, max_error, input, out, error);
+  return true;
+}
+
 }  // namespace
 
 bool uses_character_budget(const BakeOptions& options, const ImportedScene& scene) {
@@ -136,13 +149,7 @@ bool apply_character_budget(const BakeOptions& options, BakeInput* in, BakeResul
   r->target = character_target(options, in->scene);
   for (size_t i = 0; i < r->reports.size(); ++i) r->reports[i].error_scale = mesh_error_scale(in->scene, i);
   CharacterBudget budget;
-  if (!run_budget(*r, r->target, options.max_error, options.input, &budget, error)) return false;
-  r->reached_target = budget.reached_target;
-  // Bases alone above the target: the meshes that cannot go below their share keep their bases,
-  // and the others share what is left as if those had taken only their share (rather than all
-  // going to their bases for a target no level reaches).
-  if (const size_t relaxed = relaxed_target(*r, r->target); !budget.reached_target && relaxed > r->target)
-    if (!run_budget(*r, relaxed, options.max_error, options.input, &budget, error)) return false;
+  if (!budget_levels(*r, r->target, options.max_error, options.input, &budget, &r->reached_target, error)) return false;
   for (size_t i = 0; i < r->reports.size(); ++i) {
     MeshReport& rep = r->reports[i];
     const ProgressiveMeshView levels = r->chains[i].view();
@@ -170,7 +177,8 @@ bool character_lod_splits(const BakeOptions& options, const BakeInput& in, const
   for (double ratio : options.lods) {
     CharacterBudget budget;
     const size_t target = size_t(std::llround(ratio * double(in.scene.triangle_count())));
-    if (!run_budget(r, std::max<size_t>(target, 1), HUGE_VAL, options.input, &budget, error)) return false;
+    bool reached = false;
+    if (!budget_levels(r, std::max<size_t>(target, 1), HUGE_VAL, options.input, &budget, &reached, error)) return false;
     for (size_t i = 0; i < r.chains.size(); ++i) (*splits)[i].push_back(budget.split_counts[i]);
   }
   return true;
