@@ -6,7 +6,8 @@ target_link_libraries(bench_bake PRIVATE poselod_offline poselod_procedural TBB:
 find_package(meshoptimizer REQUIRED)
 add_executable(bench_quality bench_quality.cpp meshopt_baseline.cpp)
 target_include_directories(bench_quality PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(bench_quality PRIVATE poselod_commands meshoptimizer::meshoptimizer poselod_warnings)
+target_link_libraries(bench_quality PRIVATE poselod_commands meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json
+                      poselod_warnings)
 
 add_executable(bench_playback bench_playback.cpp)
 target_link_libraries(bench_playback PRIVATE poselod_offline poselod_procedural TBB::tbb poselod_warnings)
