@@ -41,77 +41,78 @@ int failure(const std::string& path, const std::string& message) {
   return 1;
 }
 
-}  // namespace
-
-int inspect_main(const std::vector<std::string>& args) {
+struct InspectOptions {
   std::vector<std::string> files;
   size_t chunk_rows = 40;
   bool quiet = false;
-  CommandLine cli("inspect", kUsage);
-  cli.positionals(&files);
-  cli.value("--chunks", [&](const std::string& v) { chunk_rows = v == "all" ? SIZE_MAX : std::stoull(v); }, "all|N",
-            "chunk rows to print (the first N and the last)",
-            custom([](std::string& v) { size_t n = 0; return v == "all" || parse_size(v, &n); },
-                   "needs all or a number"))
-      ->default_str(std::to_string(chunk_rows));
-  cli.flag("-q,--quiet", &quiet, "print nothing; the exit code says whether the stream is valid");
-  const int parsed = cli.parse(args);
-  if (parsed != 0) return parsed == kHelpShown ? 0 : parsed;
-  if (files.size() > 1) return cli.usage_error("inspect takes one file");
-  if (files.empty()) return cli.usage_error("inspect needs a .plod file");
-  const std::string path = files[0];
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return failure(path, "cannot open the file");
-  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  auto out = [&](const char* fmt, auto... a) {
-    if (!quiet) std::printf(fmt, a...);
-  };
+};
 
-  // Framing: the header and every chunk header and checksum, independent of the decoder.
-  if (bytes.size() < 48 || std::string(bytes.begin(), bytes.begin() + 4) != "PLOD")
-    return failure(path, "not a .plod stream (no PLOD header)");
+void declare_inspect_options(CommandLine* cli, InspectOptions* o) {
+  cli->positionals(&o->files);
+  cli->value("--chunks", [o](const std::string& v) { o->chunk_rows = v == "all" ? SIZE_MAX : std::stoull(v); }, "all|N",
+             "chunk rows to print (the first N and the last)",
+             custom([](std::string& v) { size_t n = 0; return v == "all" || parse_size(v, &n); },
+                    "needs all or a number"))
+      ->default_str(std::to_string(o->chunk_rows));
+  cli->flag("-q,--quiet", &o->quiet, "print nothing; the exit code says whether the stream is valid");
+}
+
+// printf, unless quiet.
+struct Printer {
+  bool quiet;
+  template <typename... Args>
+  void operator()(const char* fmt, Args... a) const {
+    if (!quiet) std::printf(fmt, a...);
+  }
+};
+
+struct Row {
+  size_t offset;
+  uint32_t type, mesh, payload, crc;
+  bool ok;
+};
+
+// The header's fields and whether its checksum matches.
+bool print_header(const std::string& path, const std::vector<uint8_t>& bytes, const Printer& out) {
   const uint32_t version = uint32_t(bytes[4] | bytes[5] << 8), flags = uint32_t(bytes[6] | bytes[7] << 8);
   const bool header_ok = crc32(bytes.data(), 44) == u32(bytes, 44);
   out("%s: .plod version %u, %zu bytes (header says %u), %u meshes, %u skins, %u chunks, largest chunk %u bytes\n",
       path.c_str(), version, bytes.size(), u32(bytes, 28), u32(bytes, 12), u32(bytes, 16), u32(bytes, 20), u32(bytes, 24));
   out("  flags: %s; header checksum %s\n", flags & 1 ? "subset placement (one vertex buffer for all levels)" : "vertex updates",
       header_ok ? "ok" : "MISMATCH");
-  struct Row {
-    size_t offset;
-    uint32_t type, mesh, payload, crc;
-    bool ok;
-  };
-  std::vector<Row> rows;
-  size_t bad_crc = 0;
-  bool framing_ok = true;
+  return header_ok;
+}
+
+// Every chunk header and checksum; false when the stream ends inside a chunk.
+bool read_chunk_rows(const std::vector<uint8_t>& bytes, std::vector<Row>* rows, size_t* bad_crc) {
   for (size_t at = 48; at < bytes.size();) {
-    if (bytes.size() - at < 16) {
-      framing_ok = false;
-      break;
-    }
+    if (bytes.size() - at < 16) return false;
     Row r{at, u32(bytes, at), u32(bytes, at + 4), u32(bytes, at + 8), u32(bytes, at + 12), false};
     const size_t padded = (size_t(r.payload) + 3) & ~size_t(3);
-    if (padded > bytes.size() - at - 16) {
-      framing_ok = false;
-      break;
-    }
+    if (padded > bytes.size() - at - 16) return false;
     r.ok = crc32(bytes.data() + at + 16, r.payload) == r.crc;
-    bad_crc += r.ok ? 0 : 1;
-    rows.push_back(r);
+    *bad_crc += r.ok ? 0 : 1;
+    rows->push_back(r);
     at += 16 + padded;
   }
+  return true;
+}
 
-  // Content: decode as an engine would.
-  PlodDecoder decoder;
-  for (size_t at = 0; at < bytes.size() && decoder.status() == Status::kOk; at += 65536)
-    (void)decoder.feed(bytes.data() + at, std::min<size_t>(65536, bytes.size() - at));
+void decode_stream(const std::vector<uint8_t>& bytes, PlodDecoder* decoder) {
+  for (size_t at = 0; at < bytes.size() && decoder->status() == Status::kOk; at += 65536)
+    (void)decoder->feed(bytes.data() + at, std::min<size_t>(65536, bytes.size() - at));
+}
 
+void print_skins(const PlodDecoder& decoder, const Printer& out) {
   for (size_t s = 0; s < decoder.skins().size(); ++s) {
     const PlodSkin& skin = decoder.skins()[s];
     out("skin %zu: %zu joints", s, skin.joints.size());
     for (size_t j = 0; j < skin.joints.size() && j < 6; ++j) out("%s%s", j ? ", " : " (", skin.joints[j].c_str());
     out("%s\n", skin.joints.size() > 6 ? ", ...)" : skin.joints.empty() ? "" : ")");
   }
+}
+
+void print_meshes(const PlodDecoder& decoder, const Printer& out) {
   for (uint32_t m = 0; m < decoder.mesh_count(); ++m) {
     const PlodMeshInfo& i = decoder.mesh_info(m);
     if (i.vertex_count == 0 && i.name.empty()) continue;  // never declared (stream cut short)
@@ -127,6 +128,10 @@ int inspect_main(const std::vector<std::string>& args) {
       for (const LevelError& e : i.levels) out("    %8u %10u %12.6g\n", e.splits, e.triangles, double(e.error));
     }
   }
+}
+
+// The first `chunk_rows` rows, the last and every bad one.
+void print_chunks(const std::vector<Row>& rows, size_t chunk_rows, const Printer& out) {
   out("chunks:\n  %6s %10s %-7s %5s %9s %10s\n", "#", "offset", "type", "mesh", "bytes", "checksum");
   for (size_t k = 0; k < rows.size(); ++k) {
     if (k >= chunk_rows && k + 1 != rows.size()) {
@@ -139,21 +144,56 @@ int inspect_main(const std::vector<std::string>& args) {
     out("  %6zu %10zu %-7s %5s %9u 0x%08x %s\n", k + 1, r.offset, chunk_name(r.type), mesh, r.payload, r.crc,
         r.ok ? "ok" : "MISMATCH");
   }
+}
 
-  std::string problem;
-  if (!header_ok)
-    problem = "header checksum mismatch";
-  else if (bad_crc > 0)
-    problem = std::to_string(bad_crc) + " chunk checksum(s) do not match";
-  else if (!framing_ok)
-    problem = "the stream is cut short inside a chunk (truncated file)";
-  else if (decoder.status() != Status::kOk)
-    problem = decoder.message();
-  else if (!decoder.complete())
-    problem = "the stream ends before its END chunk (truncated file)";
+// The first problem of the stream, in the order framing, content; empty when it is valid.
+std::string stream_problem(bool header_ok, size_t bad_crc, bool framing_ok, const PlodDecoder& decoder) {
+  if (!header_ok) return "header checksum mismatch";
+  if (bad_crc > 0) return std::to_string(bad_crc) + " chunk checksum(s) do not match";
+  if (!framing_ok) return "the stream is cut short inside a chunk (truncated file)";
+  if (decoder.status() != Status::kOk) return decoder.message();
+  if (!decoder.complete()) return "the stream ends before its END chunk (truncated file)";
+  return std::string();
+}
+
+int run_inspect(const std::string& path, size_t chunk_rows, bool quiet) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return failure(path, "cannot open the file");
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const Printer out{quiet};
+
+  // Framing: the header and every chunk header and checksum, independent of the decoder.
+  if (bytes.size() < 48 || std::string(bytes.begin(), bytes.begin() + 4) != "PLOD")
+    return failure(path, "not a .plod stream (no PLOD header)");
+  const bool header_ok = print_header(path, bytes, out);
+  std::vector<Row> rows;
+  size_t bad_crc = 0;
+  const bool framing_ok = read_chunk_rows(bytes, &rows, &bad_crc);
+
+  // Content: decode as an engine would.
+  PlodDecoder decoder;
+  decode_stream(bytes, &decoder);
+  print_skins(decoder, out);
+  print_meshes(decoder, out);
+  print_chunks(rows, chunk_rows, out);
+
+  const std::string problem = stream_problem(header_ok, bad_crc, framing_ok, decoder);
   if (!problem.empty()) return failure(path, problem);
   out("stream valid: %zu chunks, every checksum matches, every split of every mesh validates\n", rows.size());
   return 0;
+}
+
+}  // namespace
+
+int inspect_main(const std::vector<std::string>& args) {
+  InspectOptions o;
+  CommandLine cli("inspect", kUsage);
+  declare_inspect_options(&cli, &o);
+  const int parsed = cli.parse(args);
+  if (parsed != 0) return parsed == kHelpShown ? 0 : parsed;
+  if (o.files.size() > 1) return cli.usage_error("inspect takes one file");
+  if (o.files.empty()) return cli.usage_error("inspect needs a .plod file");
+  return run_inspect(o.files[0], o.chunk_rows, o.quiet);
 }
 
 }  // namespace poselod

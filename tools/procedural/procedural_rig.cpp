@@ -116,13 +116,11 @@ ProceduralRig make_leg(const LegOptions& options) {
   return rig;
 }
 
-ProceduralRig make_figure(const FigureOptions& options) {
-  const size_t resolution = std::max<size_t>(options.resolution, 16);
-  const Field field(figure_parts(), 0.03);
-  const double h = kFigureHeight / double(resolution);
+namespace {
 
-  // Grid aligned so that the planes x = 0, z = 0 and y = kArmY hold grid points: the spine, the
-  // arms' axes and the symmetry plane are sampled at every resolution.
+// Grid aligned so that the planes x = 0, z = 0 and y = kArmY hold grid points: the spine, the
+// arms' axes and the symmetry plane are sampled at every resolution.
+Surface mesh_figure_surface(const Field& field, double h, size_t smoothing_iterations) {
   V3 lo{1e30, 1e30, 1e30}, hi{-1e30, -1e30, -1e30};
   for (const Part& p : field.parts()) {
     const double r = std::max(p.ra, p.rb);
@@ -137,54 +135,59 @@ ProceduralRig make_figure(const FigureOptions& options) {
   const int kz0 = int(std::floor((lo.z - margin) / h)), kz1 = int(std::ceil((hi.z + margin) / h));
   const V3 origin{-ix * h, kArmY + jy0 * h, kz0 * h};
   Surface surface = extract_surface(field, origin, h, 2 * ix + 1, jy1 - jy0 + 1, kz1 - kz0 + 1);
-  smooth_surface(field, h, options.smoothing_iterations, &surface);
+  smooth_surface(field, h, smoothing_iterations, &surface);
+  return surface;
+}
 
-  ProceduralRig rig;
-  rig.name = "figure";
-  rig.skeleton = build_skeleton(figure_joints(), "figure");
-
-  // Bone segments for the weights: each joint towards the child that continues its chain; the
-  // hands (leaves of the skeleton) along the hand; HeadTop_End and the Toe_Ends get none.
+// Bone segments for the weights: each joint towards the child that continues its chain; the
+// hands (leaves of the skeleton) along the hand; HeadTop_End and the Toe_Ends get none.
+std::vector<Bone> collect_figure_bones() {
   std::vector<Bone> bones;
-  {
-    const std::vector<JointSpec> specs = figure_joints();
-    auto side_of = [](V3 a) { return a.x > 1e-9 ? 1 : (a.x < -1e-9 ? -1 : 0); };
-    auto bone = [&](uint16_t j, uint16_t child, double radius) {
-      bones.push_back({j, specs[j].position, specs[child].position, side_of(specs[j].position), radius});
-    };
-    bone(kHips, kSpine, 0.11);
-    bone(kSpine, kSpine1, 0.115);
-    bone(kSpine1, kSpine2, 0.125);
-    bone(kSpine2, kNeck, 0.13);
-    bone(kNeck, kHead, 0.05);
-    bone(kHead, kHeadTopEnd, 0.11);
-    const uint16_t arms[2][4] = {{kLeftShoulder, kLeftArm, kLeftForeArm, kLeftHand},
-                                 {kRightShoulder, kRightArm, kRightForeArm, kRightHand}};
-    for (int side = 0; side < 2; ++side) {
-      const double arm_radius[3] = {0.065, 0.051, 0.04};
-      for (int m = 0; m < 3; ++m) bone(arms[side][m], arms[side][m + 1], arm_radius[m]);
-      const V3 wrist = specs[arms[side][3]].position;
-      bones.push_back(
-          {arms[side][3], wrist, {side == 0 ? kHandTipX : -kHandTipX, wrist.y, wrist.z}, side_of(wrist), 0.035});
-    }
-    const uint16_t legs[2][5] = {{kLeftUpLeg, kLeftLeg, kLeftFoot, kLeftToeBase, kLeftToeEnd},
-                                 {kRightUpLeg, kRightLeg, kRightFoot, kRightToeBase, kRightToeEnd}};
-    const double leg_radius[4] = {0.072, 0.047, 0.045, 0.035};
-    for (const auto& leg : legs)
-      for (int m = 0; m < 4; ++m) bone(leg[m], leg[m + 1], leg_radius[m]);
+  const std::vector<JointSpec> specs = figure_joints();
+  auto side_of = [](V3 a) { return a.x > 1e-9 ? 1 : (a.x < -1e-9 ? -1 : 0); };
+  auto bone = [&](uint16_t j, uint16_t child, double radius) {
+    bones.push_back({j, specs[j].position, specs[child].position, side_of(specs[j].position), radius});
+  };
+  bone(kHips, kSpine, 0.11);
+  bone(kSpine, kSpine1, 0.115);
+  bone(kSpine1, kSpine2, 0.125);
+  bone(kSpine2, kNeck, 0.13);
+  bone(kNeck, kHead, 0.05);
+  bone(kHead, kHeadTopEnd, 0.11);
+  const uint16_t arms[2][4] = {{kLeftShoulder, kLeftArm, kLeftForeArm, kLeftHand},
+                               {kRightShoulder, kRightArm, kRightForeArm, kRightHand}};
+  for (int side = 0; side < 2; ++side) {
+    const double arm_radius[3] = {0.065, 0.051, 0.04};
+    for (int m = 0; m < 3; ++m) bone(arms[side][m], arms[side][m + 1], arm_radius[m]);
+    const V3 wrist = specs[arms[side][3]].position;
+    bones.push_back(
+        {arms[side][3], wrist, {side == 0 ? kHandTipX : -kHandTipX, wrist.y, wrist.z}, side_of(wrist), 0.035});
   }
+  const uint16_t legs[2][5] = {{kLeftUpLeg, kLeftLeg, kLeftFoot, kLeftToeBase, kLeftToeEnd},
+                               {kRightUpLeg, kRightLeg, kRightFoot, kRightToeBase, kRightToeEnd}};
+  const double leg_radius[4] = {0.072, 0.047, 0.045, 0.035};
+  for (const auto& leg : legs)
+    for (int m = 0; m < 4; ++m) bone(leg[m], leg[m + 1], leg_radius[m]);
+  return bones;
+}
 
-  // UV seam: triangles straddling u = 0 / 1 use duplicates (u + 1) of their corners with u < 0.5.
-  std::vector<V3>& pos = surface.positions;
-  const size_t base_count = pos.size();
-  std::vector<double> u(base_count);
-  for (size_t v = 0; v < base_count; ++v) u[v] = std::atan2(pos[v].x, pos[v].z) / (2 * kPi) + 0.5;
-  std::vector<uint32_t> source;  // original vertex of each output vertex
+// The u coordinate of every surface vertex: its angle about the vertical axis, 0..1.
+std::vector<double> compute_seam_u(const std::vector<V3>& pos) {
+  std::vector<double> u(pos.size());
+  for (size_t v = 0; v < pos.size(); ++v) u[v] = std::atan2(pos[v].x, pos[v].z) / (2 * kPi) + 0.5;
+  return u;
+}
+
+// UV seam: triangles straddling u = 0 / 1 use duplicates (u + 1) of their corners with u < 0.5.
+// Returns the original vertex of each output vertex.
+std::vector<uint32_t> split_uv_seam(const std::vector<double>& u, std::vector<uint32_t>* indices) {
+  const size_t base_count = u.size();
+  std::vector<uint32_t> source;
   source.reserve(base_count + base_count / 16);
   for (size_t v = 0; v < base_count; ++v) source.push_back(uint32_t(v));
   std::vector<int32_t> duplicate(base_count, -1);
-  for (size_t t = 0; t < surface.indices.size(); t += 3) {
-    uint32_t* tri = &surface.indices[t];
+  for (size_t t = 0; t < indices->size(); t += 3) {
+    uint32_t* tri = &(*indices)[t];
     const double u0 = u[tri[0]], u1 = u[tri[1]], u2 = u[tri[2]];
     if (std::max({u0, u1, u2}) - std::min({u0, u1, u2}) <= 0.5) continue;
     for (int c = 0; c < 3; ++c) {
@@ -197,6 +200,101 @@ ProceduralRig make_figure(const FigureOptions& options) {
       tri[c] = uint32_t(d);
     }
   }
+  return source;
+}
+
+// Weights: exp(-(d - d_min) / sigma) over the bone segments, with two refinements for the
+// thick trunk. (1) The trunk bones' distances are measured from a core of radius
+// (body radius - kCoreSlack) around the segment, so that the chest's flank belongs to the
+// spine rather than to the nearby arm joint. (2) sigma is 0.012..0.02 m on the limbs, which
+// keeps one bone at weight 1 on the middle of the long segments, and grows with d_min where
+// the body is thick (the torso), so that the blends there are wide.
+// Bones of one side fade out smoothly across the symmetry plane (|x| < kSideBlend), so that
+// the inner thighs are not pulled by the other leg; the crotch still blends both.
+// `d_scratch` (one entry per bone) and `list_scratch` are reused from vertex to vertex.
+void weigh_figure_vertex(const std::vector<Bone>& bones, V3 p, size_t v, std::vector<double>* d_scratch,
+                         std::vector<Influence>* list_scratch, SkinnedMesh* mesh) {
+  std::vector<double>& d = *d_scratch;
+  std::vector<Influence>& list = *list_scratch;
+  constexpr double kSigma = 0.012, kSigmaPerMetre = 0.25, kThick = 0.06, kCoreSlack = 0.075, kSideBlend = 0.02;
+  double d_min = 1e30;
+  for (size_t b = 0; b < bones.size(); ++b) {
+    d[b] = segment_distance(p, bones[b].a, bones[b].b) - std::max(0.0, bones[b].radius - kCoreSlack);
+    d_min = std::min(d_min, d[b]);
+  }
+  const double sigma = std::max({kSigma, kSigmaPerMetre * d_min, d_min - kThick});
+  list.clear();
+  for (size_t b = 0; b < bones.size(); ++b) {
+    double w = std::exp(-(d[b] - d_min) / sigma);
+    if (bones[b].side != 0) {
+      const double t = std::min(std::max((bones[b].side * p.x + kSideBlend) / (2 * kSideBlend), 0.0), 1.0);
+      w *= t * t * (3 - 2 * t);
+    }
+    if (w > 0) list.push_back({bones[b].joint, w});
+  }
+  if (list.empty()) {  // cannot happen with this body, kept for safety
+    const size_t nearest = size_t(std::min_element(d.begin(), d.end()) - d.begin());
+    list.push_back({bones[nearest].joint, 1.0});
+  }
+  store_influences(list, 0.01, v, mesh);
+}
+
+// The surface vertices: position, field normal, uv, weights.
+void write_surface_vertices(const Field& field, const std::vector<V3>& pos, const std::vector<double>& u,
+                            const std::vector<Bone>& bones, SkinnedMesh* mesh, std::vector<float>* normals,
+                            std::vector<float>* uvs) {
+  std::vector<Influence> list;
+  std::vector<double> d(bones.size());
+  for (size_t v = 0; v < pos.size(); ++v) {
+    const V3 p = pos[v];
+    mesh->x[v] = float(p.x);
+    mesh->y[v] = float(p.y);
+    mesh->z[v] = float(p.z);
+    V3 g = field.gradient(p);
+    const double gl = length(g);
+    g = gl > 0 ? g * (1.0 / gl) : V3{0, 1, 0};
+    (*normals)[v * 3 + 0] = float(g.x);
+    (*normals)[v * 3 + 1] = float(g.y);
+    (*normals)[v * 3 + 2] = float(g.z);
+    (*uvs)[v * 2 + 0] = float(u[v]);
+    (*uvs)[v * 2 + 1] = float(p.y / kFigureHeight);
+    weigh_figure_vertex(bones, p, v, &d, &list, mesh);
+  }
+}
+
+// The seam duplicates: copies of their original with u + 1.
+void write_seam_duplicates(const std::vector<uint32_t>& source, const std::vector<double>& u, SkinnedMesh* mesh,
+                           std::vector<float>* normals, std::vector<float>* uvs) {
+  for (size_t v = u.size(); v < source.size(); ++v) {
+    const uint32_t o = source[v];
+    mesh->x[v] = mesh->x[o];
+    mesh->y[v] = mesh->y[o];
+    mesh->z[v] = mesh->z[o];
+    for (int c = 0; c < 3; ++c) (*normals)[v * 3 + c] = (*normals)[o * 3 + c];
+    (*uvs)[v * 2 + 0] = float(u[o] + 1.0);
+    (*uvs)[v * 2 + 1] = (*uvs)[o * 2 + 1];
+    for (uint32_t s = 0; s < 4; ++s) {
+      mesh->joints[s][v] = mesh->joints[s][o];
+      mesh->weights[s][v] = mesh->weights[s][o];
+    }
+  }
+}
+
+}  // namespace
+
+ProceduralRig make_figure(const FigureOptions& options) {
+  const size_t resolution = std::max<size_t>(options.resolution, 16);
+  const Field field(figure_parts(), 0.03);
+  const double h = kFigureHeight / double(resolution);
+  Surface surface = mesh_figure_surface(field, h, options.smoothing_iterations);
+
+  ProceduralRig rig;
+  rig.name = "figure";
+  rig.skeleton = build_skeleton(figure_joints(), "figure");
+  const std::vector<Bone> bones = collect_figure_bones();
+
+  const std::vector<double> u = compute_seam_u(surface.positions);
+  const std::vector<uint32_t> source = split_uv_seam(u, &surface.indices);
 
   SkinnedMesh& mesh = rig.mesh;
   const size_t nv = source.size();
@@ -205,64 +303,8 @@ ProceduralRig make_figure(const FigureOptions& options) {
   mesh.z.resize(nv);
   prepare_influences(&mesh, kFigureJointCount, nv);
   std::vector<float> normals(nv * 3), uvs(nv * 2);
-  std::vector<Influence> list;
-  std::vector<double> d(bones.size());
-  for (size_t v = 0; v < base_count; ++v) {
-    const V3 p = pos[v];
-    mesh.x[v] = float(p.x);
-    mesh.y[v] = float(p.y);
-    mesh.z[v] = float(p.z);
-    V3 g = field.gradient(p);
-    const double gl = length(g);
-    g = gl > 0 ? g * (1.0 / gl) : V3{0, 1, 0};
-    normals[v * 3 + 0] = float(g.x);
-    normals[v * 3 + 1] = float(g.y);
-    normals[v * 3 + 2] = float(g.z);
-    uvs[v * 2 + 0] = float(u[v]);
-    uvs[v * 2 + 1] = float(p.y / kFigureHeight);
-    // Weights: exp(-(d - d_min) / sigma) over the bone segments, with two refinements for the
-    // thick trunk. (1) The trunk bones' distances are measured from a core of radius
-    // (body radius - kCoreSlack) around the segment, so that the chest's flank belongs to the
-    // spine rather than to the nearby arm joint. (2) sigma is 0.012..0.02 m on the limbs, which
-    // keeps one bone at weight 1 on the middle of the long segments, and grows with d_min where
-    // the body is thick (the torso), so that the blends there are wide.
-    // Bones of one side fade out smoothly across the symmetry plane (|x| < kSideBlend), so that
-    // the inner thighs are not pulled by the other leg; the crotch still blends both.
-    constexpr double kSigma = 0.012, kSigmaPerMetre = 0.25, kThick = 0.06, kCoreSlack = 0.075, kSideBlend = 0.02;
-    double d_min = 1e30;
-    for (size_t b = 0; b < bones.size(); ++b) {
-      d[b] = segment_distance(p, bones[b].a, bones[b].b) - std::max(0.0, bones[b].radius - kCoreSlack);
-      d_min = std::min(d_min, d[b]);
-    }
-    const double sigma = std::max({kSigma, kSigmaPerMetre * d_min, d_min - kThick});
-    list.clear();
-    for (size_t b = 0; b < bones.size(); ++b) {
-      double w = std::exp(-(d[b] - d_min) / sigma);
-      if (bones[b].side != 0) {
-        const double t = std::min(std::max((bones[b].side * p.x + kSideBlend) / (2 * kSideBlend), 0.0), 1.0);
-        w *= t * t * (3 - 2 * t);
-      }
-      if (w > 0) list.push_back({bones[b].joint, w});
-    }
-    if (list.empty()) {  // cannot happen with this body, kept for safety
-      const size_t nearest = size_t(std::min_element(d.begin(), d.end()) - d.begin());
-      list.push_back({bones[nearest].joint, 1.0});
-    }
-    store_influences(list, 0.01, v, &mesh);
-  }
-  for (size_t v = base_count; v < nv; ++v) {
-    const uint32_t o = source[v];
-    mesh.x[v] = mesh.x[o];
-    mesh.y[v] = mesh.y[o];
-    mesh.z[v] = mesh.z[o];
-    for (int c = 0; c < 3; ++c) normals[v * 3 + c] = normals[o * 3 + c];
-    uvs[v * 2 + 0] = float(u[o] + 1.0);
-    uvs[v * 2 + 1] = uvs[o * 2 + 1];
-    for (uint32_t s = 0; s < 4; ++s) {
-      mesh.joints[s][v] = mesh.joints[s][o];
-      mesh.weights[s][v] = mesh.weights[s][o];
-    }
-  }
+  write_surface_vertices(field, surface.positions, u, bones, &mesh, &normals, &uvs);
+  write_seam_duplicates(source, u, &mesh, &normals, &uvs);
   mesh.indices = std::move(surface.indices);
   mesh.materials.assign(mesh.indices.size() / 3, 0);
   add_attributes(&mesh, std::move(normals), std::move(uvs));

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <utility>
 
 namespace poselod {
 namespace procedural {
@@ -14,9 +15,15 @@ int det3(int a[3], int b[3], int c[3]) {
   return a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) + a[2] * (b[0] * c[1] - b[1] * c[0]);
 }
 
-}  // namespace
+// Corner c of a cube has offset (c & 1, (c >> 1) & 1, (c >> 2) & 1).
+void corner_bits(int c, int out[3]) {
+  out[0] = c & 1;
+  out[1] = (c >> 1) & 1;
+  out[2] = (c >> 2) & 1;
+}
 
-Surface extract_surface(const Field& field, V3 origin, double h, int nx, int ny, int nz) {
+// The grid's field values, x fastest, then z, then y; none exactly 0.
+std::vector<double> sample_field(const Field& field, V3 origin, double h, int nx, int ny, int nz) {
   const size_t sx = size_t(nx), sz = size_t(nz);
   std::vector<double> values(size_t(nx) * size_t(ny) * size_t(nz));
   for (int j = 0; j < ny; ++j)
@@ -26,122 +33,160 @@ Surface extract_surface(const Field& field, V3 origin, double h, int nx, int ny,
         if (f == 0) f = 1e-12;  // no vertex exactly on a grid point
         values[(size_t(j) * sz + size_t(k)) * sx + size_t(i)] = f;
       }
-  auto value = [&](int i, int j, int k) { return values[(size_t(j) * sz + size_t(k)) * sx + size_t(i)]; };
+  return values;
+}
 
-  Surface s;
+struct Mesher {
+  V3 origin;
+  double h;
+  size_t sx, sz;
+  std::vector<double> values;
   // Edge vertex ids for the grid points of the two vertex layers j and j + 1 of the current cube
   // layer: (k * nx + i) * 8 + offset code (bit 0 = +x, bit 1 = +y, bit 2 = +z).
-  std::vector<int32_t> lower(sx * sz * 8, -1), upper(sx * sz * 8, -1);
+  std::vector<int32_t> lower, upper;
+  Surface s;
+};
 
-  // Corner c of a cube has offset (c & 1, (c >> 1) & 1, (c >> 2) & 1).
+struct Cube {
+  int i, j, k;
+  double f[8];  // the field at the corners
+};
+
+// The cube at grid point (i, j, k); false when the surface does not cross it.
+bool load_cube(const Mesher& m, int i, int j, int k, Cube* cube) {
+  auto value = [&](int vi, int vj, int vk) { return m.values[(size_t(vj) * m.sz + size_t(vk)) * m.sx + size_t(vi)]; };
+  cube->i = i;
+  cube->j = j;
+  cube->k = k;
+  int negative = 0;
+  for (int c = 0; c < 8; ++c) {
+    cube->f[c] = value(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
+    negative += cube->f[c] < 0 ? 1 : 0;
+  }
+  return negative != 0 && negative != 8;
+}
+
+// The vertex on the edge between corners ca and cb (comparable in the chain order).
+uint32_t edge_vertex(Mesher* m, const Cube& cube, int ca, int cb) {
+  const int lo = (ca & cb) == ca ? ca : cb;
+  const int hi = lo == ca ? cb : ca;
+  const int code = hi ^ lo;
+  const int bi = cube.i + (lo & 1), bj = cube.j + ((lo >> 1) & 1), bk = cube.k + ((lo >> 2) & 1);
+  std::vector<int32_t>& layer = bj == cube.j ? m->lower : m->upper;
+  int32_t& slot = layer[(size_t(bk) * m->sx + size_t(bi)) * 8 + size_t(code)];
+  if (slot < 0) {
+    const double h = m->h;
+    const double f0 = cube.f[lo], f1 = cube.f[hi];
+    double t = f0 / (f0 - f1);
+    t = std::min(std::max(t, 1e-3), 1.0 - 1e-3);
+    const V3 p0 = m->origin + V3{bi * h, bj * h, bk * h};
+    const V3 d = V3{double(code & 1), double((code >> 1) & 1), double((code >> 2) & 1)} * h;
+    slot = int32_t(m->s.positions.size());
+    m->s.positions.push_back(p0 + d * t);
+  }
+  return uint32_t(slot);
+}
+
+void emit_triangle(Surface* s, uint32_t a, uint32_t b, uint32_t c) {
+  const V3 n = cross(s->positions[b] - s->positions[a], s->positions[c] - s->positions[a]);
+  if (dot(n, n) == 0) return;  // zero area
+  s->indices.push_back(a);
+  s->indices.push_back(b);
+  s->indices.push_back(c);
+}
+
+// One triangle around the lone corner L; its normal must point away from L if L is inside,
+// towards L if outside. n . (P1 - L) has the sign of det(o1-L, o2-L, o3-L).
+void mesh_lone_corner(Mesher* m, const Cube& cube, const int in[4], int n_in, const int out[4]) {
+  const bool lone_inside = n_in == 1;
+  const int lone = lone_inside ? in[0] : out[0];
+  const int* others = lone_inside ? out : in;
+  int l[3], o[3][3];
+  corner_bits(lone, l);
+  for (int n = 0; n < 3; ++n) {
+    corner_bits(others[n], o[n]);
+    for (int axis = 0; axis < 3; ++axis) o[n][axis] -= l[axis];
+  }
+  const int det = det3(o[0], o[1], o[2]);
+  const uint32_t v0 = edge_vertex(m, cube, lone, others[0]);
+  const uint32_t v1 = edge_vertex(m, cube, lone, others[1]);
+  const uint32_t v2 = edge_vertex(m, cube, lone, others[2]);
+  if ((det > 0) == lone_inside)
+    emit_triangle(&m->s, v0, v1, v2);
+  else
+    emit_triangle(&m->s, v0, v2, v1);
+}
+
+// Inside a, b; outside c, d: the quad (ac, ad, bd, bc) faces outwards when
+// det(b - a, c - a, d - a) > 0.
+void mesh_quad(Mesher* m, const Cube& cube, const int in[4], const int out[4]) {
+  const int a = in[0], b = in[1], c = out[0], d = out[1];
+  int pa[3], e[3][3];
+  corner_bits(a, pa);
+  const int rel[3] = {b, c, d};
+  for (int n = 0; n < 3; ++n) {
+    corner_bits(rel[n], e[n]);
+    for (int axis = 0; axis < 3; ++axis) e[n][axis] -= pa[axis];
+  }
+  uint32_t q[4] = {edge_vertex(m, cube, a, c), edge_vertex(m, cube, a, d), edge_vertex(m, cube, b, d),
+                   edge_vertex(m, cube, b, c)};
+  if (det3(e[0], e[1], e[2]) < 0) std::swap(q[1], q[3]);
+  // Split along the shorter diagonal (internal to the tetrahedron).
+  Surface* s = &m->s;
+  const V3 d02 = s->positions[q[2]] - s->positions[q[0]];
+  const V3 d13 = s->positions[q[3]] - s->positions[q[1]];
+  if (dot(d02, d02) <= dot(d13, d13)) {
+    emit_triangle(s, q[0], q[1], q[2]);
+    emit_triangle(s, q[0], q[2], q[3]);
+  } else {
+    emit_triangle(s, q[1], q[2], q[3]);
+    emit_triangle(s, q[1], q[3], q[0]);
+  }
+}
+
+// The six tetrahedra of the cube, each a chain of corners from 0 to 7.
+void mesh_cube(Mesher* m, const Cube& cube) {
   static const int kChains[6][4] = {{0, 1, 3, 7}, {0, 1, 5, 7}, {0, 2, 3, 7},
                                     {0, 2, 6, 7}, {0, 4, 5, 7}, {0, 4, 6, 7}};
-  auto bits = [](int c, int out[3]) {
-    out[0] = c & 1;
-    out[1] = (c >> 1) & 1;
-    out[2] = (c >> 2) & 1;
-  };
+  for (const auto& chain : kChains) {
+    int in[4], out[4], n_in = 0, n_out = 0;
+    for (int c : chain) {
+      if (cube.f[c] < 0)
+        in[n_in++] = c;
+      else
+        out[n_out++] = c;
+    }
+    if (n_in == 0 || n_out == 0) continue;
+    if (n_in == 1 || n_out == 1)
+      mesh_lone_corner(m, cube, in, n_in, out);
+    else
+      mesh_quad(m, cube, in, out);
+  }
+}
 
+}  // namespace
+
+Surface extract_surface(const Field& field, V3 origin, double h, int nx, int ny, int nz) {
+  Mesher m;
+  m.origin = origin;
+  m.h = h;
+  m.sx = size_t(nx);
+  m.sz = size_t(nz);
+  m.values = sample_field(field, origin, h, nx, ny, nz);
+  m.lower.assign(m.sx * m.sz * 8, -1);
+  m.upper.assign(m.sx * m.sz * 8, -1);
   for (int j = 0; j + 1 < ny; ++j) {
     if (j > 0) {
-      std::swap(lower, upper);
-      std::fill(upper.begin(), upper.end(), -1);
+      std::swap(m.lower, m.upper);
+      std::fill(m.upper.begin(), m.upper.end(), -1);
     }
-    for (int k = 0; k + 1 < nz; ++k) {
+    for (int k = 0; k + 1 < nz; ++k)
       for (int i = 0; i + 1 < nx; ++i) {
-        double f[8];
-        int negative = 0;
-        for (int c = 0; c < 8; ++c) {
-          f[c] = value(i + (c & 1), j + ((c >> 1) & 1), k + ((c >> 2) & 1));
-          negative += f[c] < 0 ? 1 : 0;
-        }
-        if (negative == 0 || negative == 8) continue;
-
-        // The vertex on the edge between corners ca and cb (comparable in the chain order).
-        auto edge_vertex = [&](int ca, int cb) -> uint32_t {
-          const int lo = (ca & cb) == ca ? ca : cb;
-          const int hi = lo == ca ? cb : ca;
-          const int code = hi ^ lo;
-          const int bi = i + (lo & 1), bj = j + ((lo >> 1) & 1), bk = k + ((lo >> 2) & 1);
-          std::vector<int32_t>& layer = bj == j ? lower : upper;
-          int32_t& slot = layer[(size_t(bk) * sx + size_t(bi)) * 8 + size_t(code)];
-          if (slot < 0) {
-            const double f0 = f[lo], f1 = f[hi];
-            double t = f0 / (f0 - f1);
-            t = std::min(std::max(t, 1e-3), 1.0 - 1e-3);
-            const V3 p0 = origin + V3{bi * h, bj * h, bk * h};
-            const V3 d = V3{double(code & 1), double((code >> 1) & 1), double((code >> 2) & 1)} * h;
-            slot = int32_t(s.positions.size());
-            s.positions.push_back(p0 + d * t);
-          }
-          return uint32_t(slot);
-        };
-        auto emit = [&](uint32_t a, uint32_t b, uint32_t c) {
-          const V3 n = cross(s.positions[b] - s.positions[a], s.positions[c] - s.positions[a]);
-          if (dot(n, n) == 0) return;  // zero area
-          s.indices.push_back(a);
-          s.indices.push_back(b);
-          s.indices.push_back(c);
-        };
-
-        for (const auto& chain : kChains) {
-          int in[4], out[4], n_in = 0, n_out = 0;
-          for (int c : chain) {
-            if (f[c] < 0)
-              in[n_in++] = c;
-            else
-              out[n_out++] = c;
-          }
-          if (n_in == 0 || n_out == 0) continue;
-          if (n_in == 1 || n_out == 1) {
-            // One triangle around the lone corner L; its normal must point away from L if L is
-            // inside, towards L if outside. n . (P1 - L) has the sign of det(o1-L, o2-L, o3-L).
-            const bool lone_inside = n_in == 1;
-            const int lone = lone_inside ? in[0] : out[0];
-            const int* others = lone_inside ? out : in;
-            int l[3], o[3][3];
-            bits(lone, l);
-            for (int m = 0; m < 3; ++m) {
-              bits(others[m], o[m]);
-              for (int axis = 0; axis < 3; ++axis) o[m][axis] -= l[axis];
-            }
-            const int det = det3(o[0], o[1], o[2]);
-            const uint32_t v0 = edge_vertex(lone, others[0]);
-            const uint32_t v1 = edge_vertex(lone, others[1]);
-            const uint32_t v2 = edge_vertex(lone, others[2]);
-            if ((det > 0) == lone_inside)
-              emit(v0, v1, v2);
-            else
-              emit(v0, v2, v1);
-          } else {
-            // Inside a, b; outside c, d: the quad (ac, ad, bd, bc) faces outwards when
-            // det(b - a, c - a, d - a) > 0.
-            const int a = in[0], b = in[1], c = out[0], d = out[1];
-            int pa[3], e[3][3];
-            bits(a, pa);
-            const int rel[3] = {b, c, d};
-            for (int m = 0; m < 3; ++m) {
-              bits(rel[m], e[m]);
-              for (int axis = 0; axis < 3; ++axis) e[m][axis] -= pa[axis];
-            }
-            uint32_t q[4] = {edge_vertex(a, c), edge_vertex(a, d), edge_vertex(b, d), edge_vertex(b, c)};
-            if (det3(e[0], e[1], e[2]) < 0) std::swap(q[1], q[3]);
-            // Split along the shorter diagonal (internal to the tetrahedron).
-            const V3 d02 = s.positions[q[2]] - s.positions[q[0]];
-            const V3 d13 = s.positions[q[3]] - s.positions[q[1]];
-            if (dot(d02, d02) <= dot(d13, d13)) {
-              emit(q[0], q[1], q[2]);
-              emit(q[0], q[2], q[3]);
-            } else {
-              emit(q[1], q[2], q[3]);
-              emit(q[1], q[3], q[0]);
-            }
-          }
-        }
+        Cube cube;
+        if (load_cube(m, i, j, k, &cube)) mesh_cube(&m, cube);
       }
-    }
   }
-  return s;
+  return std::move(m.s);
 }
 
 void smooth_surface(const Field& field, double h, size_t iterations, Surface* s) {

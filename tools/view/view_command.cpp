@@ -179,30 +179,31 @@ std::vector<std::string> referenced_files(const Role& r) {
   return out;
 }
 
-}  // namespace
-
-int view_main(const std::vector<std::string>& args) {
+struct ViewOptions {
   std::string viewer_dir;
   std::vector<std::string> positional;
   Role baked, original, stream;
   size_t port = kDefaultPort;
   bool verbose = false;
-  CommandLine cli("view", kUsage, kFooter);
-  cli.positionals(&positional);
-  cli.value("--original", &original.path, "IN.glb", "the file that was baked, shown side by side (.glb or .gltf)",
-            text("needs a .glb or .gltf file"));
-  cli.value("--stream", &stream.path, "S.plod", "the progressive stream, refined in the page", text("needs a .plod file"));
-  cli.value("--port", &port, "N", "port on 127.0.0.1, 0 = any free port", integer(0, 65535, "needs a number from 0 to 65535"));
-  cli.value("--viewer-dir", &viewer_dir, "DIR", "the viewer page (index.html, node_modules/three)",
-            text("needs a folder", false))
-      ->default_str("$POSELOD_VIEWER_DIR, then <bin>/../share/poselod/viewer, then the source tree's tools/viewer");
-  cli.flag("-v,--verbose", &verbose, "one line per request on stderr");
-  const int parsed = cli.parse(args);
-  if (parsed != 0) return parsed == kHelpShown ? 0 : parsed;
-  if (positional.empty()) return cli.usage_error("view needs a baked .glb, .gltf or .plod file");
-  if (positional.size() > 1) return cli.usage_error("view takes one baked file (see --original, --stream)");
+};
 
-  const std::string first = positional[0], first_ext = extension_of(first);
+void declare_view_options(CommandLine* cli, ViewOptions* o) {
+  cli->positionals(&o->positional);
+  cli->value("--original", &o->original.path, "IN.glb", "the file that was baked, shown side by side (.glb or .gltf)",
+             text("needs a .glb or .gltf file"));
+  cli->value("--stream", &o->stream.path, "S.plod", "the progressive stream, refined in the page", text("needs a .plod file"));
+  cli->value("--port", &o->port, "N", "port on 127.0.0.1, 0 = any free port", integer(0, 65535, "needs a number from 0 to 65535"));
+  cli->value("--viewer-dir", &o->viewer_dir, "DIR", "the viewer page (index.html, node_modules/three)",
+             text("needs a folder", false))
+      ->default_str("$POSELOD_VIEWER_DIR, then <bin>/../share/poselod/viewer, then the source tree's tools/viewer");
+  cli->flag("-v,--verbose", &o->verbose, "one line per request on stderr");
+}
+
+// The baked file's role from its extension, then every role's kind and name; 0, or the exit code
+// of the usage error or the unreadable file.
+int resolve_roles(const CommandLine& cli, ViewOptions* o) {
+  Role &baked = o->baked, &original = o->original, &stream = o->stream;
+  const std::string first = o->positional[0], first_ext = extension_of(first);
   if (first_ext == "plod") {
     if (!stream.path.empty()) return cli.usage_error(first + " is a stream already: --stream is not needed");
     if (original.path.empty())
@@ -227,8 +228,12 @@ int view_main(const std::vector<std::string>& args) {
     const std::string problem = file_problem(r->path);
     if (!problem.empty()) return failure(r->path + ": " + problem);
   }
+  return 0;
+}
 
-  // The viewer page.
+// The viewer page: --viewer-dir, else $POSELOD_VIEWER_DIR, the installed page, the source tree's.
+// Empty, with the message in `error`, when none has an index.html and three.js.
+std::string find_viewer_page(const std::string& viewer_dir, std::string* error) {
   std::vector<std::string> candidates;
   if (!viewer_dir.empty()) {
     candidates.push_back(viewer_dir);
@@ -248,45 +253,76 @@ int view_main(const std::vector<std::string>& args) {
   if (page.empty()) {
     std::string looked;
     for (const std::string& c : candidates) looked += (looked.empty() ? "" : ", ") + c;
-    return failure("no viewer page found (no index.html in " + looked + "; give its folder with --viewer-dir)");
+    *error = "no viewer page found (no index.html in " + looked + "; give its folder with --viewer-dir)";
+    return std::string();
   }
-  if (!is_file(page + "/node_modules/three/build/three.module.js"))
-    return failure("the viewer page needs three.js: run  npm ci --prefix " + page);
+  if (!is_file(page + "/node_modules/three/build/three.module.js")) {
+    *error = "the viewer page needs three.js: run  npm ci --prefix " + page;
+    return std::string();
+  }
+  return page;
+}
 
-  const nlohmann::json config = {
-      {"baked", role_json(baked, "baked")}, {"original", role_json(original, "original")}, {"stream", role_json(stream, "stream")}};
-
-  const std::string token = random_token();
-  if (token.empty()) return failure(std::string("no random numbers for the address's token: ") + std::strerror(errno));
-  HttpServer server;
-  server.set_verbose(verbose);
-  server.set_token(token);
-  std::string error;
-  // The page's own files: the page, its style and scripts, and three.js's modules.
-  if (!server.add_file("/", page + "/index.html", &error) || !server.add_file("/index.html", page + "/index.html", &error) ||
-      !server.add_directory("/node_modules/three/build/", page + "/node_modules/three/build", &error))
-    return failure(error);
-  if (is_file(page + "/viewer.css") && !server.add_file("/viewer.css", page + "/viewer.css", &error)) return failure(error);
+// The page's own files: the page, its style and scripts, and three.js's modules; its config.
+bool add_page_files(const std::string& page, const ViewOptions& o, HttpServer* server, std::string* error) {
+  const nlohmann::json config = {{"baked", role_json(o.baked, "baked")},
+                                 {"original", role_json(o.original, "original")},
+                                 {"stream", role_json(o.stream, "stream")}};
+  if (!server->add_file("/", page + "/index.html", error) || !server->add_file("/index.html", page + "/index.html", error) ||
+      !server->add_directory("/node_modules/three/build/", page + "/node_modules/three/build", error))
+    return false;
+  if (is_file(page + "/viewer.css") && !server->add_file("/viewer.css", page + "/viewer.css", error)) return false;
   for (const char* folder : {"/src/", "/node_modules/three/examples/jsm/"})
-    if (is_dir(page + folder) && !server.add_directory(folder, page + folder, &error)) return failure(error);
-  server.add_memory("/config.json", config.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n",
-                    "application/json");
-  // The named files, and the buffers and images their glTF refers to.
-  const std::pair<const Role*, const char*> roles[] = {{&baked, "baked"}, {&original, "original"}, {&stream, "stream"}};
+    if (is_dir(page + folder) && !server->add_directory(folder, page + folder, error)) return false;
+  server->add_memory("/config.json", config.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n",
+                     "application/json");
+  return true;
+}
+
+// The named files, and the buffers and images their glTF refers to.
+bool add_role_files(const ViewOptions& o, HttpServer* server, std::string* error) {
+  const std::pair<const Role*, const char*> roles[] = {{&o.baked, "baked"}, {&o.original, "original"}, {&o.stream, "stream"}};
   for (const auto& [r, role] : roles) {
     if (r->path.empty()) continue;
     const std::string prefix = std::string("/files/") + role + "/";
-    if (!server.add_file(prefix + r->name, r->path, &error)) return failure(error);
+    if (!server->add_file(prefix + r->name, r->path, error)) return false;
     for (const std::string& rel : referenced_files(*r))
-      if (rel != r->name && !server.add_file(prefix + rel, folder_of(r->path) + "/" + rel, &error)) return failure(error);
+      if (rel != r->name && !server->add_file(prefix + rel, folder_of(r->path) + "/" + rel, error)) return false;
   }
+  return true;
+}
 
-  if (!server.listen(int(port), &error))
+int run_view(const ViewOptions& o) {
+  std::string error;
+  const std::string page = find_viewer_page(o.viewer_dir, &error);
+  if (page.empty()) return failure(error);
+  const std::string token = random_token();
+  if (token.empty()) return failure(std::string("no random numbers for the address's token: ") + std::strerror(errno));
+  HttpServer server;
+  server.set_verbose(o.verbose);
+  server.set_token(token);
+  if (!add_page_files(page, o, &server, &error) || !add_role_files(o, &server, &error)) return failure(error);
+
+  if (!server.listen(int(o.port), &error))
     return failure(error + " (choose another port with --port, or --port 0 for any free one)");
   std::printf("poselod: viewer at http://127.0.0.1:%d/%s/ (Ctrl-C to stop)\n", server.port(), token.c_str());
   std::fflush(stdout);
   if (!server.serve(&error)) return failure(error);
   return 0;
+}
+
+}  // namespace
+
+int view_main(const std::vector<std::string>& args) {
+  ViewOptions o;
+  CommandLine cli("view", kUsage, kFooter);
+  declare_view_options(&cli, &o);
+  const int parsed = cli.parse(args);
+  if (parsed != 0) return parsed == kHelpShown ? 0 : parsed;
+  if (o.positional.empty()) return cli.usage_error("view needs a baked .glb, .gltf or .plod file");
+  if (o.positional.size() > 1) return cli.usage_error("view takes one baked file (see --original, --stream)");
+  if (const int status = resolve_roles(cli, &o); status != 0) return status;
+  return run_view(o);
 }
 
 }  // namespace poselod

@@ -201,6 +201,129 @@ void append_globals(const Skeleton& skeleton, const std::vector<Affine3>& locals
   out->globals.insert(out->globals.end(), g.begin(), g.end());
 }
 
+// The bind pose, with weight `weight`.
+void append_bind_pose(const Skeleton& sk, double weight, std::vector<Affine3>* locals, PoseSet* set) {
+  for (size_t n = 0; n < sk.nodes.size(); ++n) (*locals)[n] = sk.bind_local(n);
+  append_globals(sk, *locals, set);
+  set->weights.push_back(weight);
+  set->labels.push_back("bind");
+}
+
+// The value of parameter p (flex, side, twist, translate xyz, scale xyz) of joint j at the unit
+// sample v.
+double draw_param(const JointPoseSpec& j, uint8_t p, double v) {
+  if (j.cone_angle > 0 && p < 2) return v;  // cone parameters stay uniform in [0, 1)
+  if (p == 0) return draw(j.flex, v, false);
+  if (p == 1) return draw(j.side, v, true);
+  if (p == 2) return draw(j.twist, v, false);
+  if (p < 6) return draw(j.translate[p - 3], v, false);
+  return draw(j.scale[p - 6], v, false);
+}
+
+// Parameters of sample s, per node: 9 values (defaults from the fixed distributions).
+std::vector<double> draw_sample_params(const PoseModel& model, size_t nodes, const std::vector<Dim>& dims,
+                                       const std::vector<double>& u, size_t s) {
+  std::vector<double> params(nodes * 9);
+  for (size_t n = 0; n < nodes; ++n) {
+    const JointPoseSpec& j = model.joints[n];
+    const double defaults[9] = {j.flex.mean, j.side.mean, j.twist.mean, j.translate[0].mean, j.translate[1].mean,
+                                j.translate[2].mean, j.scale[0].mean, j.scale[1].mean, j.scale[2].mean};
+    std::copy(defaults, defaults + 9, params.begin() + n * 9);
+  }
+  for (size_t d = 0; d < dims.size(); ++d) {
+    const JointPoseSpec& j = model.joints[dims[d].node];
+    const uint8_t p = dims[d].param;
+    params[dims[d].node * 9 + p] = draw_param(j, p, u[s * dims.size() + d]);
+  }
+  return params;
+}
+
+// Local transforms from the parameters: rotation, then translation and scale on the bind.
+void pose_locals(const Skeleton& sk, const PoseModel& model, const std::vector<JointAxes>& axes,
+                 const std::vector<double>& params, std::vector<Affine3>* locals) {
+  for (size_t n = 0; n < sk.nodes.size(); ++n) {
+    const JointPoseSpec& j = model.joints[n];
+    const Affine3& bind = sk.bind_local(n);
+    if (j.fixed()) {
+      (*locals)[n] = bind;
+      continue;
+    }
+    const double* q = &params[n * 9];
+    const Affine3 rot =
+        j.rotates() ? joint_rotation(axes[n], q[0], q[1], q[2], q[0], q[1], j.cone_angle) : Affine3::identity();
+    Affine3 l;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c)
+        l.m[r][c] = (rot.m[r][0] * bind.m[0][c] + rot.m[r][1] * bind.m[1][c] + rot.m[r][2] * bind.m[2][c]) * q[6 + c];
+      l.m[r][3] = bind.m[r][3] + q[3 + r];
+    }
+    (*locals)[n] = l;
+  }
+}
+
+// `count` poses drawn from the pose model, each with weight `share`.
+void append_model_poses(const Skeleton& sk, const PoseModel& model, size_t count, SamplerKind sampler, uint64_t seed,
+                        double share, std::vector<Affine3>* locals, PoseSet* set) {
+  const std::vector<JointAxes> axes = model.axes(sk);
+  const std::vector<Dim> dims = dimensions(model);
+  const std::vector<double> u = unit_samples(sampler, count, dims.size(), seed);
+  for (size_t s = 0; s < count; ++s) {
+    const std::vector<double> params = draw_sample_params(model, sk.nodes.size(), dims, u, s);
+    pose_locals(sk, model, axes, params, locals);
+    append_globals(sk, *locals, set);
+    set->weights.push_back(share);
+    set->labels.push_back("model " + std::to_string(s));
+  }
+}
+
+// The clip and time at x in [0, 1) of the clips laid end to end (`total` seconds); when they
+// all last 0 s, the start of clip s (round robin).
+void locate_clip_time(const std::vector<const AnimationClip*>& clips, double total, double x, size_t s,
+                      const AnimationClip** out_clip, double* out_time) {
+  const AnimationClip* clip = clips.back();
+  double time = clip->end_time();
+  if (total > 0) {
+    double at = x * total;
+    for (const AnimationClip* c : clips) {
+      const double d = std::max(c->duration(), 0.0);
+      if (at <= d || c == clips.back()) {
+        clip = c;
+        time = c->start_time() + std::min(at, d);
+        break;
+      }
+      at -= d;
+    }
+  } else {
+    clip = clips[s % clips.size()];
+    time = clip->start_time();
+  }
+  *out_clip = clip;
+  *out_time = time;
+}
+
+// `count` poses stratified over the clips' time, each with weight `share`.
+void append_clip_poses(const Skeleton& sk, const std::vector<const AnimationClip*>& clips, size_t count,
+                       uint64_t seed, double share, std::vector<Affine3>* locals, PoseSet* set) {
+  double total = 0;
+  for (const AnimationClip* c : clips) total += std::max(c->duration(), 0.0);
+  internal::Rng rng(seed, 2);
+  std::vector<NodeTrs> trs;
+  for (size_t s = 0; s < count; ++s) {
+    const double x = (double(s) + rng.uniform()) / double(count);
+    const AnimationClip* clip = nullptr;
+    double time = 0;
+    locate_clip_time(clips, total, x, s, &clip, &time);
+    clip->sample(sk, time, &trs);
+    for (size_t n = 0; n < sk.nodes.size(); ++n)
+      (*locals)[n] = sk.nodes[n].has_matrix ? sk.nodes[n].rest_matrix : trs[n].matrix();
+    append_globals(sk, *locals, set);
+    set->weights.push_back(share);
+    char label[64];
+    std::snprintf(label, sizeof(label), " @ %.3f s", time);
+    set->labels.push_back("clip " + clip->name + label);
+  }
+}
+
 }  // namespace
 
 const char* to_string(SamplerKind kind) {
@@ -240,104 +363,9 @@ Status PoseSamplerJob::run(std::string* out_message) const {
   const double share = sampled > 0 ? (1.0 - (with_bind ? bind_weight : 0.0)) / double(sampled) : 0.0;
 
   std::vector<Affine3> locals(nodes);
-  if (with_bind) {
-    for (size_t n = 0; n < nodes; ++n) locals[n] = sk.bind_local(n);
-    append_globals(sk, locals, &set);
-    set.weights.push_back(sampled > 0 ? bind_weight : 1.0);
-    set.labels.push_back("bind");
-  }
-
-  if (model_pose_count > 0) {
-    const std::vector<JointAxes> axes = model->axes(sk);
-    const std::vector<Dim> dims = dimensions(*model);
-    const std::vector<double> u = unit_samples(sampler, model_pose_count, dims.size(), seed);
-    for (size_t s = 0; s < model_pose_count; ++s) {
-      // Parameters of this sample, per node: 9 values (defaults from the fixed distributions).
-      std::vector<double> params(nodes * 9);
-      for (size_t n = 0; n < nodes; ++n) {
-        const JointPoseSpec& j = model->joints[n];
-        const double defaults[9] = {j.flex.mean, j.side.mean, j.twist.mean, j.translate[0].mean, j.translate[1].mean,
-                                    j.translate[2].mean, j.scale[0].mean, j.scale[1].mean, j.scale[2].mean};
-        std::copy(defaults, defaults + 9, params.begin() + n * 9);
-      }
-      for (size_t d = 0; d < dims.size(); ++d) {
-        const JointPoseSpec& j = model->joints[dims[d].node];
-        const double v = u[s * dims.size() + d];
-        double value = v;
-        const uint8_t p = dims[d].param;
-        if (j.cone_angle > 0 && p < 2) {
-          value = v;  // cone parameters stay uniform in [0, 1)
-        } else if (p == 0) {
-          value = draw(j.flex, v, false);
-        } else if (p == 1) {
-          value = draw(j.side, v, true);
-        } else if (p == 2) {
-          value = draw(j.twist, v, false);
-        } else if (p < 6) {
-          value = draw(j.translate[p - 3], v, false);
-        } else {
-          value = draw(j.scale[p - 6], v, false);
-        }
-        params[dims[d].node * 9 + p] = value;
-      }
-      for (size_t n = 0; n < nodes; ++n) {
-        const JointPoseSpec& j = model->joints[n];
-        const Affine3& bind = sk.bind_local(n);
-        if (j.fixed()) {
-          locals[n] = bind;
-          continue;
-        }
-        const double* q = &params[n * 9];
-        const Affine3 rot = j.rotates() ? joint_rotation(axes[n], q[0], q[1], q[2], q[0], q[1], j.cone_angle)
-                                        : Affine3::identity();
-        Affine3 l;
-        for (int r = 0; r < 3; ++r) {
-          for (int c = 0; c < 3; ++c)
-            l.m[r][c] = (rot.m[r][0] * bind.m[0][c] + rot.m[r][1] * bind.m[1][c] + rot.m[r][2] * bind.m[2][c]) * q[6 + c];
-          l.m[r][3] = bind.m[r][3] + q[3 + r];
-        }
-        locals[n] = l;
-      }
-      append_globals(sk, locals, &set);
-      set.weights.push_back(share);
-      set.labels.push_back("model " + std::to_string(s));
-    }
-  }
-
-  if (clip_pose_count > 0) {
-    double total = 0;
-    for (const AnimationClip* c : clips) total += std::max(c->duration(), 0.0);
-    internal::Rng rng(seed, 2);
-    std::vector<NodeTrs> trs;
-    for (size_t s = 0; s < clip_pose_count; ++s) {
-      const double x = (double(s) + rng.uniform()) / double(clip_pose_count);
-      const AnimationClip* clip = clips.back();
-      double time = clip->end_time();
-      if (total > 0) {
-        double at = x * total;
-        for (const AnimationClip* c : clips) {
-          const double d = std::max(c->duration(), 0.0);
-          if (at <= d || c == clips.back()) {
-            clip = c;
-            time = c->start_time() + std::min(at, d);
-            break;
-          }
-          at -= d;
-        }
-      } else {
-        clip = clips[s % clips.size()];
-        time = clip->start_time();
-      }
-      clip->sample(sk, time, &trs);
-      for (size_t n = 0; n < nodes; ++n)
-        locals[n] = sk.nodes[n].has_matrix ? sk.nodes[n].rest_matrix : trs[n].matrix();
-      append_globals(sk, locals, &set);
-      set.weights.push_back(share);
-      char label[64];
-      std::snprintf(label, sizeof(label), " @ %.3f s", time);
-      set.labels.push_back("clip " + clip->name + label);
-    }
-  }
+  if (with_bind) append_bind_pose(sk, sampled > 0 ? bind_weight : 1.0, &locals, &set);
+  if (model_pose_count > 0) append_model_poses(sk, *model, model_pose_count, sampler, seed, share, &locals, &set);
+  if (clip_pose_count > 0) append_clip_poses(sk, clips, clip_pose_count, seed, share, &locals, &set);
   set.pose_count = set.weights.size();
   *out = std::move(set);
   return Status::kOk;

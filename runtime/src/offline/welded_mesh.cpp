@@ -74,126 +74,138 @@ void build_csr(const std::vector<uint32_t>& items, size_t arity, size_t point_co
   for (size_t i = 0; i < items.size(); ++i) (*list)[fill[items[i]]++] = uint32_t(i / arity);
 }
 
-}  // namespace
-
-WeldedMesh weld_mesh(const SkinnedMesh& mesh) {
-  WeldedMesh w;
+// Points: render vertices with the same position bits and influences are one.
+void weld_points(const SkinnedMesh& mesh, WeldedMesh* w) {
   const size_t n = mesh.vertex_count();
-  w.point_of_vertex.resize(n);
+  w->point_of_vertex.resize(n);
   std::unordered_map<WeldKey, uint32_t, WeldKeyHash> map;
   map.reserve(n);
   for (size_t v = 0; v < n; ++v) {
-    auto it = map.emplace(make_key(mesh, v), uint32_t(w.representative.size()));
-    if (it.second) w.representative.push_back(uint32_t(v));
-    w.point_of_vertex[v] = it.first->second;
+    auto it = map.emplace(make_key(mesh, v), uint32_t(w->representative.size()));
+    if (it.second) w->representative.push_back(uint32_t(v));
+    w->point_of_vertex[v] = it.first->second;
   }
-  w.point_count = w.representative.size();
-  const size_t np = w.point_count, padded = padded_count(np);
+  w->point_count = w->representative.size();
+}
 
-  w.x.resize(padded);
-  w.y.resize(padded);
-  w.z.resize(padded);
+// Point positions, padded with copies of the last point.
+void copy_point_positions(const SkinnedMesh& mesh, WeldedMesh* w) {
+  const size_t np = w->point_count, padded = padded_count(np);
+  w->x.resize(padded);
+  w->y.resize(padded);
+  w->z.resize(padded);
   for (size_t p = 0; p < padded; ++p) {
-    const size_t v = w.representative[p < np ? p : np - 1];
-    w.x[p] = mesh.x[v];
-    w.y[p] = mesh.y[v];
-    w.z[p] = mesh.z[v];
+    const size_t v = w->representative[p < np ? p : np - 1];
+    w->x[p] = mesh.x[v];
+    w->y[p] = mesh.y[v];
+    w->z[p] = mesh.z[v];
   }
-  w.influence_count = mesh.influence_count;
+}
+
+// Point influences, weights normalised to sum 1, padded with zeros.
+void copy_point_influences(const SkinnedMesh& mesh, WeldedMesh* w) {
+  const size_t np = w->point_count, padded = padded_count(np);
+  w->influence_count = mesh.influence_count;
   for (uint32_t s = 0; s < mesh.influence_count; ++s) {
-    w.joints[s].assign(padded, 0);
-    w.weights[s].assign(padded, 0.0f);
+    w->joints[s].assign(padded, 0);
+    w->weights[s].assign(padded, 0.0f);
   }
   for (size_t p = 0; p < np; ++p) {
-    const size_t v = w.representative[p];
+    const size_t v = w->representative[p];
     float sum = 0;
     for (uint32_t s = 0; s < mesh.influence_count; ++s) sum += mesh.weights[s][v];
     for (uint32_t s = 0; s < mesh.influence_count; ++s) {
-      w.joints[s][p] = mesh.weights[s][v] > 0 ? mesh.joints[s][v] : 0;
-      w.weights[s][p] = mesh.weights[s][v] / sum;
+      w->joints[s][p] = mesh.weights[s][v] > 0 ? mesh.joints[s][v] : 0;
+      w->weights[s][p] = mesh.weights[s][v] / sum;
     }
   }
+}
 
-  // Wedges: identical render vertices (point, material, every attribute bit) are one.
+// Wedges: identical render vertices (point, material, every attribute bit) are one.
+void weld_wedges(const SkinnedMesh& mesh, WeldedMesh* w) {
+  const size_t n = mesh.vertex_count(), nt = mesh.triangle_count();
+  std::vector<uint32_t> material(n, ~0u);
+  for (size_t t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k) {
+      uint32_t& m = material[mesh.indices[t * 3 + k]];
+      m = std::min(m, mesh.materials[t]);
+    }
+  std::unordered_map<std::vector<uint32_t>, uint32_t, VectorHash> wedges;
+  wedges.reserve(n);
+  w->wedge_of_vertex.resize(n);
+  std::vector<uint32_t> key;
+  for (size_t v = 0; v < n; ++v) {
+    key.clear();
+    key.push_back(w->point_of_vertex[v]);
+    key.push_back(material[v]);
+    for (const VertexAttribute& a : mesh.attributes)
+      for (uint32_t c = 0; c < a.component_count; ++c) key.push_back(float_bits(a.values[v * a.component_count + c]));
+    w->wedge_of_vertex[v] = wedges.emplace(key, uint32_t(v)).first->second;
+  }
+}
+
+// Triangles in point space; drop those that collapse to an edge or a point.
+void map_triangles(const SkinnedMesh& mesh, WeldedMesh* w) {
   const size_t nt = mesh.triangle_count();
-  {
-    std::vector<uint32_t> material(n, ~0u);
-    for (size_t t = 0; t < nt; ++t)
-      for (int k = 0; k < 3; ++k) {
-        uint32_t& m = material[mesh.indices[t * 3 + k]];
-        m = std::min(m, mesh.materials[t]);
-      }
-    std::unordered_map<std::vector<uint32_t>, uint32_t, VectorHash> wedges;
-    wedges.reserve(n);
-    w.wedge_of_vertex.resize(n);
-    std::vector<uint32_t> key;
-    for (size_t v = 0; v < n; ++v) {
-      key.clear();
-      key.push_back(w.point_of_vertex[v]);
-      key.push_back(material[v]);
-      for (const VertexAttribute& a : mesh.attributes)
-        for (uint32_t c = 0; c < a.component_count; ++c) key.push_back(float_bits(a.values[v * a.component_count + c]));
-      w.wedge_of_vertex[v] = wedges.emplace(key, uint32_t(v)).first->second;
-    }
-  }
-
-  // Triangles in point space; drop those that collapse to an edge or a point.
-  w.triangle_points.reserve(nt * 3);
-  w.triangle_vertices.reserve(nt * 3);
-  w.triangle_source.reserve(nt);
+  w->triangle_points.reserve(nt * 3);
+  w->triangle_vertices.reserve(nt * 3);
+  w->triangle_source.reserve(nt);
   for (size_t t = 0; t < nt; ++t) {
-    const uint32_t v0 = w.wedge_of_vertex[mesh.indices[t * 3]], v1 = w.wedge_of_vertex[mesh.indices[t * 3 + 1]],
-                   v2 = w.wedge_of_vertex[mesh.indices[t * 3 + 2]];
-    const uint32_t a = w.point_of_vertex[v0], b = w.point_of_vertex[v1], c = w.point_of_vertex[v2];
+    const uint32_t v0 = w->wedge_of_vertex[mesh.indices[t * 3]], v1 = w->wedge_of_vertex[mesh.indices[t * 3 + 1]],
+                   v2 = w->wedge_of_vertex[mesh.indices[t * 3 + 2]];
+    const uint32_t a = w->point_of_vertex[v0], b = w->point_of_vertex[v1], c = w->point_of_vertex[v2];
     if (a == b || b == c || a == c) continue;
-    w.triangle_points.insert(w.triangle_points.end(), {a, b, c});
-    w.triangle_vertices.insert(w.triangle_vertices.end(), {v0, v1, v2});
-    w.triangle_source.push_back(uint32_t(t));
+    w->triangle_points.insert(w->triangle_points.end(), {a, b, c});
+    w->triangle_vertices.insert(w->triangle_vertices.end(), {v0, v1, v2});
+    w->triangle_source.push_back(uint32_t(t));
   }
+}
 
-  // CSR point -> triangles.
-  const size_t kt = w.triangle_source.size();
-  build_csr(w.triangle_points, 3, np, &w.point_triangle_offsets, &w.point_triangles);
-
-  // Border edges: a directed edge a->b whose reverse b->a and duplicate a->b occur nowhere else.
-  // Count undirected edge uses per point pair through the CSR of the lower endpoint.
+// Border edges: a directed edge a->b whose reverse b->a and duplicate a->b occur nowhere else.
+// Count undirected edge uses per point pair through the CSR of the lower endpoint.
+void find_border_edges(WeldedMesh* w) {
+  const size_t kt = w->triangle_source.size();
   for (size_t t = 0; t < kt; ++t) {
     for (int k = 0; k < 3; ++k) {
-      const uint32_t a = w.triangle_points[t * 3 + k], b = w.triangle_points[t * 3 + (k + 1) % 3];
+      const uint32_t a = w->triangle_points[t * 3 + k], b = w->triangle_points[t * 3 + (k + 1) % 3];
       int uses = 0;
-      for (uint32_t i = w.point_triangle_offsets[a]; i < w.point_triangle_offsets[a + 1]; ++i) {
-        const uint32_t* tp = &w.triangle_points[size_t(w.point_triangles[i]) * 3];
+      for (uint32_t i = w->point_triangle_offsets[a]; i < w->point_triangle_offsets[a + 1]; ++i) {
+        const uint32_t* tp = &w->triangle_points[size_t(w->point_triangles[i]) * 3];
         if (tp[0] == b || tp[1] == b || tp[2] == b) ++uses;
       }
       if (uses == 1) {
-        w.border_edges.push_back(a);
-        w.border_edges.push_back(b);
-        w.border_edge_triangle.push_back(uint32_t(t));
+        w->border_edges.push_back(a);
+        w->border_edges.push_back(b);
+        w->border_edge_triangle.push_back(uint32_t(t));
       }
     }
   }
-  build_csr(w.border_edges, 2, np, &w.point_border_offsets, &w.point_borders);
+}
 
-  // Folds: interior edges whose two triangles' bind normals differ, found once from the lower
-  // triangle of each pair.
-  auto normal = [&](size_t t, double nrm[3]) {
-    const uint32_t* c = &w.triangle_points[t * 3];
-    const double e1[3] = {double(w.x[c[1]]) - w.x[c[0]], double(w.y[c[1]]) - w.y[c[0]], double(w.z[c[1]]) - w.z[c[0]]};
-    const double e2[3] = {double(w.x[c[2]]) - w.x[c[0]], double(w.y[c[2]]) - w.y[c[0]], double(w.z[c[2]]) - w.z[c[0]]};
-    nrm[0] = e1[1] * e2[2] - e1[2] * e2[1];
-    nrm[1] = e1[2] * e2[0] - e1[0] * e2[2];
-    nrm[2] = e1[0] * e2[1] - e1[1] * e2[0];
-    const double len = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
-    for (int i = 0; i < 3; ++i) nrm[i] = len > 0 ? nrm[i] / len : 0.0;
-    return len > 0;
-  };
+// The unit bind normal of triangle t; false (and a zero normal) when it has no area.
+bool triangle_normal(const WeldedMesh& w, size_t t, double nrm[3]) {
+  const uint32_t* c = &w.triangle_points[t * 3];
+  const double e1[3] = {double(w.x[c[1]]) - w.x[c[0]], double(w.y[c[1]]) - w.y[c[0]], double(w.z[c[1]]) - w.z[c[0]]};
+  const double e2[3] = {double(w.x[c[2]]) - w.x[c[0]], double(w.y[c[2]]) - w.y[c[0]], double(w.z[c[2]]) - w.z[c[0]]};
+  nrm[0] = e1[1] * e2[2] - e1[2] * e2[1];
+  nrm[1] = e1[2] * e2[0] - e1[0] * e2[2];
+  nrm[2] = e1[0] * e2[1] - e1[1] * e2[0];
+  const double len = std::sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
+  for (int i = 0; i < 3; ++i) nrm[i] = len > 0 ? nrm[i] / len : 0.0;
+  return len > 0;
+}
+
+// Folds: interior edges whose two triangles' bind normals differ, found once from the lower
+// triangle of each pair.
+void find_fold_edges(WeldedMesh* w) {
+  const size_t kt = w->triangle_source.size();
   for (size_t t = 0; t < kt; ++t) {
     for (int k = 0; k < 3; ++k) {
-      const uint32_t a = w.triangle_points[t * 3 + k], b = w.triangle_points[t * 3 + (k + 1) % 3];
+      const uint32_t a = w->triangle_points[t * 3 + k], b = w->triangle_points[t * 3 + (k + 1) % 3];
       uint32_t other = ~0u, uses = 0;
-      for (uint32_t i = w.point_triangle_offsets[a]; i < w.point_triangle_offsets[a + 1]; ++i) {
-        const uint32_t u = w.point_triangles[i];
-        const uint32_t* tp = &w.triangle_points[size_t(u) * 3];
+      for (uint32_t i = w->point_triangle_offsets[a]; i < w->point_triangle_offsets[a + 1]; ++i) {
+        const uint32_t u = w->point_triangles[i];
+        const uint32_t* tp = &w->triangle_points[size_t(u) * 3];
         if (tp[0] == b || tp[1] == b || tp[2] == b) {
           ++uses;
           if (u != t) other = u;
@@ -201,13 +213,29 @@ WeldedMesh weld_mesh(const SkinnedMesh& mesh) {
       }
       if (uses != 2 || other < t) continue;
       double n1[3], n2[3];
-      if (!normal(t, n1) || !normal(other, n2)) continue;
+      if (!triangle_normal(*w, t, n1) || !triangle_normal(*w, other, n2)) continue;
       const double d[3] = {n1[0] - n2[0], n1[1] - n2[1], n1[2] - n2[2]};
       if (0.25 * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) <= 0.01) continue;
-      w.fold_edges.insert(w.fold_edges.end(), {a, b});
-      w.fold_edge_triangles.insert(w.fold_edge_triangles.end(), {uint32_t(t), other});
+      w->fold_edges.insert(w->fold_edges.end(), {a, b});
+      w->fold_edge_triangles.insert(w->fold_edge_triangles.end(), {uint32_t(t), other});
     }
   }
+}
+
+}  // namespace
+
+WeldedMesh weld_mesh(const SkinnedMesh& mesh) {
+  WeldedMesh w;
+  weld_points(mesh, &w);
+  copy_point_positions(mesh, &w);
+  copy_point_influences(mesh, &w);
+  weld_wedges(mesh, &w);
+  map_triangles(mesh, &w);
+  const size_t np = w.point_count;
+  build_csr(w.triangle_points, 3, np, &w.point_triangle_offsets, &w.point_triangles);
+  find_border_edges(&w);
+  build_csr(w.border_edges, 2, np, &w.point_border_offsets, &w.point_borders);
+  find_fold_edges(&w);
   build_csr(w.fold_edges, 2, np, &w.point_fold_offsets, &w.point_folds);
   return w;
 }
