@@ -114,9 +114,9 @@ bool budget_levels(const BakeResults& r, size_t target, double max_error, const 
                    CharacterBudget* out, bool* reached, std::string* error) {
   if (!run_budget(r, target, max_error, input, out, error)) return false;
   *reached = out->reached_target;
+  if (out->reached_target) return true;
   const size_t relaxed = relaxed_target(r, target);
-  if (!out->reached_target && relaxed > target) return run_budget(r, relaxed, max_error, input, out, error);
-  return true;
+  return relaxed == target || run_budget(r, relaxed, max_error, input, out, error);
 }
 
 }  // namespace

@@ -3,10 +3,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
-#include <map>
-#include <tuple>
 #include <unordered_map>
+
+#include "poselod/offline/welded_mesh.h"
 
 namespace poselod {
 namespace {
@@ -44,23 +43,14 @@ std::vector<double> world_positions(const ImportedScene& scene, size_t i) {
   return out;
 }
 
-// 1 for the vertices on an open border: an edge used by one triangle once the mesh's corners at
-// one position are welded.
+// 1 for the vertices on an open border as the simplifier sees it (welded_mesh.h: an edge between
+// points used by one triangle).
 std::vector<uint8_t> border_vertices(const SkinnedMesh& g) {
-  std::map<std::tuple<float, float, float>, uint32_t> ids;
-  std::vector<uint32_t> point(g.vertex_count());
-  for (size_t v = 0; v < g.vertex_count(); ++v)
-    point[v] = ids.emplace(std::make_tuple(g.x[v], g.y[v], g.z[v]), uint32_t(ids.size())).first->second;
-  std::unordered_map<uint64_t, uint32_t> uses;
-  const auto key = [](uint32_t a, uint32_t b) { return (uint64_t(std::min(a, b)) << 32) | std::max(a, b); };
-  const size_t nt = g.triangle_count();
-  for (size_t t = 0; t < nt; ++t)
-    for (int e = 0; e < 3; ++e) ++uses[key(point[g.indices[t * 3 + e]], point[g.indices[t * 3 + (e + 1) % 3]])];
-  std::vector<uint8_t> on_border_point(ids.size(), 0);
-  for (const auto& [edge, count] : uses)
-    if (count == 1) on_border_point[edge >> 32] = on_border_point[edge & 0xffffffffu] = 1;
+  const WeldedMesh w = weld_mesh(g);
+  std::vector<uint8_t> on_border_point(w.point_count, 0);
+  for (uint32_t p : w.border_edges) on_border_point[p] = 1;
   std::vector<uint8_t> out(g.vertex_count());
-  for (size_t v = 0; v < out.size(); ++v) out[v] = on_border_point[point[v]];
+  for (size_t v = 0; v < out.size(); ++v) out[v] = on_border_point[w.point_of_vertex[v]];
   return out;
 }
 

@@ -19,8 +19,8 @@ struct SharedBorders {
   std::vector<size_t> counts;                // per mesh: its vertices on a shared border
 };
 
-// The vertices on an open border of their mesh (an edge of one triangle, the mesh's corners at
-// one position welded) that lie where an open-border vertex of another mesh lies, as the file
+// The vertices on an open border of their mesh (an edge of one triangle once the mesh is welded
+// as the simplifier welds it) that lie where an open-border vertex of another mesh lies, as the file
 // draws them (rest pose, world units: static meshes through their node, skinned ones through
 // their skin), within 1e-6 of the scene's bounding-box diagonal.
 SharedBorders find_shared_borders(const ImportedScene& scene);

@@ -38,14 +38,16 @@ std::vector<std::vector<uint32_t>> pieces_by_joint(const std::vector<uint32_t>& 
   return out;
 }
 
-// A new accessor holding the elements `elements` of accessor `from`, copied byte for byte into
-// buffer 0 with its own view.
-int copy_elements(tinygltf::Model* m, int from, const std::vector<uint32_t>& elements, bool bounds) {
-  const tinygltf::Accessor a = m->accessors[size_t(from)];
-  const tinygltf::BufferView view = m->bufferViews[size_t(a.bufferView)];
+// A new accessor of `m` holding the elements `elements` of accessor `from` of `source` (the model
+// as it was before the split, so that appending to m's buffer 0 never moves what is read),
+// copied byte for byte into buffer 0 with its own view.
+int copy_elements(const tinygltf::Model& source_model, int from, const std::vector<uint32_t>& elements, bool bounds,
+                  tinygltf::Model* m) {
+  const tinygltf::Accessor& a = source_model.accessors[size_t(from)];
+  const tinygltf::BufferView& view = source_model.bufferViews[size_t(a.bufferView)];
   const size_t element = size_t(component_count(a.type)) * size_t(component_size(a.componentType));
   const size_t stride = view.byteStride ? view.byteStride : element;
-  const std::vector<unsigned char> source = m->buffers[size_t(view.buffer)].data;
+  const std::vector<unsigned char>& source = source_model.buffers[size_t(view.buffer)].data;
   std::vector<unsigned char>& data = m->buffers[0].data;
   while (data.size() % 4) data.push_back(0);
   tinygltf::BufferView out_view;
@@ -78,8 +80,9 @@ int copy_elements(tinygltf::Model* m, int from, const std::vector<uint32_t>& ele
 }
 
 // The piece's primitive: its vertices in order of first use, its triangles renumbered.
-tinygltf::Primitive piece_primitive(tinygltf::Model* m, const tinygltf::Primitive& whole, const std::vector<uint32_t>& indices,
-                                    const std::vector<uint32_t>& triangles) {
+tinygltf::Primitive piece_primitive(const tinygltf::Model& source, const tinygltf::Primitive& whole,
+                                    const std::vector<uint32_t>& indices, const std::vector<uint32_t>& triangles,
+                                    tinygltf::Model* m) {
   std::map<uint32_t, uint32_t> remap;
   std::vector<uint32_t> used, local;
   for (uint32_t t : triangles)
@@ -90,7 +93,7 @@ tinygltf::Primitive piece_primitive(tinygltf::Model* m, const tinygltf::Primitiv
       local.push_back(it->second);
     }
   tinygltf::Primitive p = whole;
-  for (auto& [name, accessor] : p.attributes) accessor = copy_elements(m, accessor, used, name == "POSITION");
+  for (auto& [name, accessor] : p.attributes) accessor = copy_elements(source, accessor, used, name == "POSITION", m);
   tinygltf::Accessor ia;
   std::vector<unsigned char>& data = m->buffers[0].data;
   while (data.size() % 4) data.push_back(0);
@@ -141,7 +144,7 @@ bool split_mesh_by_joint(tinygltf::Model* model, int node, size_t min_triangles,
   for (size_t k = 0; k < parts.size(); ++k) {
     tinygltf::Mesh mesh = whole;
     mesh.name = whole.name + "_piece" + std::to_string(k);
-    mesh.primitives = {piece_primitive(&m, prim, indices, parts[k])};
+    mesh.primitives = {piece_primitive(*model, prim, indices, parts[k], &m)};
     if (k == 0) {
       m.meshes[size_t(m.nodes[size_t(node)].mesh)] = mesh;
       continue;
