@@ -79,12 +79,15 @@ bool load(const std::string& path, tinygltf::Model* model, ImportedScene* scene,
 size_t triangles_of(const ImportedScene& s) { return s.triangle_count(); }
 
 // Each mesh's error from a bake report (world units, `scene` is the bake's input), their max and
-// median; the vertices on shared borders.
+// median; the vertices on shared borders. The pieces of a joined mesh (the character budget joins
+// pieces that meet, tools/bake/join_pieces.h) each count with that mesh's error.
 bool read_spread(const std::string& report, const ImportedScene& scene, Row* row, std::string* error) {
   std::ifstream in(report);
   nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded() || !j.contains("meshes") || !j["meshes"].is_array() ||
-      j["meshes"].size() != scene.meshes.size()) {
+  size_t meshes = 0;
+  if (!j.is_discarded() && j.contains("meshes") && j["meshes"].is_array())
+    for (const nlohmann::json& m : j["meshes"]) meshes += m.contains("pieces") ? m["pieces"].size() : 1;
+  if (meshes != scene.meshes.size()) {
     *error = report + ": not a bake report of this file";
     return false;
   }
@@ -92,7 +95,8 @@ bool read_spread(const std::string& report, const ImportedScene& scene, Row* row
   std::vector<double> errors;
   for (size_t i = 0; i < j["meshes"].size(); ++i) {
     const nlohmann::json& m = j["meshes"][i];
-    errors.push_back(character ? m.value("error", 0.0) : m.value("max_error", 0.0) * mesh_error_scale(scene, i));
+    const double e = character ? m.value("error", 0.0) : m.value("max_error", 0.0) * mesh_error_scale(scene, i);
+    errors.insert(errors.end(), m.contains("pieces") ? m["pieces"].size() : 1, e);
     row->shared_border_vertices += m.value("shared_border_vertices", size_t(0));
     row->vertices += m["vertices"].value("before", size_t(0));
   }

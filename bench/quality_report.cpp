@@ -196,14 +196,20 @@ void write_ratio_table(std::ostream& sec, bool multipart, const std::vector<Meth
 }
 
 void write_border_notes(std::ostream& sec, const CaseRows& rows, const std::vector<double>& ratios) {
-  // What the locked borders cost: how many vertices they hold, and the targets missed.
-  const Row* any = nullptr;
-  for (const auto& [label, r] : rows.at(ratios[0]))
-    if (r.has_spread) any = &r;
-  if (any)
-    sec << "Shared borders: " << any->shared_border_vertices << " of " << any->vertices << " vertices ("
-        << fmt(100.0 * double(any->shared_border_vertices) / double(std::max<size_t>(any->vertices, 1)), "%.1f")
-        << "%) lie on borders between pieces and are locked in every poselod bake.";
+  // What the shared borders hold: locked with --per-mesh, joined (and what still stays locked)
+  // under the character's budget.
+  const auto& first = rows.at(ratios[0]);
+  const auto locked = first.find("dsd optimal per-mesh"), joined = first.find("dsd optimal");
+  const auto share = [](const Row& r) {
+    return std::to_string(r.shared_border_vertices) + " of " + std::to_string(r.vertices) + " vertices (" +
+           fmt(100.0 * double(r.shared_border_vertices) / double(std::max<size_t>(r.vertices, 1)), "%.1f") + "%)";
+  };
+  if (locked != first.end() && locked->second.has_spread)
+    sec << "Shared borders: " << share(locked->second)
+        << " lie on borders between pieces and are locked with `--per-mesh`";
+  if (joined != first.end() && joined->second.has_spread)
+    sec << (locked != first.end() ? "; " : "Shared borders: ") << share(joined->second)
+        << " stay locked under the character's budget, which joins the pieces that meet (tools/bake/join_pieces.h).";
   std::string missed;
   for (double ratio : ratios)
     for (const auto& [label, r] : rows.at(ratio))
@@ -240,10 +246,11 @@ void write_multipart_section(std::ostream& md, const Results& all_multipart, con
      << "Characters made of many meshes, as bodies exported in parts are: the figure and Xbot's body cut into one "
         "mesh per dominant joint (`split_mesh_by_joint`, tools/procedural/piece_split.h), neighbouring pieces "
         "meeting along open borders whose vertices coincide. Each is measured on the same held-out motion and test "
-        "poses as its uncut version above, against the cut character. Where two pieces meet the bake locks the border in both "
-        "(tools/bake/shared_borders.h), so the pieces stay joined at every level; those vertices never collapse, so "
-        "the pieces' simplest levels hold more triangles than a whole mesh's would and a low target may not be "
-        "reached. meshoptimizer simplifies each piece on its own and does not keep their borders joined.\n\n"
+        "poses as its uncut version above, against the cut character. Under the character's budget (the default) the bake joins pieces that meet into one mesh "
+        "(tools/bake/join_pieces.h), so both sides of a border collapse together and the pieces stay joined at every "
+        "level; with `--per-mesh` it locks the borders in both pieces (tools/bake/shared_borders.h): those vertices "
+        "never collapse, so the pieces' simplest levels hold more triangles than a whole mesh's would and a low target "
+        "may not be reached. meshoptimizer simplifies each piece on its own and does not keep their borders joined.\n\n"
      << "Methods: `dsd optimal` is the bake's default, one error budget for the whole file (the triangles go where "
         "the pose-aware error is lowest over all meshes); `dsd optimal per-mesh` is `--per-mesh` (each mesh to the "
         "ratio on its own); `static+fold0+reg0.1 optimal` (`static+reg`) is the regularized bind-pose baseline, "

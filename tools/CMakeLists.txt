@@ -76,6 +76,7 @@ add_library(poselod_commands STATIC
   bake/bake_command.cpp
   bake/batch_command.cpp
   bake/character_budget.cpp
+  bake/join_pieces.cpp
   bake/memory_budget.cpp
   bake/shared_borders.cpp
   bake/stream_export.cpp

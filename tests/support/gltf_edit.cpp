@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "gltf/gltf_io.h"
+#include "procedural/piece_split.h"
 #include "procedural/procedural_gltf.h"
 #include "procedural/procedural_rig.h"
 
@@ -18,6 +19,16 @@ tinygltf::Model rig_model(const ProceduralRig& rig) {
   tinygltf::Model m;
   std::string error;
   if (!rig_to_gltf(rig, &m, &error)) FAIL(error);
+  return m;
+}
+
+tinygltf::Model figure_in_pieces(size_t* pieces) {
+  tinygltf::Model m = rig_model(make_figure(FigureOptions{40, 2}));
+  int node = 0;
+  for (size_t n = 0; n < m.nodes.size(); ++n)
+    if (m.nodes[n].mesh >= 0) node = int(n);
+  std::string error;
+  if (!split_mesh_by_joint(&m, node, 40, pieces, &error)) FAIL(error);
   return m;
 }
 

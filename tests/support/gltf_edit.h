@@ -17,6 +17,10 @@ namespace test {
 // A procedural rig (procedural_rig.h) as a glTF model (fails the test if it cannot be written).
 tinygltf::Model rig_model(const ProceduralRig& rig);
 
+// The small figure (FigureOptions{40, 2}) cut into a mesh per dominant joint (split_mesh_by_joint,
+// at least 40 triangles a piece): pieces that meet along open borders; `pieces` gets their count.
+tinygltf::Model figure_in_pieces(size_t* pieces);
+
 // The procedural leg (make_leg: two joints, a bend clip) as a glTF model.
 tinygltf::Model leg_model(size_t rings, size_t segments);
 

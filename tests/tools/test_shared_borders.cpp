@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Pieces of one character that meet along open borders (a body exported as separate meshes)
-// stay joined at every level: the bake locks the borders they share (tools/bake/shared_borders.h).
+// stay joined at every level of every output: under the character's budget the bake joins them
+// and collapses both sides of a border together (tools/bake/join_pieces.h); with --per-mesh it
+// locks the borders they share (tools/bake/shared_borders.h).
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -14,7 +16,8 @@
 #include "bake/shared_borders.h"
 #include "gltf/gltf_import.h"
 #include "gltf/gltf_io.h"
-#include "procedural/piece_split.h"
+#include "poselod/playback/plod_decoder.h"
+#include "poselod/playback/progressive_mesh.h"
 #include "procedural/procedural_rig.h"
 #include "support/gltf_edit.h"
 #include "support/test_support.h"
@@ -32,16 +35,96 @@ ImportedScene import(const tinygltf::Model& m) {
   return scene;
 }
 
-// The figure cut into a piece per dominant joint, every piece its own mesh.
-tinygltf::Model figure_in_pieces(size_t* pieces) {
-  tinygltf::Model m = test::rig_model(make_figure(FigureOptions{40, 2}));
-  std::string error;
-  REQUIRE(split_mesh_by_joint(&m, m.scenes[0].nodes.empty() ? 0 : [&] {
-    for (size_t n = 0; n < m.nodes.size(); ++n)
-      if (m.nodes[n].mesh >= 0) return int(n);
-    return 0;
-  }(), 40, pieces, &error));
-  return m;
+
+// The pieces drawn together are closed, as the uncut figure is: every edge on the open border of
+// one piece (two positions used by one of its triangles) lies on the border of another, and
+// wherever pieces have a vertex at one bind position, every pose skins them to one place (within
+// `tolerance`). Returns the number of such vertex pairs compared.
+size_t check_closed(const std::vector<SkinnedMesh>& pieces, const std::vector<SkinningPoses>& poses, double tolerance) {
+  using Edge = std::pair<Position, Position>;
+  std::map<Edge, size_t> border;  // border edge -> pieces it borders
+  for (const SkinnedMesh& g : pieces) {
+    std::map<Edge, size_t> uses;
+    for (size_t t = 0; t < g.triangle_count(); ++t)
+      for (int c = 0; c < 3; ++c) {
+        const uint32_t a = g.indices[t * 3 + size_t(c)], b = g.indices[t * 3 + size_t(c + 1) % 3];
+        Position pa{g.x[a], g.y[a], g.z[a]}, pb{g.x[b], g.y[b], g.z[b]};
+        if (pb < pa) std::swap(pa, pb);
+        ++uses[{pa, pb}];
+      }
+    for (const auto& [e, n] : uses)
+      if (n == 1) ++border[e];
+  }
+  size_t open = 0;
+  for (const auto& [e, n] : border) open += n < 2;
+  CHECK(open == 0);
+  size_t compared = 0;
+  double worst = 0;
+  for (const SkinningPoses& pose : poses) {
+    std::map<Position, std::vector<double>> first;  // where the first piece with it draws each position
+    for (const SkinnedMesh& g : pieces) {
+      const std::vector<double> p = test::skin(g, pose);
+      for (size_t v = 0; v < g.vertex_count(); ++v) {
+        const auto seen = first.emplace(Position{g.x[v], g.y[v], g.z[v]}, std::vector<double>{p[v * 3], p[v * 3 + 1], p[v * 3 + 2]});
+        if (seen.second) continue;
+        double d = 0;
+        for (int k = 0; k < 3; ++k) d += (seen.first->second[size_t(k)] - p[v * 3 + size_t(k)]) * (seen.first->second[size_t(k)] - p[v * 3 + size_t(k)]);
+        worst = std::max(worst, std::sqrt(d));
+        ++compared;
+      }
+    }
+  }
+  CHECK(worst <= tolerance);
+  return compared;
+}
+
+// The meshes the default scene draws, with each MSFT_lod base node showing its level `level`
+// (0: the base meshes; a node with fewer levels, its repeated levels not written, shows its last).
+std::vector<SkinnedMesh> drawn_level(tinygltf::Model m, size_t level) {
+  if (level > 0)
+    for (tinygltf::Node& n : m.nodes) {
+      const auto it = n.extensions.find("MSFT_lod");
+      if (it == n.extensions.end()) continue;
+      const tinygltf::Value& ids = it->second.Get("ids");
+      REQUIRE(ids.ArrayLen() >= 1);
+      n.mesh = m.nodes[size_t(ids.Get(int(std::min(level, ids.ArrayLen()) - 1)).GetNumberAsInt())].mesh;
+    }
+  std::vector<SkinnedMesh> out;
+  for (MeshSource& s : import(m).meshes) out.push_back(std::move(s.geometry));
+  return out;
+}
+
+// Every stream mesh at `splits[i]` splits as a SkinnedMesh (positions and influences).
+std::vector<SkinnedMesh> stream_level(const PlodDecoder& d, const std::vector<uint32_t>& splits) {
+  std::vector<SkinnedMesh> out;
+  for (uint32_t i = 0; i < d.mesh_count(); ++i) {
+    const ProgressiveMeshView v = d.view(i);
+    std::vector<uint32_t> indices(size_t(v.triangle_count()) * 3);
+    std::vector<float> floats(size_t(v.vertex_count) * v.float_stride);
+    std::vector<uint16_t> joints(size_t(v.vertex_count) * v.influence_count);
+    std::vector<float> weights(joints.size());
+    ProgressivePlayback p;
+    REQUIRE(p.reset(v, {indices, floats, joints, weights}) == Status::kOk);
+    p.set_split_count(splits[i]);
+    SkinnedMesh g;
+    g.influence_count = v.influence_count;
+    g.joint_count = v.joint_count;
+    for (uint32_t k = 0; k < p.vertex_count(); ++k) {
+      g.x.push_back(floats[size_t(k) * v.float_stride]);
+      g.y.push_back(floats[size_t(k) * v.float_stride + 1]);
+      g.z.push_back(floats[size_t(k) * v.float_stride + 2]);
+      for (uint32_t s = 0; s < v.influence_count; ++s) {
+        g.joints[s].push_back(joints[size_t(k) * v.influence_count + s]);
+        g.weights[s].push_back(weights[size_t(k) * v.influence_count + s]);
+      }
+    }
+    for (uint32_t m = 0; m < v.material_count; ++m)
+      for (uint32_t t = 0; t < p.material_triangle_count(m); ++t)
+        for (int c = 0; c < 3; ++c) g.indices.push_back(indices[(size_t(v.material_offsets[m]) + t) * 3 + size_t(c)]);
+    g.materials.assign(g.indices.size() / 3, 0);
+    out.push_back(std::move(g));
+  }
+  return out;
 }
 
 }  // namespace
@@ -49,7 +132,7 @@ tinygltf::Model figure_in_pieces(size_t* pieces) {
 TEST_CASE("split_mesh_by_joint cuts the figure into pieces that meet along open borders", "[tools][budget][borders]") {
   const tinygltf::Model whole = test::rig_model(make_figure(FigureOptions{40, 2}));
   size_t pieces = 0;
-  const tinygltf::Model m = figure_in_pieces(&pieces);
+  const tinygltf::Model m = test::figure_in_pieces(&pieces);
   CHECK(pieces >= 12);
   CHECK(m.meshes.size() == pieces);
   size_t triangles = 0;
@@ -64,11 +147,11 @@ TEST_CASE("split_mesh_by_joint cuts the figure into pieces that meet along open 
   CHECK(one.counts == std::vector<size_t>{0});
 }
 
-TEST_CASE("bake: pieces that meet stay joined at every level, in every pose", "[tools][bake][budget][borders]") {
+TEST_CASE("bake: pieces that meet stay joined at every level of every output, in every pose",
+          "[tools][bake][budget][borders]") {
   size_t pieces = 0;
-  const tinygltf::Model in = figure_in_pieces(&pieces);
+  const tinygltf::Model in = test::figure_in_pieces(&pieces);
   const ImportedScene source = import(in);
-  const SharedBorders borders = find_shared_borders(source);
   const std::string dir = test::temp_dir("shared_borders");
   std::string error, output;
   REQUIRE(save_gltf(in, dir + "/in.glb", &error));
@@ -82,50 +165,83 @@ TEST_CASE("bake: pieces that meet stay joined at every level, in every pose", "[
       }
     diagonal = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
   }
-  for (const char* ratio : {"0.1", "0.02"}) {
-    CAPTURE(ratio);
-    const std::string out = dir + "/out_" + ratio + ".glb";
-    REQUIRE(test::run_poselod({"bake", dir + "/in.glb", "-o", out, "--ratio", ratio, "--quiet", "--report", out + ".json"},
-                              &output) == 0);
-    const nlohmann::json report = nlohmann::json::parse(test::read_file(out + ".json"));
-    for (size_t i = 0; i < pieces; ++i) CHECK(report["meshes"][i]["shared_border_vertices"] == borders.counts[i]);
-    tinygltf::Model baked;
-    std::vector<std::string> warnings;
-    REQUIRE(load_gltf(out, &baked, &error, &warnings));
-    const ImportedScene result = import(baked);
-    REQUIRE(result.meshes.size() == pieces);
-    // In the bind pose and in frames of the clip: every shared border vertex is still in each
-    // piece that had it, and the pieces' copies are skinned to the same place.
-    std::vector<SkinningPoses> poses = {SkinningPoses::make_bind_pose(result.skeleton.skins[0].joints.size())};
-    for (double t : {0.25, 0.5, 0.75})
-      poses.push_back(test::pose_from_clip(result.skeleton, result.clips[0], t * result.clips[0].duration()));
-    size_t compared = 0;
-    double worst = 0;
-    for (const SkinningPoses& pose : poses) {
-      std::vector<std::map<Position, std::vector<double>>> posed(pieces);
-      for (size_t i = 0; i < pieces; ++i) {
-        const SkinnedMesh& g = result.meshes[i].geometry;
-        const std::vector<double> p = test::skin(g, pose);
-        for (size_t v = 0; v < g.vertex_count(); ++v) posed[i][{g.x[v], g.y[v], g.z[v]}] = {p[v * 3], p[v * 3 + 1], p[v * 3 + 2]};
+  // The bind pose and frames of the clip.
+  std::vector<SkinningPoses> poses = {SkinningPoses::make_bind_pose(source.skeleton.skins[0].joints.size())};
+  for (double t : {0.25, 0.5, 0.75})
+    poses.push_back(test::pose_from_clip(source.skeleton, source.clips[0], t * source.clips[0].duration()));
+  const double tolerance = 1e-6 * diagonal;
+  CHECK(check_closed(drawn_level(in, 0), poses, tolerance) > 100);  // the cut figure itself
+
+  std::map<std::string, size_t> locked_after;  // --per-mesh's triangles per ratio
+  for (const bool per_mesh : {true, false}) {
+    CAPTURE(per_mesh);
+    const std::string tag = per_mesh ? "locked" : "joined";
+    for (const char* ratio : {"0.1", "0.02"}) {
+      CAPTURE(ratio);
+      const std::string out = dir + "/" + tag + "_" + ratio + ".glb";
+      std::vector<std::string> args = {"bake", dir + "/in.glb", "-o", out, "--ratio", ratio, "--quiet", "--report", out + ".json"};
+      if (per_mesh) args.push_back("--per-mesh");
+      REQUIRE(test::run_poselod(args, &output) == 0);
+      const std::vector<SkinnedMesh> result = drawn_level(test::load_model(out), 0);
+      REQUIRE(result.size() == pieces);  // every mesh kept, as its own mesh
+      CHECK(check_closed(result, poses, tolerance) > 50);
+      const nlohmann::json report = nlohmann::json::parse(test::read_file(out + ".json"));
+      size_t after = 0;
+      for (const MeshSource& s : import(test::load_model(out)).meshes) after += s.geometry.triangle_count();
+      CHECK(report["triangles"]["after"] == after);
+      if (per_mesh) {
+        locked_after[ratio] = after;
+        continue;
       }
-      std::map<Position, std::vector<double>> first;  // where the first piece with it draws each shared vertex
+      // Joined: one mesh in the report listing every piece, at the character's target.
+      REQUIRE(report["meshes"].size() == 1);
+      const nlohmann::json& joined = report["meshes"][0];
+      REQUIRE(joined["pieces"].size() == pieces);
+      size_t piece_sum = 0;
       for (size_t i = 0; i < pieces; ++i) {
-        const SkinnedMesh& g = source.meshes[i].geometry;
-        for (size_t v = 0; v < g.vertex_count(); ++v) {
-          if (!borders.locked[i][v]) continue;
-          const Position key{g.x[v], g.y[v], g.z[v]};
-          const auto it = posed[i].find(key);
-          REQUIRE(it != posed[i].end());  // kept
-          const auto seen = first.emplace(key, it->second);
-          if (seen.second) continue;
-          double d = 0;
-          for (int k = 0; k < 3; ++k) d += (seen.first->second[k] - it->second[k]) * (seen.first->second[k] - it->second[k]);
-          worst = std::max(worst, std::sqrt(d));
-          ++compared;
-        }
+        CHECK(joined["pieces"][i]["name"] == in.meshes[i].name);
+        CHECK(joined["pieces"][i]["triangles"]["after"].get<size_t>() >= 1);
+        piece_sum += joined["pieces"][i]["triangles"]["after"].get<size_t>();
       }
+      CHECK(piece_sum == after);
+      // Borders that collapse go further than locked ones: the target at 10%, and at 2% (151
+      // triangles for 21 pieces, each keeping its largest triangle and the points where three
+      // pieces meet) fewer triangles than with the borders locked.
+      if (std::string(ratio) == "0.1") CHECK(report["budget"]["reached_target"] == true);
+      CHECK(after < locked_after[ratio]);
     }
-    CHECK(compared > 100);
-    CHECK(worst <= 1e-6 * diagonal);
+    // The LOD chain's levels and the stream's.
+    const std::string out = dir + "/" + tag + "_chain.glb", stream = dir + "/" + tag + ".plod";
+    std::vector<std::string> args = {"bake", dir + "/in.glb", "-o", out, "--lods", "0.3,0.05", "--stream", stream, "--quiet"};
+    if (per_mesh) args.push_back("--per-mesh");
+    REQUIRE(test::run_poselod(args, &output) == 0);
+    const tinygltf::Model chain = test::load_model(out);
+    for (size_t level = 1; level <= 2; ++level) {
+      CAPTURE(level);
+      const std::vector<SkinnedMesh> drawn = drawn_level(chain, level);
+      REQUIRE(drawn.size() == pieces);
+      CHECK(check_closed(drawn, poses, tolerance) > 0);
+    }
+    const std::string bytes = test::read_file(stream);
+    PlodDecoder d;
+    REQUIRE(d.feed(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()) == Status::kOk);
+    REQUIRE(d.complete());
+    if (!per_mesh) {
+      // One stream mesh for the joined pieces, their primitives its materials.
+      REQUIRE(d.mesh_count() == 1);
+      CHECK(d.mesh_info(0).name.find(in.meshes[0].name + " + " + in.meshes[1].name) == 0);
+      CHECK(d.view(0).material_count == pieces);
+    }
+    REQUIRE(d.mesh_count() >= 1);
+    // Every level the table names (per-mesh: each mesh at its level of the same index).
+    for (size_t l = 0; l < d.mesh_info(0).levels.size(); l += 3) {
+      std::vector<uint32_t> splits;
+      for (uint32_t i = 0; i < d.mesh_count(); ++i) {
+        const std::vector<LevelError>& levels = d.mesh_info(i).levels;
+        splits.push_back(levels[std::min(l, levels.size() - 1)].splits);
+      }
+      CAPTURE(l);
+      check_closed(stream_level(d, splits), poses, tolerance);
+    }
   }
 }

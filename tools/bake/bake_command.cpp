@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "bake_command.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -56,8 +57,8 @@ double bounding_radius(const SkinnedMesh& m) {
 // The bake's estimated peak (memory_budget.h): the loaded file and scene, every mesh's result kept
 // until the outputs are written, the largest single mesh's working set (its index in `largest`),
 // and the writing of the outputs.
-uint64_t estimated_peak_bytes(const ImportedScene& scene, const BakeOptions& options, size_t pose_count,
-                              uint64_t loaded_bytes, size_t* largest) {
+uint64_t estimated_peak_bytes(const ImportedScene& scene, const BakeOptions& options, bool character,
+                              size_t pose_count, uint64_t loaded_bytes, size_t* largest) {
   uint64_t kept = 2 * loaded_bytes, working = 0;
   *largest = 0;
   for (size_t i = 0; i < scene.meshes.size(); ++i) {
@@ -69,7 +70,7 @@ uint64_t estimated_peak_bytes(const ImportedScene& scene, const BakeOptions& opt
     shape.influence_slots = skinned ? g.influence_count : 0;
     shape.quadric_slices = skinned && options.method == Method::kDsd ? std::max<size_t>(1, pose_count) : 1;
     for (const VertexAttribute& a : g.attributes) shape.float_stride += a.component_count;
-    shape.progressive = !options.stream.empty() || !options.lods.empty() || uses_character_budget(options, scene);
+    shape.progressive = !options.stream.empty() || !options.lods.empty() || character;
     for (double r : options.lods) shape.lod_fraction += r;
     kept += bake_result_bytes(shape, options.ratio);
     const uint64_t w = bake_working_bytes(shape);
@@ -104,6 +105,9 @@ bool load_input(const BakeOptions& options, BakeInput* in, std::string* error) {
   }
   in->warnings.insert(in->warnings.end(), in->scene.warnings.begin(), in->scene.warnings.end());
   in->borders = find_shared_borders(in->scene);
+  // With the character's budget, pieces that meet are joined: their borders collapse together.
+  in->character = uses_character_budget(options, in->scene);
+  if (in->character) join_pieces(&in->scene, &in->borders, &in->joins);
   return true;
 }
 
@@ -126,11 +130,11 @@ bool choose_poses(const BakeOptions& options, Progress& progress, BakeInput* in,
 bool check_memory(const BakeOptions& options, BakeInput* in, std::string* error) {
   size_t largest = 0;
   in->estimated_bytes =
-      estimated_peak_bytes(in->scene, options, in->poses.poses.pose_count, in->loaded_bytes, &largest);
+      estimated_peak_bytes(in->scene, options, in->character, in->poses.poses.pose_count, in->loaded_bytes, &largest);
   if (in->estimated_bytes <= in->memory_limit) return true;
   const SkinnedMesh& g = in->scene.meshes[largest].geometry;
   *error = options.input + ": the bake would need about " + format_bytes(in->estimated_bytes) + " (largest mesh '" +
-           in->model.meshes[size_t(in->scene.meshes[largest].mesh)].name + "', " + std::to_string(g.triangle_count()) +
+           bake_mesh_name(in->model, in->scene, in->joins, largest) + "', " + std::to_string(g.triangle_count()) +
            " triangles), more than the memory limit of " + format_bytes(in->memory_limit) +
            " (--max-memory; --method pose or fewer --poses need less)";
   return false;
@@ -222,10 +226,10 @@ bool measure_levels(const BakeOptions& options, const MeshSource& src, const Ski
 bool bake_mesh(const BakeOptions& options, size_t i, Progress& progress, BakeInput* in, BakeResults* r,
                std::string* error) {
   const MeshSource& src = in->scene.meshes[i];
-  const bool character = uses_character_budget(options, in->scene);
+  const bool character = in->character;
   const bool progressive = !options.stream.empty() || !options.lods.empty() || character;
   MeshReport rep;
-  rep.name = in->model.meshes[size_t(src.mesh)].name;
+  rep.name = bake_mesh_name(in->model, in->scene, in->joins, i);
   rep.skinned = src.skin >= 0;
   const size_t nt = src.geometry.triangle_count();
   rep.target = options.triangles > 0
@@ -239,7 +243,8 @@ bool bake_mesh(const BakeOptions& options, size_t i, Progress& progress, BakeInp
   job.poses = rep.skinned ? &skin_poses : nullptr;
   job.options = simplify_options(options, src, character ? 0 : rep.target);
   if (character) job.options.max_error = HUGE_VAL;
-  if (in->borders.counts[i] > 0) job.locked_vertices = in->borders.locked[i];
+  const std::vector<uint8_t>& locked = in->borders.locked[i];
+  if (std::find(locked.begin(), locked.end(), 1) != locked.end()) job.locked_vertices = locked;
   job.progress = &Progress::callback;
   job.progress_user = &progress;
   job.out_mesh = &r->simplified[i];
@@ -307,13 +312,20 @@ bool bake_character_levels(const BakeOptions& options, Progress& progress, BakeI
 // until the caller commits.
 bool stage_outputs(const BakeOptions& options, BakeInput* in, BakeResults* r, StagedFiles* files, std::string* error) {
   tinygltf::Model out;
-  if (options.lods.empty()) {
-    if (!export_scene(in->model, in->scene, r->simplified, &out, error, &in->warnings)) {
-      *error = options.input + ": " + *error;
-      return false;
-    }
-  } else if (!export_lod_chain(in->model, in->scene, r->lod_meshes, r->coverages, r->lod_errors, &out, error,
-                               &in->warnings)) {
+  bool exported = false;
+  if (in->joins.joined()) {  // joined pieces back into the file's meshes (join_pieces.h)
+    PieceOutputs po = split_results(in->model, in->joins, r);
+    exported = options.lods.empty()
+                   ? export_scene(in->model, in->joins.file, po.simplified, &out, error, &in->warnings)
+                   : export_lod_chain(in->model, in->joins.file, po.lod_meshes, po.coverages, po.lod_errors, &out,
+                                      error, &in->warnings);
+  } else {
+    exported = options.lods.empty()
+                   ? export_scene(in->model, in->scene, r->simplified, &out, error, &in->warnings)
+                   : export_lod_chain(in->model, in->scene, r->lod_meshes, r->coverages, r->lod_errors, &out, error,
+                                      &in->warnings);
+  }
+  if (!exported) {
     *error = options.input + ": " + *error;
     return false;
   }
@@ -324,7 +336,9 @@ bool stage_outputs(const BakeOptions& options, BakeInput* in, BakeResults* r, St
   if (!options.stream.empty()) {
     const auto t_encode = Clock::now();
     std::vector<uint8_t> stream;
-    if (!encode_stream(in->model, in->scene, r->chains, r->tables, options.stream_chunk_bytes, &stream, error)) {
+    std::vector<std::string> names;
+    for (const MeshReport& rep : r->reports) names.push_back(rep.name);
+    if (!encode_stream(in->model, in->scene, names, r->chains, r->tables, options.stream_chunk_bytes, &stream, error)) {
       *error = options.input + ": " + *error;
       return false;
     }
@@ -411,6 +425,12 @@ std::string report_json(const BakeOptions& options, const BakeInput& in, const B
       m["error"] = r.error;
       m["error_scale"] = r.error_scale;
       m["stop"] = r.stop;
+      if (!r.pieces.empty()) {  // the file's meshes joined into this one (join_pieces.h)
+        nlohmann::json pieces = nlohmann::json::array();
+        for (const PieceReport& p : r.pieces)
+          pieces.push_back({{"name", p.name}, {"triangles", {{"before", p.triangles_before}, {"after", p.triangles_after}}}});
+        m["pieces"] = pieces;
+      }
     }
     if (!results.tables[i].empty()) {
       nlohmann::json levels = nlohmann::json::array();
@@ -522,7 +542,7 @@ int run_bake(const BakeOptions& options, std::string* failure) {
   r.tables.resize(mesh_count);
   r.coverages.resize(mesh_count);
   r.lod_errors.resize(mesh_count);
-  const bool character = uses_character_budget(options, in.scene);
+  const bool character = in.character;
   r.chains.resize(progressive || character ? mesh_count : 0);
   for (size_t i = 0; i < mesh_count; ++i)
     if (!bake_mesh(options, i, progress, &in, &r, &error)) return fail(error);

@@ -16,6 +16,7 @@
 #include "poselod/offline/simplify_job.h"
 #include "poses/pose_config.h"
 #include "poses/pose_setup.h"
+#include "join_pieces.h"
 #include "shared_borders.h"
 
 namespace poselod {
@@ -25,6 +26,12 @@ struct LodReport {
   uint32_t splits = 0, triangles = 0;
   float error = 0;
   bool duplicate = false;  // the same mesh as the finer level: not written
+};
+
+// One piece of a joined mesh (join_pieces.h).
+struct PieceReport {
+  std::string name;
+  size_t triangles_before = 0, triangles_after = 0;
 };
 
 struct MeshReport {
@@ -41,6 +48,7 @@ struct MeshReport {
   std::string stop;            // why the mesh is at that level (character_budget.cpp)
   size_t base_triangles = 0;   // its simplest level
   size_t shared_border = 0;    // its vertices on borders shared with other meshes (locked)
+  std::vector<PieceReport> pieces;  // the file's meshes joined into this one (join_pieces.h)
 };
 
 // What the bake knows once its input is read: the glTF, its scene and the pose distribution.
@@ -53,7 +61,9 @@ struct BakeInput {
   uint64_t loaded_bytes = 0;   // the file's buffers and images
   uint64_t memory_limit = 0;   // --max-memory, or the default
   uint64_t estimated_bytes = 0;
-  SharedBorders borders;       // where the meshes meet: locked for the bake
+  bool character = false;      // one budget over the file's meshes (character_budget.h)
+  JoinedPieces joins;          // with it, the pieces joined for the bake (scene.meshes are the joined meshes)
+  SharedBorders borders;       // where the bake's meshes meet: locked for the bake
   std::vector<std::string> warnings;
 };
 

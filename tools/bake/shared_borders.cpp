@@ -43,9 +43,9 @@ std::vector<double> world_positions(const ImportedScene& scene, size_t i) {
   return out;
 }
 
-// 1 for the vertices on an open border as the simplifier sees it (welded_mesh.h: an edge between
-// points used by one triangle).
-std::vector<uint8_t> border_vertices(const SkinnedMesh& g) {
+}  // namespace
+
+std::vector<uint8_t> open_border_vertices(const SkinnedMesh& g) {
   const WeldedMesh w = weld_mesh(g);
   std::vector<uint8_t> on_border_point(w.point_count, 0);
   for (uint32_t p : w.border_edges) on_border_point[p] = 1;
@@ -53,8 +53,6 @@ std::vector<uint8_t> border_vertices(const SkinnedMesh& g) {
   for (size_t v = 0; v < out.size(); ++v) out[v] = on_border_point[w.point_of_vertex[v]];
   return out;
 }
-
-}  // namespace
 
 SharedBorders find_shared_borders(const ImportedScene& scene) {
   const size_t n = scene.meshes.size();
@@ -68,7 +66,7 @@ SharedBorders find_shared_borders(const ImportedScene& scene) {
     out.locked[i].assign(scene.meshes[i].geometry.vertex_count(), 0);
     if (n < 2) continue;
     world[i] = world_positions(scene, i);
-    border[i] = border_vertices(scene.meshes[i].geometry);
+    border[i] = open_border_vertices(scene.meshes[i].geometry);
     for (size_t k = 0; k < world[i].size(); ++k) lo[k % 3] = std::min(lo[k % 3], world[i][k]), hi[k % 3] = std::max(hi[k % 3], world[i][k]);
   }
   if (n < 2) return out;
@@ -88,23 +86,26 @@ SharedBorders find_shared_borders(const ImportedScene& scene) {
       if (border[i][v]) grid[cell(&world[i][v * 3], 0, 0, 0)].push_back({uint32_t(i), uint32_t(v)});
   for (size_t i = 0; i < n; ++i)
     for (size_t v = 0; v < border[i].size(); ++v) {
-      if (!border[i][v] || out.locked[i][v]) continue;
+      if (!border[i][v]) continue;
       const double* p = &world[i][v * 3];
-      for (int d = 0; d < 27 && !out.locked[i][v]; ++d) {
+      for (int d = 0; d < 27; ++d) {
         const auto it = grid.find(cell(p, d % 3 - 1, d / 3 % 3 - 1, d / 9 - 1));
         if (it == grid.end()) continue;
         for (const auto& [j, u] : it->second) {
-          if (j == i) continue;
+          if (j <= i) continue;  // each pair of vertices once
           const double* q = &world[j][size_t(u) * 3];
           const double dd = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]);
           if (dd <= tolerance * tolerance) {
             out.locked[i][v] = 1;
             out.locked[j][u] = 1;
+            out.pairs.push_back({uint32_t(i), j});
           }
         }
       }
     }
   for (size_t i = 0; i < n; ++i) out.counts[i] = size_t(std::count(out.locked[i].begin(), out.locked[i].end(), 1));
+  std::sort(out.pairs.begin(), out.pairs.end());
+  out.pairs.erase(std::unique(out.pairs.begin(), out.pairs.end()), out.pairs.end());
   return out;
 }
 

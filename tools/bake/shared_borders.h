@@ -2,12 +2,14 @@
 #pragma once
 
 // Where separately meshed pieces of a character meet: a head piece's open border lying on a neck
-// piece's. Such borders are locked in both meshes for the bake (SimplifyJob::locked_vertices),
-// so that the pieces stay joined, without a crack, at every level of every output.
-// Internal to the bake command.
+// piece's. Under the character's budget such pieces are joined for the bake (join_pieces.h) and
+// their borders collapse together; borders that cannot join, and all of them with --per-mesh, are
+// locked in both meshes (SimplifyJob::locked_vertices), so that the pieces stay joined, without a
+// crack, at every level of every output. Internal to the bake command.
 
 #include <cstddef>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "gltf/gltf_import.h"
@@ -17,6 +19,7 @@ namespace poselod {
 struct SharedBorders {
   std::vector<std::vector<uint8_t>> locked;  // per mesh, per vertex: 1 on a shared border
   std::vector<size_t> counts;                // per mesh: its vertices on a shared border
+  std::vector<std::pair<uint32_t, uint32_t>> pairs;  // meshes (i < j) that share a border, in order
 };
 
 // The vertices on an open border of their mesh (an edge of one triangle once the mesh is welded
@@ -24,5 +27,9 @@ struct SharedBorders {
 // draws them (rest pose, world units: static meshes through their node, skinned ones through
 // their skin), within 1e-6 of the scene's bounding-box diagonal.
 SharedBorders find_shared_borders(const ImportedScene& scene);
+
+// Per vertex of `mesh`, 1 on an open border as the simplifier sees it (welded_mesh.h: an edge
+// between points used by one triangle).
+std::vector<uint8_t> open_border_vertices(const SkinnedMesh& mesh);
 
 }  // namespace poselod

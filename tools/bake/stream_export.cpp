@@ -5,7 +5,8 @@
 
 namespace poselod {
 
-bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, const std::vector<ProgressiveMeshData>& progressive,
+bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, const std::vector<std::string>& names,
+                   const std::vector<ProgressiveMeshData>& progressive,
                    const std::vector<std::vector<LevelError>>& levels, uint32_t chunk_bytes, std::vector<uint8_t>* out,
                    std::string* error) {
   std::vector<PlodSkinSource> skins;
@@ -23,7 +24,7 @@ bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, con
   for (size_t i = 0; i < scene.meshes.size(); ++i) {
     const MeshSource& src = scene.meshes[i];
     PlodMeshSource m;
-    m.name = model.meshes[size_t(src.mesh)].name;
+    m.name = i < names.size() ? names[i] : model.meshes[size_t(src.mesh)].name;
     if (src.node >= 0) m.node = model.nodes[size_t(src.node)].name;
     m.skin = src.skin;
     m.data = &progressive[i];

@@ -16,9 +16,11 @@
 
 namespace poselod {
 
-// `progressive[i]` and `levels[i]` belong to scene.meshes[i]. Fails (message in `error`) if the
+// `progressive[i]` and `levels[i]` belong to scene.meshes[i], named `names[i]` (a mesh of
+// pieces joined for the bake, join_pieces.h, is one stream mesh named after all of them). Fails (message in `error`) if the
 // writer refuses the data.
-bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, const std::vector<ProgressiveMeshData>& progressive,
+bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, const std::vector<std::string>& names,
+                   const std::vector<ProgressiveMeshData>& progressive,
                    const std::vector<std::vector<LevelError>>& levels, uint32_t chunk_bytes, std::vector<uint8_t>* out,
                    std::string* error);
 
