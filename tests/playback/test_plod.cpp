@@ -3,6 +3,8 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <random>
 
 #include "poselod/offline/plod_writer.h"
@@ -281,6 +283,86 @@ TEST_CASE("plod: the writer refuses what the format cannot hold", "[plod]") {
   std::vector<PlodSkinSource> skins = s.skins;
   skins[0].inverse_bind.pop_back();
   CHECK(write_plod(skins, s.meshes, {}, &out, &message) == Status::kInvalidArgument);
+  for (const double scale : {0.0, -1.0, std::nan(""), HUGE_VAL}) {
+    meshes = s.meshes;
+    meshes[1].error_scale = scale;
+    CHECK(write_plod(s.skins, meshes, {}, &out, &message) == Status::kInvalidArgument);
+    CHECK(message.find("'leg': error scale") != std::string::npos);
+    CHECK(out.empty());
+  }
+}
+
+namespace {
+
+uint32_t read_u32(const std::vector<uint8_t>& b, size_t at) {
+  uint32_t v;
+  std::memcpy(&v, &b[at], 4);
+  return v;
+}
+
+// The SPLITS chunks in file order, as (mesh, first split).
+std::vector<std::pair<uint32_t, uint32_t>> splits_chunks(const std::vector<uint8_t>& bytes) {
+  std::vector<std::pair<uint32_t, uint32_t>> out;
+  for (size_t at = 48; at + 16 <= bytes.size();) {
+    const uint32_t type = read_u32(bytes, at), mesh = read_u32(bytes, at + 4), payload = read_u32(bytes, at + 8);
+    if (type == 5) out.push_back({mesh, read_u32(bytes, at + 16)});
+    at += 16 + (size_t(payload) + 3) / 4 * 4;
+  }
+  return out;
+}
+
+// The largest split error of `d` from split `first` to its end, times `scale`.
+double later_error(const ProgressiveMeshData& d, uint32_t first, double scale) {
+  double e = 0;
+  for (uint32_t k = first; k < d.split_count; ++k) e = std::max(e, double(d.split_error[k]));
+  return e * scale;
+}
+
+}  // namespace
+
+TEST_CASE("plod: the meshes' SPLITS chunks come largest error first, in world units", "[plod]") {
+  const Stream& s = stream();
+  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> orders;
+  for (const double figure_scale : {1.0, 1000.0, 0.001}) {
+    CAPTURE(figure_scale);
+    std::vector<PlodMeshSource> meshes = s.meshes;
+    meshes[0].error_scale = figure_scale;
+    PlodWriteOptions options;
+    options.chunk_bytes = 2048;
+    std::vector<uint8_t> bytes;
+    std::string message;
+    REQUIRE(write_plod(s.skins, meshes, options, &bytes, &message) == Status::kOk);
+    const std::vector<std::pair<uint32_t, uint32_t>> order = splits_chunks(bytes);
+    REQUIRE(order.size() > 4);
+    double previous = HUGE_VAL;
+    uint32_t expected[2] = {0, 0};
+    for (size_t k = 0; k < order.size(); ++k) {
+      const auto [mesh, first] = order[k];
+      REQUIRE(mesh < 2);
+      CHECK(first == expected[mesh]);  // each mesh's own chunks in order
+      const ProgressiveMeshData& d = mesh == 0 ? s.figure.data : s.leg.data;
+      const double key = later_error(d, first, mesh == 0 ? figure_scale : 1.0);
+      CHECK(key <= previous);  // never a larger error after a smaller one
+      previous = key;
+      expected[mesh] = first + 1;  // at least one split a chunk
+      for (size_t j = k + 1; j < order.size(); ++j)
+        if (order[j].first == mesh) {
+          expected[mesh] = order[j].second;
+          break;
+        }
+    }
+    // A figure scaled up comes first, scaled down after the leg's coarse levels.
+    if (figure_scale > 1) CHECK(order[0].first == 0);
+    if (figure_scale < 1) CHECK(order[0].first == 1);
+    orders.push_back(order);
+    // The stream decodes whole.
+    PlodDecoder d;
+    REQUIRE(d.feed(bytes.data(), bytes.size()) == Status::kOk);
+    CHECK(d.complete());
+    CHECK(d.splits_received(0) == s.figure.data.split_count);
+    CHECK(d.splits_received(1) == s.leg.data.split_count);
+  }
+  CHECK(orders[1] != orders[2]);
 }
 
 TEST_CASE("crc32 matches the zlib/PNG check values", "[plod]") {

@@ -179,6 +179,7 @@ TEST_CASE("bake --stream writes a .plod that decodes to the bake's progressive m
   REQUIRE(test::run_poselod({"inspect", dir + "/t1.plod"}, &output) == 0);
   CHECK(output.find("stream valid") != std::string::npos);
   CHECK(output.find("levels (pose-aware error") != std::string::npos);
+  CHECK(output.find("splits (error)") != std::string::npos);  // SPLITS rows: their splits and error
   CHECK(output.find(a.meshes[0].name) != std::string::npos);
 }
 

@@ -230,6 +230,7 @@ bool bake_mesh(const BakeOptions& options, size_t i, Progress& progress, BakeInp
   const bool progressive = !options.stream.empty() || !options.lods.empty() || character;
   MeshReport rep;
   rep.name = bake_mesh_name(in->model, in->scene, in->joins, i);
+  rep.error_scale = mesh_error_scale(in->scene, i);
   rep.skinned = src.skin >= 0;
   const size_t nt = src.geometry.triangle_count();
   rep.target = options.triangles > 0
@@ -337,8 +338,9 @@ bool stage_outputs(const BakeOptions& options, BakeInput* in, BakeResults* r, St
     const auto t_encode = Clock::now();
     std::vector<uint8_t> stream;
     std::vector<std::string> names;
-    for (const MeshReport& rep : r->reports) names.push_back(rep.name);
-    if (!encode_stream(in->model, in->scene, names, r->chains, r->tables, options.stream_chunk_bytes, &stream, error)) {
+    std::vector<double> scales;
+    for (const MeshReport& rep : r->reports) names.push_back(rep.name), scales.push_back(rep.error_scale);
+    if (!encode_stream(in->model, in->scene, names, scales, r->chains, r->tables, options.stream_chunk_bytes, &stream, error)) {
       *error = options.input + ": " + *error;
       return false;
     }

@@ -147,7 +147,6 @@ bool apply_character_budget(const BakeOptions& options, BakeInput* in, BakeResul
   const auto start = std::chrono::steady_clock::now();
   r->character = true;
   r->target = character_target(options, in->scene);
-  for (size_t i = 0; i < r->reports.size(); ++i) r->reports[i].error_scale = mesh_error_scale(in->scene, i);
   CharacterBudget budget;
   if (!budget_levels(*r, r->target, options.max_error, options.input, &budget, &r->reached_target, error)) return false;
   for (size_t i = 0; i < r->reports.size(); ++i) {

@@ -6,7 +6,7 @@
 namespace poselod {
 
 bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, const std::vector<std::string>& names,
-                   const std::vector<ProgressiveMeshData>& progressive,
+                   const std::vector<double>& error_scales, const std::vector<ProgressiveMeshData>& progressive,
                    const std::vector<std::vector<LevelError>>& levels, uint32_t chunk_bytes, std::vector<uint8_t>* out,
                    std::string* error) {
   std::vector<PlodSkinSource> skins;
@@ -29,6 +29,7 @@ bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, con
     m.skin = src.skin;
     m.data = &progressive[i];
     m.levels = levels[i];
+    if (i < error_scales.size()) m.error_scale = error_scales[i];
     meshes.push_back(std::move(m));
   }
   PlodWriteOptions options;

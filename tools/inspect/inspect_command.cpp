@@ -2,6 +2,7 @@
 #include "inspect_command.h"
 
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -70,7 +71,24 @@ struct Row {
   size_t offset;
   uint32_t type, mesh, payload, crc;
   bool ok;
+  // SPLITS chunks with a good checksum: their first split, count and the first split's error.
+  uint32_t first_split = 0, split_count = 0;
+  float error = 0;
+  bool splits = false;
 };
+
+// A SPLITS payload's first split and count (its first two words) and its first split's error
+// (split_error, the payload's last `count` floats), when the payload holds them.
+void read_splits_fields(const std::vector<uint8_t>& bytes, Row* r) {
+  if (r->type != 5 || !r->ok || r->payload < 8) return;
+  const size_t p = r->offset + 16;
+  r->first_split = u32(bytes, p);
+  r->split_count = u32(bytes, p + 4);
+  if (r->split_count == 0 || r->split_count > (r->payload - 8) / 4) return;
+  const uint32_t bits = u32(bytes, p + r->payload - 4 * size_t(r->split_count));
+  std::memcpy(&r->error, &bits, 4);
+  r->splits = true;
+}
 
 // The header's fields and whether its checksum matches.
 bool print_header(const std::string& path, const std::vector<uint8_t>& bytes, const Printer& out) {
@@ -92,6 +110,7 @@ bool read_chunk_rows(const std::vector<uint8_t>& bytes, std::vector<Row>* rows, 
     if (padded > bytes.size() - at - 16) return false;
     r.ok = crc32(bytes.data() + at + 16, r.payload) == r.crc;
     *bad_crc += r.ok ? 0 : 1;
+    read_splits_fields(bytes, &r);
     rows->push_back(r);
     at += 16 + padded;
   }
@@ -132,7 +151,9 @@ void print_meshes(const PlodDecoder& decoder, const Printer& out) {
 
 // The first `chunk_rows` rows, the last and every bad one.
 void print_chunks(const std::vector<Row>& rows, size_t chunk_rows, const Printer& out) {
-  out("chunks:\n  %6s %10s %-7s %5s %9s %10s\n", "#", "offset", "type", "mesh", "bytes", "checksum");
+  // SPLITS rows add their splits and the first one's error (model units): the writer puts the
+  // meshes' chunks largest error first (world units).
+  out("chunks:\n  %6s %10s %-7s %5s %9s %10s %-8s %s\n", "#", "offset", "type", "mesh", "bytes", "checksum", "", "splits (error)");
   for (size_t k = 0; k < rows.size(); ++k) {
     if (k >= chunk_rows && k + 1 != rows.size()) {
       if (k == chunk_rows) out("  %6s\n", "...");
@@ -141,8 +162,11 @@ void print_chunks(const std::vector<Row>& rows, size_t chunk_rows, const Printer
     const Row& r = rows[k];
     char mesh[16];
     std::snprintf(mesh, sizeof(mesh), r.mesh == 0xFFFFFFFFu ? "-" : "%u", r.mesh);
-    out("  %6zu %10zu %-7s %5s %9u 0x%08x %s\n", k + 1, r.offset, chunk_name(r.type), mesh, r.payload, r.crc,
-        r.ok ? "ok" : "MISMATCH");
+    char splits[64] = "";
+    if (r.splits)
+      std::snprintf(splits, sizeof(splits), "%u..%u (%.4g)", r.first_split, r.first_split + r.split_count - 1, double(r.error));
+    out("  %6zu %10zu %-7s %5s %9u 0x%08x %-8s %s\n", k + 1, r.offset, chunk_name(r.type), mesh, r.payload, r.crc,
+        r.ok ? "ok" : "MISMATCH", splits);
   }
 }
 

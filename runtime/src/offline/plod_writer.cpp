@@ -157,6 +157,8 @@ Status check_mesh(const PlodMeshSource& m, size_t mesh, size_t skin_count, std::
   const ProgressiveMeshData& d = *m.data;
   if (m.name.size() > kMaxString || m.node.size() > kMaxString) return invalid(out_message, what + "name too long");
   if (m.skin < -1 || (m.skin >= 0 && size_t(m.skin) >= skin_count)) return invalid(out_message, what + "skin out of range");
+  if (!(m.error_scale > 0) || !std::isfinite(m.error_scale))
+    return invalid(out_message, what + "error scale is not positive and finite");
   if (d.layout.size() > 64) return invalid(out_message, what + "more than 64 attributes");
   uint32_t stride = 3;
   for (const VertexAttribute& a : d.layout) {
@@ -229,15 +231,27 @@ Status write_plod(const std::vector<PlodSkinSource>& skins, const std::vector<Pl
     }
     if (d.split_count > first) ranges[i].push_back({first, d.split_count - first});
   }
-  for (size_t round = 0;; ++round) {
-    bool any = false;
-    for (size_t i = 0; i < meshes.size(); ++i) {
-      if (round >= ranges[i].size()) continue;
-      any = true;
-      chunks.push_back({uint32_t(PlodChunk::kSplits), uint32_t(i),
-                        splits_payload(*meshes[i].data, ranges[i][round].first, ranges[i][round].second)});
+  // Largest error first (see plod_writer.h): each chunk's key, then the merge.
+  std::vector<std::vector<double>> keys(meshes.size());
+  for (size_t i = 0; i < meshes.size(); ++i) {
+    const ProgressiveMeshData& d = *meshes[i].data;
+    double later = 0;  // the largest error from split s to the end
+    std::vector<double> from(d.split_count);
+    for (uint32_t s = d.split_count; s-- > 0;) {
+      const double e = double(d.split_error[s]);
+      later = std::max(later, std::isfinite(e) ? e : 0.0);
+      from[s] = later * meshes[i].error_scale;
     }
-    if (!any) break;
+    for (const auto& range : ranges[i]) keys[i].push_back(from[range.first]);
+  }
+  std::vector<size_t> next(meshes.size(), 0);
+  for (;;) {
+    size_t best = SIZE_MAX;
+    for (size_t i = 0; i < meshes.size(); ++i)
+      if (next[i] < ranges[i].size() && (best == SIZE_MAX || keys[i][next[i]] > keys[best][next[best]])) best = i;
+    if (best == SIZE_MAX) break;
+    const auto& range = ranges[best][next[best]++];
+    chunks.push_back({uint32_t(PlodChunk::kSplits), uint32_t(best), splits_payload(*meshes[best].data, range.first, range.second)});
   }
   chunks.push_back({uint32_t(PlodChunk::kEnd), kNoMesh, {}});
 

@@ -5,11 +5,15 @@
 // the format PlodDecoder reads incrementally.
 //
 // Inputs are borrowed for the call. The splits of each mesh are cut into SPLITS chunks of about
-// `first_chunk_bytes`, doubling up to `chunk_bytes` payload bytes (at least one split each), interleaved across meshes so that every
-// mesh refines as the stream arrives. Output is deterministic: the same inputs give the same
-// bytes. Fails with kInvalidArgument, naming the problem in `out_message`, if a mesh does not
-// validate, refers to a skin that is not given, has a level table that is not ordered (splits
-// increasing, error non-increasing, finite) or counts the format cannot hold; `out` is then
+// `first_chunk_bytes`, doubling up to `chunk_bytes` payload bytes (at least one split each). The
+// chunks of all meshes are interleaved largest error first, so that any prefix of the stream has
+// refined where the error is largest: a chunk's key is the largest split error (world units: the
+// mesh's split_error times its error_scale) from its first split to the mesh's end, which never
+// increases along a mesh, and the meshes' chunks merge by key (equal keys: the lower mesh first).
+// Output is deterministic: the same inputs give the same bytes. Fails with kInvalidArgument,
+// naming the problem in `out_message`, if a mesh does not validate, refers to a skin that is not
+// given, has a level table that is not ordered (splits increasing, error non-increasing, finite),
+// an error_scale that is not positive and finite, or counts the format cannot hold; `out` is then
 // left empty. Thread-safe for distinct outputs.
 
 #include <cstdint>
@@ -32,6 +36,7 @@ struct PlodMeshSource {
   int32_t skin = -1;       // index into the skins, -1 for a static mesh
   const ProgressiveMeshData* data = nullptr;
   std::vector<LevelError> levels;  // measured error table (may be empty)
+  double error_scale = 1.0;        // world units per model unit: orders the meshes' chunks
 };
 
 struct PlodWriteOptions {
