@@ -159,6 +159,7 @@ bool bake_poselod(const ModelCase& mc, const MethodCase& method, const ImportedS
   bo.poses.source = mc.pose_source;
   bo.pose_config = mc.pose_config;
   bo.per_mesh = method.per_mesh;
+  bo.max_error = HUGE_VAL;  // no error ceiling: every method compared at the same triangle count
   bo.quiet = true;
   const bool spread = mc.multipart && !method.uncut;  // the report's meshes are the pieces
   if (spread) bo.report = row->file.substr(0, row->file.size() - 4) + ".json";

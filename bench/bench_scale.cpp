@@ -206,6 +206,7 @@ nlohmann::json task_poselod(const Input& in, Placement placement, int runs, size
   o.stream = dir + "/" + in.name + "_bake.plod";
   o.report = dir + "/" + in.name + "_bake.json";
   o.ratio = 0.1;
+  o.max_error = HUGE_VAL;  // no error ceiling, as meshopt_simplify runs without an error limit
   o.method = Method::kPose;
   o.placement = placement;
   o.poses.pose_count = poses;

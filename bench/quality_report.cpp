@@ -132,7 +132,8 @@ void write_intro(std::ostream& md, const std::string& cpu, size_t samples) {
      << " hardware threads, Release build. What these numbers led to is written up in the README's Quality "
         "section.\n\n"
      << "Produced by `build/bin/bench_quality` (see the end of this file for the command). Every bake uses 32 poses "
-        "and seed 1; the measure uses other motion (listed per model), seed 7 and "
+        "and seed 1 and no error ceiling (`--max-error inf`, so that every method is compared at the same triangle "
+        "count); the measure uses other motion (listed per model), seed 7 and "
      << samples
      << " area samples per surface and pose. Distances are the two-sided Hausdorff distance (max over area samples "
         "and vertices, both ways) and the RMS distance, per pose, as a percentage of the reference's bind-pose "

@@ -61,6 +61,7 @@ add_executable(poselod_tests_tools
   tools/test_procedural_rig.cpp
   tools/test_progressive_outputs.cpp
   tools/test_raycast_renderer.cpp
+  tools/test_error_ceiling.cpp
   tools/test_join_pieces.cpp
   tools/test_shared_borders.cpp
   tools/test_shared_models.cpp

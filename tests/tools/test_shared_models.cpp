@@ -33,8 +33,9 @@ TEST_CASE("Soldier and Xbot bake with every method and placement", "[tools][mode
           CAPTURE(name, method, placement, ratio);
           const std::string out = dir + "/" + name + "_" + method + "_" + placement + "_" + ratio + ".glb";
           std::string output;
+          // Without the error ceiling (its own test: test_error_ceiling.cpp), every method reaches the target.
           REQUIRE(test::run_poselod({"bake", in, "-o", out, "--ratio", ratio, "--method", method, "--placement",
-                                     placement, "--quiet", "--report", out + ".json"},
+                                     placement, "--max-error", "inf", "--quiet", "--report", out + ".json"},
                                     &output) == 0);
           tinygltf::Model result;
           REQUIRE(load_gltf(out, &result, &error, &warnings));

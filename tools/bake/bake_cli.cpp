@@ -2,12 +2,14 @@
 // `poselod bake` options: one declaration each (cli/command_line.h) gives the parser, the --help
 // text and the usage error; then the checks that involve several options.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
 
 #include "bake_command.h"
 #include "batch_command.h"
+#include "cli/cli_args.h"
 #include "cli/command_line.h"
 #include "memory_budget.h"
 
@@ -51,6 +53,23 @@ Rule lod_ratios() {
   return rule;
 }
 
+// An error limit: a non-negative number, or inf (no limit).
+bool is_error_limit(std::string& v) {
+  double e = 0;
+  return v == "inf" || (parse_double(v, &e) && e >= 0);
+}
+
+double error_limit(const std::string& v) {
+  double e = 0;
+  return v == "inf" || !parse_double(v, &e) ? HUGE_VAL : e;
+}
+
+std::string format_fraction(double f) {
+  char text[32];
+  std::snprintf(text, sizeof(text), "%g", f);
+  return text;
+}
+
 void declare(CommandLine& cli, BakeOptions* o, std::vector<std::string>* positional) {
   cli.positionals(positional);
   cli.group("files (checked before the input is loaded; none may be the input):");
@@ -66,9 +85,15 @@ void declare(CommandLine& cli, BakeOptions* o, std::vector<std::string>* positio
   cli.value("--triangles", &o->triangles, "N", "keep about N triangles in the whole file (overrides --ratio)",
             integer(1, SIZE_MAX, "needs a positive integer"))
       ->default_str("");
-  cli.value("--max-error", &o->max_error, "E", "no mesh's error above E (world units; model units with --per-mesh)",
-            number([](double e) { return e >= 0; }, "needs a non-negative number"))
-      ->default_str("none");
+  cli.value("--max-error", [o](const std::string& v) { o->max_error = error_limit(v); }, "E|inf",
+            "no mesh's error above E (world units; model units with --per-mesh); inf lifts every ceiling",
+            custom(is_error_limit, "needs a non-negative number or inf"))
+      ->default_str("");
+  cli.value("--max-error-relative", [o](const std::string& v) { o->max_error_relative = error_limit(v); }, "F|inf",
+            "no mesh's error above F times the character's bind-pose diagonal (the default ceiling without "
+            "--per-mesh)",
+            custom([](std::string& v) { return is_error_limit(v) && error_limit(v) > 0; }, "needs a positive number or inf"))
+      ->default_str(format_fraction(kDefaultMaxErrorRelative));
 
   cli.flag("--per-mesh", &o->per_mesh,
            "simplify each mesh on its own to R of its triangles (by default the triangles go where the error over "
@@ -191,6 +216,8 @@ int check_bake(const CommandLine& cli, const std::vector<std::string>& positiona
     if (o->output.empty()) return cli.usage_error("--batch needs an output folder (-o OUTDIR)");
     return 0;
   }
+  if (!std::isnan(o->max_error) && !std::isnan(o->max_error_relative))
+    return cli.usage_error("--max-error and --max-error-relative set the same ceiling: give one of them");
   if (positional.size() != 1) return cli.usage_error("bake needs exactly one input file");
   o->input = positional[0];
   if (o->output.empty()) return cli.usage_error("bake needs an output file (-o OUT.glb)");

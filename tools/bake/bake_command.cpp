@@ -108,6 +108,7 @@ bool load_input(const BakeOptions& options, BakeInput* in, std::string* error) {
   // With the character's budget, pieces that meet are joined: their borders collapse together.
   in->character = uses_character_budget(options, in->scene);
   if (in->character) join_pieces(&in->scene, &in->borders, &in->joins);
+  choose_ceiling(options, in);
   return true;
 }
 
@@ -141,13 +142,13 @@ bool check_memory(const BakeOptions& options, BakeInput* in, std::string* error)
 }
 
 // The simplifier's settings for one mesh (static for a mesh without a skin).
-SimplifyOptions simplify_options(const BakeOptions& options, const MeshSource& src, size_t target) {
+SimplifyOptions simplify_options(const BakeOptions& options, const MeshSource& src, size_t target, double max_error) {
   const bool skinned = src.skin >= 0;
   SimplifyOptions so;
   so.method = skinned ? options.method : Method::kStatic;
   so.placement = options.placement;
   so.target_triangle_count = target;
-  so.max_error = options.max_error;
+  so.max_error = max_error;
   so.influence_cap = skinned ? (options.influence_cap > 0 ? std::min(options.influence_cap, src.geometry.influence_count)
                                                           : src.geometry.influence_count)
                              : 1;
@@ -242,8 +243,9 @@ bool bake_mesh(const BakeOptions& options, size_t i, Progress& progress, BakeInp
   SimplifyJob job;
   job.mesh = &src.geometry;
   job.poses = rep.skinned ? &skin_poses : nullptr;
-  job.options = simplify_options(options, src, character ? 0 : rep.target);
-  if (character) job.options.max_error = HUGE_VAL;
+  // The ceiling in this mesh's model units; with the character's budget it applies to the levels.
+  const double ceiling = in->ceiling_model_units ? in->ceiling : in->ceiling / rep.error_scale;
+  job.options = simplify_options(options, src, character ? 0 : rep.target, character ? HUGE_VAL : ceiling);
   const std::vector<uint8_t>& locked = in->borders.locked[i];
   if (std::find(locked.begin(), locked.end(), 1) != locked.end()) job.locked_vertices = locked;
   job.progress = &Progress::callback;
@@ -273,11 +275,14 @@ bool bake_mesh(const BakeOptions& options, size_t i, Progress& progress, BakeInp
     if (!measure_levels(options, src, rep.skinned ? &skin_poses : nullptr, i, nullptr, &rep, r, error)) return false;
   }
   if (!rep.stats.reached_target) {
-    char line[256];
-    std::snprintf(line, sizeof(line), "mesh '%s': stopped at %zu triangles, target %zu (%s)", rep.name.c_str(),
-                  rep.stats.output_triangle_count, rep.target,
-                  std::isfinite(options.max_error) && rep.stats.collapse_count > 0 ? "the error limit or no valid collapse left"
-                                                                                   : "no valid collapse left");
+    std::string line = "mesh '" + rep.name + "': stopped at " + std::to_string(rep.stats.output_triangle_count) +
+                       " triangles, target " + std::to_string(rep.target);
+    if (rep.stats.stopped_error > 0)  // the ceiling stopped it: what going on would have cost
+      line += ": the next collapse would cost " +
+              describe_error(*in, in->ceiling_model_units ? rep.stats.stopped_error : rep.stats.stopped_error * rep.error_scale) +
+              ", above " + describe_ceiling(*in);
+    else
+      line += " (no valid collapse left)";
     in->warnings.push_back(line);
   }
   r->reports.push_back(rep);
@@ -390,6 +395,11 @@ std::string report_json(const BakeOptions& options, const BakeInput& in, const B
   j["budget"] = {{"mode", results.character ? "character" : "per_mesh"}};
   if (results.character)
     j["budget"].update({{"target_triangles", results.target}, {"reached_target", results.reached_target}});
+  // The error ceiling: null when there is none.
+  j["budget"]["max_error"] = std::isfinite(in.ceiling) ? nlohmann::json(in.ceiling) : nlohmann::json(nullptr);
+  j["budget"]["max_error_units"] = in.ceiling_model_units ? "model" : "world";
+  if (!in.ceiling_source.empty()) j["budget"]["max_error_source"] = in.ceiling_source;
+  j["budget"]["diagonal"] = in.diagonal;
   j["memory"] = {{"estimated_peak_bytes", in.estimated_bytes}, {"limit_bytes", in.memory_limit}};
   j["vertices"] = {{"before", sum.vertices_before}, {"after", sum.vertices_after}};
   j["seconds"] = {{"load", seconds(t.start, t.loaded)},

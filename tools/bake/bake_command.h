@@ -18,13 +18,25 @@
 
 namespace poselod {
 
+// The default error ceiling: a fraction of the character's bind-pose bounding-box diagonal (world
+// units) that the bake's own error estimate may not exceed; high enough that every one-piece
+// character of the bench reaches 3% of its triangles with its results unchanged, and it stops a
+// mesh whose unsimplifiable part would make it collapse everything else. The estimate counts a
+// thin limb collapsing along itself as cheap, so limbs can still merge under it (bench/RESULTS.md,
+// "Error ceiling").
+constexpr double kDefaultMaxErrorRelative = 0.03;
+
 struct BakeOptions {
   std::string input, output, report;
   // The targets are the character's: the triangles go where the pose-aware error is lowest over
   // all its meshes (character_budget.h), unless per_mesh gives each mesh its own share.
   double ratio = 0.5;           // target triangles / input triangles
   size_t triangles = 0;         // absolute target for the whole file (0: use ratio)
-  double max_error = std::numeric_limits<double>::infinity();  // world units (model units, per_mesh)
+  // The error ceiling (character_budget.h): --max-error in world units (model units with
+  // per_mesh; infinity lifts every ceiling), else --max-error-relative times the character's
+  // bind-pose diagonal, else by default kDefaultMaxErrorRelative of it (not with per_mesh).
+  double max_error = std::numeric_limits<double>::quiet_NaN();           // NaN: not given
+  double max_error_relative = std::numeric_limits<double>::quiet_NaN();  // NaN: not given
   bool per_mesh = false;        // each mesh simplified on its own to `ratio` of its triangles
   // The default is the method that measured best on held-out motion (bench/RESULTS.md): per-pose
   // quadrics costed at the new vertex skinned into every pose. kPose is 3-5x faster to collapse.

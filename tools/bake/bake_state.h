@@ -4,6 +4,7 @@
 // What a bake holds between its steps (bake_command.cpp): the input once read, and every mesh's
 // results until the outputs are written. Internal to the bake command.
 
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -64,6 +65,12 @@ struct BakeInput {
   bool character = false;      // one budget over the file's meshes (character_budget.h)
   JoinedPieces joins;          // with it, the pieces joined for the bake (scene.meshes are the joined meshes)
   SharedBorders borders;       // where the bake's meshes meet: locked for the bake
+  // The error ceiling (choose_ceiling, character_budget.h): world units, or with --per-mesh and
+  // --max-error each mesh's model units; infinity when lifted (--max-error inf) or not set.
+  double ceiling = HUGE_VAL;
+  bool ceiling_model_units = false;
+  double diagonal = 0;         // the character's bind-pose bounding-box diagonal as drawn, world units
+  std::string ceiling_source;  // how it was set, for messages ("--max-error", ...)
   std::vector<std::string> warnings;
 };
 

@@ -7,6 +7,7 @@
 #include <cstdio>
 
 #include "poselod/offline/character_budget_job.h"
+#include "shared_borders.h"
 
 namespace poselod {
 namespace {
@@ -56,25 +57,35 @@ std::string floor_label(const MeshReport& rep) {
   return line;
 }
 
-// The warning of a character that stayed above its target: the total, what the meshes' simplest
-// levels hold together, and the meshes holding most of it (at most 8 named, largest first).
-std::string short_of_target(const BakeResults& r, size_t triangles) {
+// The meshes holding most of the triangles (at most 8 named, largest first by `count`).
+std::string largest_meshes(const BakeResults& r, size_t (*count)(const MeshReport&)) {
   std::vector<const MeshReport*> order;
-  size_t bases = 0;
-  for (const MeshReport& rep : r.reports) order.push_back(&rep), bases += rep.base_triangles;
-  std::stable_sort(order.begin(), order.end(),
-                   [](const MeshReport* a, const MeshReport* b) { return a->base_triangles > b->base_triangles; });
+  for (const MeshReport& rep : r.reports) order.push_back(&rep);
+  std::stable_sort(order.begin(), order.end(), [count](const MeshReport* a, const MeshReport* b) { return count(*a) > count(*b); });
   std::string names;
   for (size_t k = 0; k < order.size() && k < 8; ++k) names += std::string(k ? ", " : "") + floor_label(*order[k]);
   if (order.size() > 8) names += ", and " + std::to_string(order.size() - 8) + " more";
-  size_t at_floor = 0;
-  for (const MeshReport& rep : r.reports) at_floor += rep.stop == "locked" || rep.stop == "floor";
-  std::string line = "stopped at " + std::to_string(triangles) + " triangles for a target of " +
-                     std::to_string(r.target) + ": the meshes' simplest levels hold " + std::to_string(bases) +
-                     " triangles together";
+  return names;
+}
+
+// The warning of a character that stayed above its target: the total, then either the error
+// going on would have cost (when the ceiling stopped it) or what the meshes' simplest levels hold
+// together, and the meshes holding most of it.
+std::string short_of_target(const BakeInput& in, const BakeResults& r, size_t triangles) {
+  std::string line = "stopped at " + std::to_string(triangles) + " triangles for a target of " + std::to_string(r.target);
+  double next = HUGE_VAL;  // the smallest error of a coarser level of any mesh, world units
+  for (size_t i = 0; i < r.reports.size(); ++i)
+    if (r.reports[i].splits > 0)
+      next = std::min(next, double(r.chains[i].view().error_at(r.reports[i].splits - 1)) * r.reports[i].error_scale);
+  if (std::isfinite(in.ceiling) && std::isfinite(next) && next > in.ceiling)
+    return line + ": going on would cost " + describe_error(in, next) + ", above " + describe_ceiling(in) +
+           "; most triangles are in " + largest_meshes(r, [](const MeshReport& m) { return m.stats.output_triangle_count; });
+  size_t bases = 0, at_floor = 0;
+  for (const MeshReport& rep : r.reports) bases += rep.base_triangles, at_floor += rep.stop == "locked" || rep.stop == "floor";
+  line += ": the meshes' simplest levels hold " + std::to_string(bases) + " triangles together";
   if (at_floor == 1) line += " (1 mesh is at its simplest level)";
   else if (at_floor > 1) line += " (" + std::to_string(at_floor) + " meshes are at their simplest level)";
-  return line + "; most in " + names;
+  return line + "; most in " + largest_meshes(r, [](const MeshReport& m) { return m.base_triangles; });
 }
 
 bool run_budget(const BakeResults& r, size_t target, double max_error, const std::string& input, CharacterBudget* out,
@@ -138,6 +149,55 @@ double mesh_error_scale(const ImportedScene& scene, size_t i) {
   return scale_of(sk.rest_global(skin.joints[j]) * skin.inverse_bind[j]);
 }
 
+void choose_ceiling(const BakeOptions& options, BakeInput* in) {
+  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  for (size_t i = 0; i < in->scene.meshes.size(); ++i) {
+    const std::vector<double> p = drawn_positions(in->scene, i);
+    for (size_t k = 0; k < p.size(); ++k) lo[k % 3] = std::min(lo[k % 3], p[k]), hi[k % 3] = std::max(hi[k % 3], p[k]);
+  }
+  in->diagonal = hi[0] >= lo[0] ? std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
+                                            (hi[2] - lo[2]) * (hi[2] - lo[2]))
+                                : 0.0;
+  char source[96];
+  double fraction = HUGE_VAL;
+  if (!std::isnan(options.max_error)) {
+    in->ceiling = options.max_error;
+    in->ceiling_model_units = options.per_mesh;
+    in->ceiling_source = "--max-error";
+    return;
+  }
+  if (!std::isnan(options.max_error_relative)) {
+    fraction = options.max_error_relative;
+    std::snprintf(source, sizeof(source), "--max-error-relative %g", fraction);
+  } else if (!options.per_mesh) {
+    fraction = kDefaultMaxErrorRelative;
+    std::snprintf(source, sizeof(source), "the default --max-error-relative %g", fraction);
+  } else {
+    return;  // --per-mesh alone: no ceiling, as before
+  }
+  in->ceiling = std::isfinite(fraction) && in->diagonal > 0 ? fraction * in->diagonal : HUGE_VAL;
+  in->ceiling_source = source;
+}
+
+std::string describe_ceiling(const BakeInput& in) {
+  char text[96];
+  if (in.diagonal > 0 && !in.ceiling_model_units)
+    std::snprintf(text, sizeof(text), "the error ceiling of %.6g (%.4g%% of the character's size; ", in.ceiling,
+                  100.0 * in.ceiling / in.diagonal);
+  else
+    std::snprintf(text, sizeof(text), "the error ceiling of %.6g (", in.ceiling);
+  return text + in.ceiling_source + "; --max-error inf lifts it)";
+}
+
+std::string describe_error(const BakeInput& in, double e) {
+  char text[96];
+  if (in.diagonal > 0 && !in.ceiling_model_units)
+    std::snprintf(text, sizeof(text), "an error of %.6g (%.4g%% of the character's size)", e, 100.0 * e / in.diagonal);
+  else
+    std::snprintf(text, sizeof(text), "an error of %.6g", e);
+  return text;
+}
+
 size_t character_target(const BakeOptions& options, const ImportedScene& scene) {
   if (options.triangles > 0) return options.triangles;
   return size_t(std::llround(options.ratio * double(scene.triangle_count())));
@@ -148,7 +208,7 @@ bool apply_character_budget(const BakeOptions& options, BakeInput* in, BakeResul
   r->character = true;
   r->target = character_target(options, in->scene);
   CharacterBudget budget;
-  if (!budget_levels(*r, r->target, options.max_error, options.input, &budget, &r->reached_target, error)) return false;
+  if (!budget_levels(*r, r->target, in->ceiling, options.input, &budget, &r->reached_target, error)) return false;
   for (size_t i = 0; i < r->reports.size(); ++i) {
     MeshReport& rep = r->reports[i];
     const ProgressiveMeshView levels = r->chains[i].view();
@@ -157,7 +217,7 @@ bool apply_character_budget(const BakeOptions& options, BakeInput* in, BakeResul
     rep.stats.max_error = double(levels.error_at(rep.splits));
     rep.stats.reached_target = r->reached_target;
     rep.stats.output_triangle_count = levels.triangles_at(rep.splits);
-    rep.stop = stop_reason(levels, rep, options.max_error);
+    rep.stop = stop_reason(levels, rep, in->ceiling);
     rep.base_triangles = levels.triangles_at(0);
     rep.shared_border = in->borders.counts[i];
     if (options.lods.empty()) {  // the output is this level (with --lods, the chain's levels)
@@ -165,7 +225,7 @@ bool apply_character_budget(const BakeOptions& options, BakeInput* in, BakeResul
       rep.stats.output_vertex_count = r->simplified[i].vertex_count();
     }
   }
-  if (!r->reached_target && options.lods.empty()) in->warnings.push_back(short_of_target(*r, budget.triangle_count));
+  if (!r->reached_target && options.lods.empty()) in->warnings.push_back(short_of_target(*in, *r, budget.triangle_count));
   r->seconds_budget += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return true;
 }

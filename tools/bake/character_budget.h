@@ -26,6 +26,16 @@ bool uses_character_budget(const BakeOptions& options, const ImportedScene& scen
 // determinant; 1 when that is not positive and finite.
 double mesh_error_scale(const ImportedScene& scene, size_t i);
 
+// The error ceiling of the bake (BakeInput::ceiling, diagonal and ceiling_source): --max-error,
+// else --max-error-relative or (without --per-mesh) kDefaultMaxErrorRelative times the
+// character's bind-pose bounding-box diagonal as drawn (world units); none with --per-mesh alone.
+void choose_ceiling(const BakeOptions& options, BakeInput* in);
+
+// "an error of E (P% of the character's size)" for world-unit error `e`, and "the error ceiling
+// of C (P% of the character's size; how it was set; --max-error inf lifts it)".
+std::string describe_error(const BakeInput& in, double e);
+std::string describe_ceiling(const BakeInput& in);
+
 // The character's triangle target: --triangles, or --ratio of every mesh's triangles.
 size_t character_target(const BakeOptions& options, const ImportedScene& scene);
 

@@ -8,10 +8,8 @@
 #include "poselod/offline/welded_mesh.h"
 
 namespace poselod {
-namespace {
 
-// Every vertex of mesh i where the file draws it (rest pose, world units).
-std::vector<double> world_positions(const ImportedScene& scene, size_t i) {
+std::vector<double> drawn_positions(const ImportedScene& scene, size_t i) {
   const MeshSource& src = scene.meshes[i];
   const SkinnedMesh& g = src.geometry;
   const Skeleton& sk = scene.skeleton;
@@ -43,8 +41,6 @@ std::vector<double> world_positions(const ImportedScene& scene, size_t i) {
   return out;
 }
 
-}  // namespace
-
 std::vector<uint8_t> open_border_vertices(const SkinnedMesh& g) {
   const WeldedMesh w = weld_mesh(g);
   std::vector<uint8_t> on_border_point(w.point_count, 0);
@@ -65,7 +61,7 @@ SharedBorders find_shared_borders(const ImportedScene& scene) {
   for (size_t i = 0; i < n; ++i) {
     out.locked[i].assign(scene.meshes[i].geometry.vertex_count(), 0);
     if (n < 2) continue;
-    world[i] = world_positions(scene, i);
+    world[i] = drawn_positions(scene, i);
     border[i] = open_border_vertices(scene.meshes[i].geometry);
     for (size_t k = 0; k < world[i].size(); ++k) lo[k % 3] = std::min(lo[k % 3], world[i][k]), hi[k % 3] = std::max(hi[k % 3], world[i][k]);
   }

@@ -28,6 +28,10 @@ struct SharedBorders {
 // their skin), within 1e-6 of the scene's bounding-box diagonal.
 SharedBorders find_shared_borders(const ImportedScene& scene);
 
+// Every vertex of scene.meshes[i] where the file draws it in its rest pose (world units: a
+// static mesh through its node, a skinned one through its skin), 3 doubles each.
+std::vector<double> drawn_positions(const ImportedScene& scene, size_t i);
+
 // Per vertex of `mesh`, 1 on an open border as the simplifier sees it (welded_mesh.h: an edge
 // between points used by one triangle).
 std::vector<uint8_t> open_border_vertices(const SkinnedMesh& mesh);

@@ -184,6 +184,7 @@ void CollapseEngine::run(ProgressFn progress, void* progress_user) {
     }
     if (c.cost > max_cost) {
       stopped_by_error = true;
+      stopped_error_ = std::sqrt(c.cost) * setup_.scale;
       break;
     }
     apply(c, map);

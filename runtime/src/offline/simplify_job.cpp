@@ -140,11 +140,18 @@ SkinningPoses flip_check_poses(const SkinningPoses& sampled, size_t count) {
 
 // Of a log that collapsed down to the base mesh, the collapses a plain run would have made:
 // those before the first that reaches the target's triangle count or would exceed max_error.
-// Their largest error goes to `max_error`.
-size_t plain_run_collapses(const CollapseLog& log, size_t triangles, const SimplifyOptions& options, double* max_error) {
+// Their largest error goes to `max_error`, the error of the one max_error kept out (or 0) to
+// `stopped_error`.
+size_t plain_run_collapses(const CollapseLog& log, size_t triangles, const SimplifyOptions& options, double* max_error,
+                           double* stopped_error) {
   size_t c = 0;
   *max_error = 0;
-  while (c < log.collapse_count() && triangles > options.target_triangle_count && !(log.error[c] > options.max_error)) {
+  *stopped_error = 0;
+  while (c < log.collapse_count() && triangles > options.target_triangle_count) {
+    if (log.error[c] > options.max_error) {
+      *stopped_error = double(log.error[c]);
+      break;
+    }
     triangles -= log.killed_offsets[c + 1] - log.killed_offsets[c];
     *max_error = std::max(*max_error, double(log.error[c]));
     ++c;
@@ -255,7 +262,7 @@ Status SimplifyJob::run(std::string* out_message) const {
   double seconds_collapse = seconds_since(t1);
   const auto t2 = std::chrono::steady_clock::now();
   size_t collapse_count = engine->records().size();
-  double max_error = engine->max_error();
+  double max_error = engine->max_error(), stopped_error = engine->stopped_error();
   const size_t locked_points = engine->locked_point_count();
   std::vector<CollapseRecord> records;
   if (out_records) records = engine->records();
@@ -264,7 +271,7 @@ Status SimplifyJob::run(std::string* out_message) const {
     engine.reset();
     welded = WeldedMesh();  // the log has all the progressive mesh needs
     *out_progressive = build_progressive_mesh(log, mesh->attributes, mesh->joint_count);
-    collapse_count = plain_run_collapses(log, welded_triangles, options, &max_error);
+    collapse_count = plain_run_collapses(log, welded_triangles, options, &max_error, &stopped_error);
     const uint32_t splits = uint32_t(log.collapse_count() - collapse_count);
     log = CollapseLog();
     *out_mesh = level_mesh(*out_progressive, splits);
@@ -291,6 +298,7 @@ Status SimplifyJob::run(std::string* out_message) const {
     st.collapse_count = collapse_count;
     st.pose_count = method == Method::kStatic ? 1 : quadric_poses.pose_count;
     st.max_error = max_error;
+    st.stopped_error = stopped_error;
     st.seconds_weld = seconds_weld;
     st.seconds_quadrics = seconds_quadrics;
     st.seconds_collapse = seconds_collapse;

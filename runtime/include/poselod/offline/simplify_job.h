@@ -78,6 +78,7 @@ struct SimplifyStats {
   size_t collapse_count = 0;
   size_t pose_count = 0;
   double max_error = 0;           // largest collapse error performed, model units
+  double stopped_error = 0;       // the error of the first collapse max_error kept out (0: it did not stop)
   // Phase times: welding, pose-integrated quadrics, the collapse loop (to the target, or to the
   // base with out_progressive), and building the progressive mesh from the collapse log.
   double seconds_weld = 0, seconds_quadrics = 0, seconds_collapse = 0, seconds_progressive = 0;

@@ -54,6 +54,9 @@ class CollapseEngine {
   size_t triangle_count() const { return alive_triangle_count_; }
   size_t locked_point_count() const;
   double max_error() const { return max_error_; }
+  // The error (model units) of the collapse options.max_error stopped run() before; 0 when the
+  // limit did not stop it.
+  double stopped_error() const { return stopped_error_; }
 
  private:
   struct Candidate {
@@ -146,6 +149,7 @@ class CollapseEngine {
   EdgeHeap heap_;
   std::vector<CollapseRecord> records_;
   double max_error_ = 0;
+  double stopped_error_ = 0;
 };
 
 }  // namespace internal
