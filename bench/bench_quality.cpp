@@ -186,8 +186,8 @@ bool bake_and_measure(const ModelCase& mc, const MethodCase& method, double rati
     std::vector<SkinnedMesh> simplified;
     tinygltf::Model out;
     std::vector<std::string> warnings;
-    if (!meshopt_simplify_scene(ref.scene, ratio, &simplified, error) ||
-        !export_scene(ref.model, ref.scene, simplified, &out, error, &warnings) || !save_gltf(out, row->file, error)) {
+    meshopt_simplify_scene(ref.scene, ratio, &simplified);
+    if (!export_scene(ref.model, ref.scene, simplified, &out, error, &warnings) || !save_gltf(out, row->file, error)) {
       std::fprintf(stderr, "%s meshopt: %s\n", mc.name.c_str(), error->c_str());
       return false;
     }

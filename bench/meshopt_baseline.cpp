@@ -11,7 +11,7 @@ std::string meshopt_version() {
   return std::to_string(MESHOPTIMIZER_VERSION / 1000) + "." + std::to_string(MESHOPTIMIZER_VERSION % 1000 / 10);
 }
 
-bool meshopt_simplify_scene(const ImportedScene& scene, double ratio, std::vector<SkinnedMesh>* out, std::string* error) {
+void meshopt_simplify_scene(const ImportedScene& scene, double ratio, std::vector<SkinnedMesh>* out) {
   out->clear();
   for (const MeshSource& src : scene.meshes) {
     const SkinnedMesh& in = src.geometry;
@@ -27,10 +27,7 @@ bool meshopt_simplify_scene(const ImportedScene& scene, double ratio, std::vecto
     float result_error = 0;
     result.resize(meshopt_simplify(result.data(), in.indices.data(), in.indices.size(), positions.data(), nv,
                                    3 * sizeof(float), target * 3, 1e9f, 0, &result_error));
-    if (result.empty()) {
-      *error = "meshopt_simplify removed every triangle of a mesh";
-      return false;
-    }
+    if (result.empty()) result = in.indices;  // a mesh it would remove whole (a small closed piece) stays whole
     // Vertex subset in input order, and the primitive slot of each triangle from its vertices.
     std::vector<uint32_t> slot_of(nv, 0), remap(nv, ~0u), order;
     for (size_t s = 0; s < src.slots.size(); ++s)
@@ -69,7 +66,7 @@ bool meshopt_simplify_scene(const ImportedScene& scene, double ratio, std::vecto
     }
     out->push_back(std::move(m));
   }
-  return true;
+
 }
 
 }  // namespace poselod

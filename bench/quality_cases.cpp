@@ -9,6 +9,7 @@
 
 #include "gltf/gltf_io.h"
 #include "meshopt_baseline.h"
+#include "procedural/character_parts.h"
 #include "procedural/piece_split.h"
 #include "procedural/procedural_gltf.h"
 
@@ -149,6 +150,32 @@ bool add_multipart_cases(const std::string& work, const std::string& models_dir,
         figure ? "the figure above" : "Xbot's larger skinned mesh `Beta_Surface` (`Beta_Joints` kept whole)";
     c.cut = std::string(what) + " cut with `split_mesh_by_joint` (min_triangles " + std::to_string(min_triangles) +
             ") into " + std::to_string(c.pieces) + " pieces";
+    cases->push_back(c);
+  }
+  // The figure as characters are built: its body in pieces plus eyes, teeth, hair cards, a belt,
+  // armour plates and static props (make_parts_character); uncut: the same with the body whole.
+  for (const ModelCase& figure : std::vector<ModelCase>(*cases)) {
+    if (figure.name != "figure" || !wanted(only, "figure_parts")) continue;
+    ModelCase c = figure;
+    c.name = "figure_parts";
+    c.path = work + "/figure_parts.glb";
+    c.uncut_path = work + "/figure_parts_uncut.glb";
+    c.multipart = true;
+    FigureOptions fo;
+    fo.resolution = 96;
+    tinygltf::Model cut, whole;
+    CharacterParts parts, whole_parts;
+    if (!make_parts_character(fo, 40, &cut, &parts, error) || !save_gltf(cut, c.path, error) ||
+        !make_parts_character(fo, 0, &whole, &whole_parts, error) || !save_gltf(whole, c.uncut_path, error)) {
+      *error = c.name + ": " + *error;
+      return false;
+    }
+    c.pieces = cut.meshes.size();
+    c.cut = "the figure above as characters are built (`make_parts_character`, tools/procedural/character_parts.h): its "
+            "body cut into " + std::to_string(parts.body.size()) + " pieces, two eyes and teeth (small closed pieces), "
+            "16 two-sided hair cards, a belt and two armour plates (thin closed shells) skinned to one joint each, a "
+            "helmet and a sword static on nodes under Head and RightHand; `uncut` is the same character with its body "
+            "one mesh";
     cases->push_back(c);
   }
   if (!file_exists(models_dir + "/Xbot.glb") && wanted(only, "Xbot_pieces")) {

@@ -50,6 +50,7 @@ add_executable(poselod_tests_tools
   tools/test_bad_input_skins.cpp
   tools/test_bake.cpp
   tools/test_character_budget.cpp
+  tools/test_character_parts.cpp
   tools/test_batch.cpp
   tools/test_gltf_import.cpp
   tools/test_gltf_validator.cpp

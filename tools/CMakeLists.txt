@@ -17,6 +17,7 @@ target_include_directories(poselod_gltf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(poselod_gltf PUBLIC poselod_offline poselod_files TinyGLTF::TinyGLTF PRIVATE nlohmann_json::nlohmann_json poselod_warnings)
 
 add_library(poselod_procedural STATIC
+  procedural/character_parts.cpp
   procedural/figure_clips.cpp
   procedural/figure_shape.cpp
   procedural/implicit_surface.cpp

@@ -15,6 +15,13 @@
 namespace poselod {
 namespace test {
 
+ImportedScene import_model(const tinygltf::Model& m) {
+  ImportedScene s;
+  std::string error;
+  if (!import_scene(m, &s, &error)) FAIL(error);
+  return s;
+}
+
 tinygltf::Model rig_model(const ProceduralRig& rig) {
   tinygltf::Model m;
   std::string error;

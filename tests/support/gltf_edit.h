@@ -9,10 +9,14 @@
 
 #include <tiny_gltf.h>
 
+#include "gltf/gltf_import.h"
 #include "procedural/procedural_rig.h"
 
 namespace poselod {
 namespace test {
+
+// `m` imported as the bake imports it (fails the test if it does not import).
+ImportedScene import_model(const tinygltf::Model& m);
 
 // A procedural rig (procedural_rig.h) as a glTF model (fails the test if it cannot be written).
 tinygltf::Model rig_model(const ProceduralRig& rig);

@@ -22,13 +22,6 @@ using namespace poselod;
 
 namespace {
 
-ImportedScene import(const tinygltf::Model& m) {
-  ImportedScene scene;
-  std::string error;
-  REQUIRE(import_scene(m, &scene, &error));
-  return scene;
-}
-
 
 void check_same(const SkinnedMesh& a, const SkinnedMesh& b) {
   CHECK(a.x == b.x);
@@ -55,8 +48,8 @@ TEST_CASE("join_pieces joins the pieces of one skin that meet, and cutting the j
           "[tools][budget][borders]") {
   size_t pieces = 0;
   const tinygltf::Model m = test::figure_in_pieces(&pieces);
-  ImportedScene scene = import(m);
-  const ImportedScene original = import(m);
+  ImportedScene scene = test::import_model(m);
+  const ImportedScene original = test::import_model(m);
   SharedBorders borders = find_shared_borders(scene);
   JoinedPieces joins;
   REQUIRE(join_pieces(&scene, &borders, &joins));
@@ -89,7 +82,7 @@ TEST_CASE("join_pieces leaves apart the meshes that cannot share one vertex layo
   tinygltf::Model m = test::figure_in_pieces(&pieces);
   // Piece 1 without its UVs: another layout; it stays a mesh of its own, its shared border locked.
   for (tinygltf::Primitive& p : m.meshes[1].primitives) p.attributes.erase("TEXCOORD_0");
-  ImportedScene scene = import(m);
+  ImportedScene scene = test::import_model(m);
   SharedBorders borders = find_shared_borders(scene);
   const size_t piece1_border = borders.counts[1];
   REQUIRE(piece1_border > 0);
@@ -109,7 +102,7 @@ TEST_CASE("join_pieces leaves apart the meshes that cannot share one vertex layo
   CHECK(joins.members.size() < pieces);
 
   // A whole figure: nothing to join, nothing changed.
-  ImportedScene whole = import(test::rig_model(make_figure(FigureOptions{40, 2})));
+  ImportedScene whole = test::import_model(test::rig_model(make_figure(FigureOptions{40, 2})));
   SharedBorders none = find_shared_borders(whole);
   JoinedPieces nothing;
   CHECK_FALSE(join_pieces(&whole, &none, &nothing));

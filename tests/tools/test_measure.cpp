@@ -21,13 +21,6 @@ using namespace poselod;
 
 namespace {
 
-ImportedScene import(const tinygltf::Model& m) {
-  ImportedScene s;
-  std::string error;
-  REQUIRE(import_scene(m, &s, &error));
-  return s;
-}
-
 tinygltf::Model leg_model(size_t rings = 20, size_t segments = 12) {
   LegOptions o;
   o.rings = rings;
@@ -42,7 +35,7 @@ tinygltf::Model leg_model(size_t rings = 20, size_t segments = 12) {
 PosedGeometry bind_leg() {
   TestPose bind;
   bind.bind = true;
-  return pose_scene(import(leg_model(8, 6)), bind);
+  return pose_scene(test::import_model(leg_model(8, 6)), bind);
 }
 
 Measurement measure(const ImportedScene& ref, const ImportedScene& cand, const TestPoseOptions& po, size_t samples = 4000) {
@@ -114,7 +107,7 @@ TEST_CASE("SurfaceIndex max_distance is the exact maximum above its floor", "[to
 }
 
 TEST_CASE("Identical files measure zero in every pose", "[tools][measure]") {
-  const ImportedScene leg = import(leg_model());
+  const ImportedScene leg = test::import_model(leg_model());
   TestPoseOptions po;
   po.sampled = 6;
   po.frames_per_clip = 5;
@@ -126,7 +119,7 @@ TEST_CASE("Identical files measure zero in every pose", "[tools][measure]") {
 
 TEST_CASE("A candidate moved by d measures d in every pose", "[tools][measure]") {
   tinygltf::Model model = leg_model();
-  const ImportedScene ref = import(model);
+  const ImportedScene ref = test::import_model(model);
   // Move the whole rig by d: vertices, the root joint, and the inverse bind matrices with them.
   const float d[3] = {0.013f, -0.004f, 0.007f};
   const double len = std::sqrt(double(d[0]) * d[0] + double(d[1]) * d[1] + double(d[2]) * d[2]);
@@ -141,7 +134,7 @@ TEST_CASE("A candidate moved by d measures d in every pose", "[tools][measure]")
   }
   model.skins[0].inverseBindMatrices = test::add_accessor(&model, ibm, TINYGLTF_TYPE_MAT4, TINYGLTF_COMPONENT_TYPE_FLOAT, false);
   for (int k = 0; k < 3; ++k) model.nodes[0].translation[size_t(k)] += d[k];
-  const ImportedScene cand = import(model);
+  const ImportedScene cand = test::import_model(model);
   TestPoseOptions po;
   po.frames_per_clip = 6;  // bind and clip frames (sampled poses carry the reference's root)
   const Measurement m = measure(ref, cand, po);
@@ -158,9 +151,9 @@ TEST_CASE("A candidate moved by d measures d in every pose", "[tools][measure]")
 
 TEST_CASE("Metro distances agree with a brute-force distance on small meshes", "[tools][measure]") {
   tinygltf::Model model = leg_model(10, 8);
-  const ImportedScene ref = import(model);
+  const ImportedScene ref = test::import_model(model);
   // A coarser candidate: fewer rings and fewer sides, so it lies off the reference everywhere.
-  const ImportedScene cand = import(leg_model(5, 6));
+  const ImportedScene cand = test::import_model(leg_model(5, 6));
   TestPoseOptions po;
   po.frames_per_clip = 2;
   std::vector<TestPose> poses;
@@ -262,13 +255,13 @@ TEST_CASE("A skinned file quantized as gltfpack does measures as its original, t
     }
     const std::string original_path = dir + "/leg_" + v.name + "_original.glb", path = dir + "/leg_" + v.name + ".glb";
     REQUIRE(save_gltf(original, original_path, &error));
-    const ImportedScene ref = import(original);
+    const ImportedScene ref = test::import_model(original);
     REQUIRE(bind_frames(ref).size() == 1);
     CHECK(is_identity(bind_frames(ref)[0]));  // an ordinary file: the inverse bind matrices' pose
     tinygltf::Model quantized = original;
     const double step = test::quantize_positions(&quantized, skinned_mesh_node(quantized), v.component_type, v.normalized);
     REQUIRE(save_gltf(quantized, path, &error));
-    const ImportedScene q = import(test::load_model(path));
+    const ImportedScene q = test::import_model(test::load_model(path));
     // The accessor values are the integers (or those over 65535 or 32767), far from the mesh.
     float lo[3], hi[3];
     const double diagonal = bind_bounds(ref, lo, hi);
@@ -332,9 +325,9 @@ TEST_CASE("measure says when the two files share no joint and their motion canno
   REQUIRE(save_gltf(renamed, dir + "/renamed.glb", &error));
   REQUIRE(save_gltf(partly, dir + "/partly.glb", &error));
   REQUIRE(save_gltf(unskinned, dir + "/unskinned.glb", &error));
-  CHECK(matched_joints(import(original), import(renamed)) == 0);
-  CHECK(matched_joints(import(original), import(partly)) == joints.size() - 1);
-  CHECK(matched_joints(import(original), import(original)) == joints.size());
+  CHECK(matched_joints(test::import_model(original), test::import_model(renamed)) == 0);
+  CHECK(matched_joints(test::import_model(original), test::import_model(partly)) == joints.size() - 1);
+  CHECK(matched_joints(test::import_model(original), test::import_model(original)) == joints.size());
 
   // No joint in common: an error, not a distance; the JSON is not written.
   CHECK(test::run_poselod({"measure", dir + "/leg.glb", dir + "/renamed.glb", "--json", dir + "/m.json"}, &output) == 1);

@@ -28,13 +28,6 @@ namespace {
 
 using Position = std::tuple<float, float, float>;
 
-ImportedScene import(const tinygltf::Model& m) {
-  ImportedScene scene;
-  std::string error;
-  REQUIRE(import_scene(m, &scene, &error));
-  return scene;
-}
-
 
 // The pieces drawn together are closed, as the uncut figure is: every edge on the open border of
 // one piece (two positions used by one of its triangles) lies on the border of another, and
@@ -90,7 +83,7 @@ std::vector<SkinnedMesh> drawn_level(tinygltf::Model m, size_t level) {
       n.mesh = m.nodes[size_t(ids.Get(int(std::min(level, ids.ArrayLen()) - 1)).GetNumberAsInt())].mesh;
     }
   std::vector<SkinnedMesh> out;
-  for (MeshSource& s : import(m).meshes) out.push_back(std::move(s.geometry));
+  for (MeshSource& s : test::import_model(m).meshes) out.push_back(std::move(s.geometry));
   return out;
 }
 
@@ -138,12 +131,12 @@ TEST_CASE("split_mesh_by_joint cuts the figure into pieces that meet along open 
   size_t triangles = 0;
   for (size_t i = 0; i < m.meshes.size(); ++i) triangles += test::mesh_triangles(m, int(i));
   CHECK(triangles == test::mesh_triangles(whole, 0));
-  const SharedBorders borders = find_shared_borders(import(m));
+  const SharedBorders borders = find_shared_borders(test::import_model(m));
   size_t with_shared = 0;
   for (size_t c : borders.counts) with_shared += c > 0;
   CHECK(with_shared == pieces);  // every piece meets another
   // The whole figure has no border, so nothing is shared with itself.
-  const SharedBorders one = find_shared_borders(import(whole));
+  const SharedBorders one = find_shared_borders(test::import_model(whole));
   CHECK(one.counts == std::vector<size_t>{0});
 }
 
@@ -151,7 +144,7 @@ TEST_CASE("bake: pieces that meet stay joined at every level of every output, in
           "[tools][bake][budget][borders]") {
   size_t pieces = 0;
   const tinygltf::Model in = test::figure_in_pieces(&pieces);
-  const ImportedScene source = import(in);
+  const ImportedScene source = test::import_model(in);
   const std::string dir = test::temp_dir("shared_borders");
   std::string error, output;
   REQUIRE(save_gltf(in, dir + "/in.glb", &error));
@@ -187,7 +180,7 @@ TEST_CASE("bake: pieces that meet stay joined at every level of every output, in
       CHECK(check_closed(result, poses, tolerance) > 50);
       const nlohmann::json report = nlohmann::json::parse(test::read_file(out + ".json"));
       size_t after = 0;
-      for (const MeshSource& s : import(test::load_model(out)).meshes) after += s.geometry.triangle_count();
+      for (const MeshSource& s : test::import_model(test::load_model(out)).meshes) after += s.geometry.triangle_count();
       CHECK(report["triangles"]["after"] == after);
       if (per_mesh) {
         locked_after[ratio] = after;
