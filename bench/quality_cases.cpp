@@ -172,7 +172,7 @@ bool add_multipart_cases(const std::string& work, const std::string& models_dir,
     }
     c.pieces = cut.meshes.size();
     c.cut = "the figure above as characters are built (`make_parts_character`, tools/procedural/character_parts.h): its "
-            "body cut into " + std::to_string(parts.body.size()) + " pieces, two eyes and teeth (small closed pieces), "
+            "body cut into " + std::to_string(parts.body.size()) + " pieces, two eyes, teeth and eight belt studs (small closed pieces), "
             "16 two-sided hair cards, a belt and two armour plates (thin closed shells) skinned to one joint each, a "
             "helmet and a sword static on nodes under Head and RightHand; `uncut` is the same character with its body "
             "one mesh";

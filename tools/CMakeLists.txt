@@ -80,6 +80,7 @@ add_library(poselod_commands STATIC
   bake/join_pieces.cpp
   bake/memory_budget.cpp
   bake/shared_borders.cpp
+  bake/small_pieces.cpp
   bake/stream_export.cpp
   demo/demo_cli.cpp
   demo/demo_command.cpp

@@ -131,6 +131,53 @@ TEST_CASE("character budget: the error limit holds for every mesh, and alone kee
   CHECK(bases.split_counts == std::vector<uint32_t>{0, 0});
 }
 
+TEST_CASE("character budget: a removable mesh stays out only while its removal costs less than the end error",
+          "[offline][budget]") {
+  const TwoMeshes& m = two_meshes();
+  const ProgressiveMeshView a = m.coarse.data.view(), b = m.fine.data.view();
+  const double inf = std::numeric_limits<double>::infinity();
+  const size_t full = a.triangle_count() + b.triangle_count();
+  size_t removed = 0, back = 0;
+  for (double ratio : {0.01, 0.05, 0.2}) {
+    const size_t target = size_t(ratio * double(full));
+    const CharacterBudget kept = run({{a, 1.0}, {b, 1.0}}, target, inf);
+    // Removing mesh 0 costs what mesh 1 reaches at that target, give or take: below it, it goes.
+    for (const double factor : {0.5, 2.0}) {
+      CAPTURE(ratio, factor);
+      const double removal = factor * kept.errors[1];
+      BudgetMesh removable{a, 1.0};
+      removable.removal_error = removal;
+      const CharacterBudget r = run({removable, {b, 1.0}}, target, inf);
+      CHECK(r.triangle_count <= target);
+      (r.removed[0] ? removed : back) += 1;
+      if (r.removed[0]) {
+        CHECK(r.split_counts[0] == 0);
+        CHECK(r.errors[0] == removal);
+        // Left out: its removal costs less than every split that was applied.
+        if (r.split_counts[1] > 0) CHECK(removal <= level_error({b, 1.0}, r.split_counts[1] - 1));
+        CHECK(r.triangle_count == b.triangles_at(r.split_counts[1]));
+        CHECK(r.split_counts[1] >= kept.split_counts[1]);  // its triangles went to mesh 1
+      } else {
+        CHECK(removal >= r.errors[1]);  // back: it cost more than where the job ended
+      }
+    }
+    // Cheaper than anything: always out; dearer than the error limit: never.
+    BudgetMesh cheap{a, 1.0};
+    cheap.removal_error = 0;
+    CHECK(run({cheap, {b, 1.0}}, target, inf).removed[0] == 1);
+    BudgetMesh dear{a, 1.0};
+    dear.removal_error = 1.0;
+    const CharacterBudget limited = run({dear, {b, 1.0}}, target, 0.5);
+    CHECK(limited.removed[0] == 0);
+  }
+  CHECK(removed >= 2);  // both outcomes were seen
+  CHECK(back >= 2);
+  // No triangle target: nothing to gain, nothing removed.
+  BudgetMesh cheap{a, 1.0};
+  cheap.removal_error = 0;
+  CHECK(run({cheap, {b, 1.0}}, 0, inf).removed == std::vector<uint8_t>{0, 0});
+}
+
 TEST_CASE("character budget: misuse is refused with a message", "[offline][budget][misuse]") {
   const TwoMeshes& m = two_meshes();
   CharacterBudget out;
@@ -144,6 +191,11 @@ TEST_CASE("character budget: misuse is refused with a message", "[offline][budge
   CHECK(message.find("error scale") != std::string::npos);
   job.meshes = {{m.coarse.data.view(), std::numeric_limits<double>::infinity()}};
   CHECK(job.run(&message) == Status::kInvalidArgument);
+  BudgetMesh negative{m.coarse.data.view(), 1.0};
+  negative.removal_error = -1;
+  job.meshes = {negative};
+  CHECK(job.run(&message) == Status::kInvalidArgument);
+  CHECK(message.find("removal error") != std::string::npos);
   job.meshes = {{ProgressiveMeshView(), 1.0}};
   CHECK(job.run(&message) == Status::kInvalidArgument);
   CHECK(message.find("does not validate") != std::string::npos);

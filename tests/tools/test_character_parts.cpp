@@ -66,11 +66,11 @@ TEST_CASE("make_parts_character builds a body in pieces with eyes, teeth, hair c
   CharacterParts parts;
   const tinygltf::Model& m = character(&parts);
   CHECK(parts.body.size() >= 20);
-  CHECK(parts.closed.size() == 6);
+  CHECK(parts.closed.size() == 14);
   CHECK(parts.cards.size() == 1);
   CHECK(parts.rigid == std::vector<std::string>{"helmet", "sword"});
   const ImportedScene scene = test::import_model(m);
-  REQUIRE(scene.meshes.size() == parts.body.size() + 9);
+  REQUIRE(scene.meshes.size() == parts.body.size() + 17);
   std::map<std::string, const MeshSource*> by_name;
   for (const MeshSource& s : scene.meshes) by_name[m.meshes[size_t(s.mesh)].name] = &s;
   // The closed parts and the props have no open border.
@@ -130,7 +130,9 @@ TEST_CASE("bake: a character of parts keeps every part, its props static on thei
   for (const char* ratio : {"0.1", "0.03"}) {
     CAPTURE(ratio);
     const std::string out = dir + "/out_" + ratio + ".glb";
-    REQUIRE(test::run_poselod({"bake", dir + "/in.glb", "-o", out, "--ratio", ratio, "--quiet", "--report", out + ".json"},
+    // --keep-pieces: every part is written (leaving small pieces out has its own test below).
+    REQUIRE(test::run_poselod({"bake", dir + "/in.glb", "-o", out, "--ratio", ratio, "--keep-pieces", "--quiet",
+                               "--report", out + ".json"},
                               &output) == 0);
     const tinygltf::Model baked = test::load_model(out);
     REQUIRE(baked.meshes.size() == m.meshes.size());
@@ -164,6 +166,65 @@ TEST_CASE("bake: a character of parts keeps every part, its props static on thei
     // Every mesh reports why it is at its level.
     for (const auto& mesh : r["meshes"]) CHECK_FALSE(mesh["stop"].get<std::string>().empty());
   }
+}
+
+TEST_CASE("bake: small closed pieces are left out only when that costs less than the character's error",
+          "[tools][bake][budget]") {
+  CharacterParts parts;
+  const tinygltf::Model& m = character(&parts);
+  const std::string dir = test::temp_dir("character_parts_removed");
+  std::string error, output;
+  REQUIRE(save_gltf(m, dir + "/in.glb", &error));
+  REQUIRE(test::run_poselod({"bake", dir + "/in.glb", "-o", dir + "/out.glb", "--ratio", "0.01", "--report",
+                             dir + "/out.json"},
+                            &output) == 0);
+  const nlohmann::json r = nlohmann::json::parse(test::read_file(dir + "/out.json"));
+  std::vector<std::string> removed;
+  double end_error = 0;  // the largest error of a mesh kept
+  for (const auto& mesh : r["meshes"]) {
+    if (mesh.value("removed", false)) {
+      removed.push_back(mesh["name"]);
+      CHECK(mesh["stop"] == "removed");
+      CHECK(mesh["triangles"]["after"] == 0);
+    } else {
+      end_error = std::max(end_error, mesh["error"].get<double>());
+    }
+  }
+  REQUIRE_FALSE(removed.empty());
+  for (const auto& mesh : r["meshes"])
+    if (mesh.value("removed", false)) CHECK(mesh["removal_error"].get<double>() <= end_error);
+  for (const std::string& name : removed) {
+    CAPTURE(name);
+    CHECK(std::find(parts.closed.begin(), parts.closed.end(), name) != parts.closed.end());  // closed pieces only
+  }
+  CHECK(output.find("small closed piece") != std::string::npos);
+  CHECK(output.find("--keep-pieces keeps them") != std::string::npos);
+  // In the file: the meshes are gone, their nodes stay without mesh or skin, the rest is whole.
+  const tinygltf::Model out = test::load_model(dir + "/out.glb");
+  CHECK(out.meshes.size() + removed.size() == m.meshes.size());
+  REQUIRE(out.nodes.size() == m.nodes.size());
+  for (size_t n = 0; n < m.nodes.size(); ++n) {
+    const int mesh = m.nodes[n].mesh;
+    if (mesh < 0) continue;
+    const std::string& name = m.meshes[size_t(mesh)].name;
+    CAPTURE(name);
+    const bool gone = std::find(removed.begin(), removed.end(), name) != removed.end();
+    if (gone) {
+      CHECK(out.nodes[n].mesh == -1);
+      CHECK(out.nodes[n].skin == -1);
+    } else {
+      REQUIRE(out.nodes[n].mesh >= 0);
+      CHECK(out.meshes[size_t(out.nodes[n].mesh)].name == name);
+      CHECK(out.nodes[n].skin == m.nodes[n].skin);
+    }
+  }
+  // --keep-pieces: nothing left out.
+  REQUIRE(test::run_poselod({"bake", dir + "/in.glb", "-o", dir + "/kept.glb", "--ratio", "0.01", "--keep-pieces",
+                             "--quiet", "--report", dir + "/kept.json"},
+                            &output) == 0);
+  const nlohmann::json k = nlohmann::json::parse(test::read_file(dir + "/kept.json"));
+  for (const auto& mesh : k["meshes"]) CHECK_FALSE(mesh.contains("removed"));
+  CHECK(test::load_model(dir + "/kept.glb").meshes.size() == m.meshes.size());
 }
 
 TEST_CASE("measure: a static prop under a joint moves rigidly with it in every pose", "[tools][measure][budget]") {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "gltf/gltf_io.h"
+#include "procedural/character_parts.h"
 #include "support/gltf_edit.h"
 #include "support/test_support.h"
 
@@ -59,6 +60,11 @@ TEST_CASE("Every glTF the bake writes passes the Khronos glTF-Validator with zer
     p.attributes.erase("WEIGHTS_0");
   }
   REQUIRE(save_gltf(still, dir + "/still.glb", &error));
+  // A character of parts (pieces joined, props, small pieces left out at 1%).
+  tinygltf::Model parts_model;
+  CharacterParts parts;
+  REQUIRE(make_parts_character(FigureOptions{40, 2}, 40, &parts_model, &parts, &error));
+  REQUIRE(save_gltf(parts_model, dir + "/parts.glb", &error));
 
   const std::vector<std::vector<std::string>> bakes = {
       {in, "-o", dir + "/dsd.glb", "--ratio", "0.2"},
@@ -69,8 +75,10 @@ TEST_CASE("Every glTF the bake writes passes the Khronos glTF-Validator with zer
       {in, "-o", dir + "/streamed.glb", "--method", "pose", "--stream", dir + "/streamed.plod"},
       {dir + "/still.glb", "-o", dir + "/still_out.glb", "--ratio", "0.4"},
       {dir + "/leg.glb", "-o", dir + "/leg_lods.glb", "--method", "pose", "--lods", "0.6,0.3"},
+      {dir + "/parts.glb", "-o", dir + "/parts_out.glb", "--ratio", "0.01"},
+      {dir + "/parts.glb", "-o", dir + "/parts_lods.glb", "--lods", "0.3,0.05"},
   };
-  std::vector<std::string> outputs = {in};  // the procedural input itself, too
+  std::vector<std::string> outputs = {in, dir + "/parts.glb"};  // the procedural inputs themselves, too
   for (const std::vector<std::string>& b : bakes) {
     std::vector<std::string> args = {"bake"};
     args.insert(args.end(), b.begin(), b.end());

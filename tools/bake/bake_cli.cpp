@@ -99,6 +99,10 @@ void declare(CommandLine& cli, BakeOptions* o, std::vector<std::string>* positio
            "simplify each mesh on its own to R of its triangles (by default the triangles go where the error over "
            "the whole character is lowest)");
 
+  cli.flag("--keep-pieces", &o->keep_pieces,
+           "never leave out a small closed piece (an eye, a tooth) whose removal costs less than the error the "
+           "character's budget ends at (by default such pieces are dropped from the simplified glTF and reported)");
+
   cli.group("method:");
   cli.value("--method", &o->method, "dsd|pose|static",
             "dsd: per-pose quadrics, each collapse costed at the new vertex skinned into every pose (Mohr & Gleicher "

@@ -20,6 +20,7 @@
 #include "cli/progress.h"
 #include "bake_state.h"
 #include "character_budget.h"
+#include "small_pieces.h"
 #include "stream_export.h"
 #include "poselod/offline/pose_set.h"
 
@@ -267,6 +268,9 @@ bool bake_mesh(const BakeOptions& options, size_t i, Progress& progress, BakeInp
   r->seconds_collapse += rep.stats.seconds_collapse;
   r->seconds_progressive += rep.stats.seconds_progressive;
   if (character) {
+    // A small closed piece may be left out of the simplified glTF (small_pieces.h).
+    if (!options.keep_pieces && options.lods.empty() && (!in->joins.joined() || in->joins.members[i].size() == 1))
+      rep.removal_error = removal_error(*in, i, rep.skinned ? &skin_poses : nullptr);
     r->reports.push_back(rep);
     return true;
   }
@@ -322,12 +326,14 @@ bool stage_outputs(const BakeOptions& options, BakeInput* in, BakeResults* r, St
   if (in->joins.joined()) {  // joined pieces back into the file's meshes (join_pieces.h)
     PieceOutputs po = split_results(in->model, in->joins, r);
     exported = options.lods.empty()
-                   ? export_scene(in->model, in->joins.file, po.simplified, &out, error, &in->warnings)
+                   ? export_scene(in->model, in->joins.file, po.simplified, &out, error, &in->warnings, &po.removed)
                    : export_lod_chain(in->model, in->joins.file, po.lod_meshes, po.coverages, po.lod_errors, &out,
                                       error, &in->warnings);
   } else {
+    std::vector<uint8_t> removed;
+    for (const MeshReport& rep : r->reports) removed.push_back(rep.removed);
     exported = options.lods.empty()
-                   ? export_scene(in->model, in->scene, r->simplified, &out, error, &in->warnings)
+                   ? export_scene(in->model, in->scene, r->simplified, &out, error, &in->warnings, &removed)
                    : export_lod_chain(in->model, in->scene, r->lod_meshes, r->coverages, r->lod_errors, &out, error,
                                       &in->warnings);
   }
@@ -437,6 +443,8 @@ std::string report_json(const BakeOptions& options, const BakeInput& in, const B
       m["error"] = r.error;
       m["error_scale"] = r.error_scale;
       m["stop"] = r.stop;
+      if (std::isfinite(r.removal_error)) m["removal_error"] = r.removal_error;  // a small closed piece
+      if (r.removed) m["removed"] = true;
       if (!r.pieces.empty()) {  // the file's meshes joined into this one (join_pieces.h)
         nlohmann::json pieces = nlohmann::json::array();
         for (const PieceReport& p : r.pieces)

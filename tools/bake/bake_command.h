@@ -38,6 +38,7 @@ struct BakeOptions {
   double max_error = std::numeric_limits<double>::quiet_NaN();           // NaN: not given
   double max_error_relative = std::numeric_limits<double>::quiet_NaN();  // NaN: not given
   bool per_mesh = false;        // each mesh simplified on its own to `ratio` of its triangles
+  bool keep_pieces = false;     // never leave a small closed piece out (small_pieces.h)
   // The default is the method that measured best on held-out motion (bench/RESULTS.md): per-pose
   // quadrics costed at the new vertex skinned into every pose. kPose is 3-5x faster to collapse.
   Method method = Method::kDsd;

@@ -50,6 +50,8 @@ struct MeshReport {
   size_t base_triangles = 0;   // its simplest level
   size_t shared_border = 0;    // its vertices on borders shared with other meshes (locked)
   std::vector<PieceReport> pieces;  // the file's meshes joined into this one (join_pieces.h)
+  double removal_error = HUGE_VAL;  // leaving it out costs this much (small_pieces.h); infinity: never
+  bool removed = false;             // left out of the simplified glTF by the character's budget
 };
 
 // What the bake knows once its input is read: the glTF, its scene and the pose distribution.

@@ -88,10 +88,29 @@ std::string short_of_target(const BakeInput& in, const BakeResults& r, size_t tr
   return line + "; most in " + largest_meshes(r, [](const MeshReport& m) { return m.base_triangles; });
 }
 
+// The warning naming the pieces the budget left out, with what leaving each out cost; empty
+// when there are none.
+std::string removed_pieces(const BakeResults& r) {
+  std::string names;
+  size_t n = 0;
+  for (const MeshReport& rep : r.reports) {
+    if (!rep.removed || n++ >= 8) continue;
+    char line[160];
+    std::snprintf(line, sizeof(line), "%s'%s' (%zu triangles at its simplest, removal error %.4g)", n > 1 ? ", " : "",
+                  rep.name.c_str(), rep.base_triangles, rep.removal_error);
+    names += line;
+  }
+  if (n == 0) return "";
+  if (n > 8) names += ", and " + std::to_string(n - 8) + " more";
+  return "left out " + std::to_string(n) + " small closed piece" + (n > 1 ? "s" : "") +
+         " whose removal costs less than the error the character's budget ends at: " + names + "; --keep-pieces keeps them";
+}
+
 bool run_budget(const BakeResults& r, size_t target, double max_error, const std::string& input, CharacterBudget* out,
                 std::string* error) {
   CharacterBudgetJob job;
-  for (size_t i = 0; i < r.chains.size(); ++i) job.meshes.push_back({r.chains[i].view(), r.reports[i].error_scale});
+  for (size_t i = 0; i < r.chains.size(); ++i)
+    job.meshes.push_back({r.chains[i].view(), r.reports[i].error_scale, r.reports[i].removal_error});
   job.target_triangle_count = target;
   job.max_error = max_error;
   job.out = out;
@@ -220,11 +239,20 @@ bool apply_character_budget(const BakeOptions& options, BakeInput* in, BakeResul
     rep.stop = stop_reason(levels, rep, in->ceiling);
     rep.base_triangles = levels.triangles_at(0);
     rep.shared_border = in->borders.counts[i];
+    rep.removed = budget.removed[i];
+    if (rep.removed) {  // left out: its removal cost less than the character's error
+      rep.stop = "removed";
+      rep.stats.output_triangle_count = 0;
+      rep.stats.output_vertex_count = 0;
+      rep.stats.max_error = rep.removal_error / rep.error_scale;
+      continue;
+    }
     if (options.lods.empty()) {  // the output is this level (with --lods, the chain's levels)
       r->simplified[i] = level_mesh(r->chains[i], rep.splits);
       rep.stats.output_vertex_count = r->simplified[i].vertex_count();
     }
   }
+  if (std::string removed = removed_pieces(*r); !removed.empty()) in->warnings.push_back(removed);
   if (!r->reached_target && options.lods.empty()) in->warnings.push_back(short_of_target(*in, *r, budget.triangle_count));
   r->seconds_budget += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return true;

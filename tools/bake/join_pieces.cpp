@@ -231,6 +231,7 @@ PieceOutputs split_results(const tinygltf::Model& model, const JoinedPieces& joi
   out.lod_meshes.resize(n);
   out.coverages.resize(n);
   out.lod_errors.resize(n);
+  out.removed.assign(n, 0);
   for (size_t k = 0; k < joins.members.size(); ++k) {
     const std::vector<uint32_t>& members = joins.members[k];
     for (size_t p = 0; p < members.size(); ++p) {
@@ -238,6 +239,7 @@ PieceOutputs split_results(const tinygltf::Model& model, const JoinedPieces& joi
       out.lod_errors[members[p]] = r->lod_errors[k];
     }
     if (members.size() == 1) {
+      out.removed[members[0]] = r->reports[k].removed;
       out.simplified[members[0]] = std::move(r->simplified[k]);
       out.lod_meshes[members[0]] = std::move(r->lod_meshes[k]);
       continue;

@@ -59,6 +59,7 @@ struct PieceOutputs {
   std::vector<SkinnedMesh> simplified;
   std::vector<std::vector<SkinnedMesh>> lod_meshes;
   std::vector<std::vector<double>> coverages, lod_errors;
+  std::vector<uint8_t> removed;  // per file mesh: left out (small_pieces.h)
 };
 
 // Each piece of a joined mesh gets its cut of the simplified mesh and of every --lods level, and

@@ -537,19 +537,43 @@ bool finish_model(const tinygltf::Model& input, AccessorWriter* writer, tinygltf
   return pack_buffers(model, writer->bytes(), error, warnings);
 }
 
+// Leaves out the meshes marked in `drop`: the nodes drawing them lose their mesh and skin, the
+// other meshes' indices follow.
+void drop_meshes(const std::vector<uint8_t>& drop, tinygltf::Model* model) {
+  if (std::find(drop.begin(), drop.end(), 1) == drop.end()) return;
+  std::vector<int> index(model->meshes.size(), -1);
+  std::vector<tinygltf::Mesh> kept;
+  for (size_t m = 0; m < model->meshes.size(); ++m)
+    if (!drop[m]) index[m] = int(kept.size()), kept.push_back(std::move(model->meshes[m]));
+  model->meshes = std::move(kept);
+  for (tinygltf::Node& n : model->nodes) {
+    if (n.mesh < 0 || size_t(n.mesh) >= index.size()) continue;
+    n.mesh = index[size_t(n.mesh)];
+    if (n.mesh < 0) n.skin = -1;
+  }
+}
+
 }  // namespace
 
 bool export_scene(const tinygltf::Model& input, const ImportedScene& scene, const std::vector<SkinnedMesh>& simplified,
-                  tinygltf::Model* out, std::string* error, std::vector<std::string>* warnings) {
-  if (simplified.size() != scene.meshes.size()) {
+                  tinygltf::Model* out, std::string* error, std::vector<std::string>* warnings,
+                  const std::vector<uint8_t>* removed) {
+  if (simplified.size() != scene.meshes.size() || (removed && removed->size() != scene.meshes.size())) {
     *error = "internal error: one simplified mesh per imported mesh expected";
     return false;
   }
   tinygltf::Model model = input;
   AccessorWriter writer;
-  for (size_t i = 0; i < scene.meshes.size(); ++i)
+  std::vector<uint8_t> drop(model.meshes.size(), 0);
+  for (size_t i = 0; i < scene.meshes.size(); ++i) {
+    if (removed && (*removed)[i]) {
+      drop[size_t(scene.meshes[i].mesh)] = 1;
+      continue;
+    }
     if (!write_mesh(input, scene.meshes[i], simplified[i], size_t(scene.meshes[i].mesh), &model, &writer, error, warnings))
       return false;
+  }
+  drop_meshes(drop, &model);
   if (!finish_model(input, &writer, &model, error, warnings)) return false;
   *out = std::move(model);
   return true;

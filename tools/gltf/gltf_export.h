@@ -26,9 +26,12 @@
 
 namespace poselod {
 
-// `simplified[i]` replaces scene.meshes[i].geometry; its material ids are slot indices.
+// `simplified[i]` replaces scene.meshes[i].geometry; its material ids are slot indices. With
+// `removed`, a mesh i with removed[i] set is left out: its glTF mesh is dropped (the other meshes'
+// indices follow) and the nodes that drew it keep their place but lose their mesh and skin.
 bool export_scene(const tinygltf::Model& input, const ImportedScene& scene, const std::vector<SkinnedMesh>& simplified,
-                  tinygltf::Model* out, std::string* error, std::vector<std::string>* warnings);
+                  tinygltf::Model* out, std::string* error, std::vector<std::string>* warnings,
+                  const std::vector<uint8_t>* removed = nullptr);
 
 // A glTF LOD chain: the input model unchanged (its meshes are LOD 0), plus for every mesh i the
 // levels `lods[i]` (finest first) as new meshes "<name>_LOD<k>" written like export_scene's,

@@ -311,6 +311,14 @@ bool make_parts_character(const FigureOptions& options, size_t min_piece_triangl
     add_node(&m, add_mesh(&m, s.mesh, s.name, world, s.joint), s.name, -1, true);
     parts->closed.push_back(s.name);
   }
+  // Studs on the belt's front: tiny closed pieces, each its own mesh.
+  for (int k = 0; k < 8; ++k) {
+    const double a = kPi * (0.3 + 0.4 * double(k) / 7);
+    const std::string name = "stud_" + std::to_string(k);
+    const PartMesh stud = sphere({0.202 * std::cos(a), 0.975, 0.137 * std::sin(a)}, 0.003);
+    add_node(&m, add_mesh(&m, stud, name, world, procedural::kHips), name, -1, true);
+    parts->closed.push_back(name);
+  }
   add_node(&m, add_mesh(&m, hair_cards(), "hair_cards", world, procedural::kHead), "hair_cards", -1, true);
   parts->cards.push_back("hair_cards");
   // The props in their joints' frames: the bind pose places them where the body has them.

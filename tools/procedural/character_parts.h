@@ -9,7 +9,8 @@
 //  - hair cards: 16 two-sided quads behind the head (each side its own vertices, normals
 //    opposite), skinned to Head: open, non-manifold where the sides meet;
 //  - a belt (a thin closed ring around the hips, skinned to Hips) and chest and back plates (thin
-//    closed curved slabs, skinned to Spine2): thin shells close to the body;
+//    closed curved slabs, skinned to Spine2): thin shells close to the body; eight studs on the
+//    belt (tiny closed spheres of 3 mm, each its own mesh, skinned to Hips);
 //  - a helmet (a closed half-sphere shell over the head) and a sword (a closed bar along +Z from
 //    the right hand), static meshes on nodes parented to Head and RightHand: rigid props.
 // Metres, y up, in the figure's T-pose; deterministic (the same options give the same bytes).
@@ -27,7 +28,7 @@ namespace poselod {
 
 struct CharacterParts {
   std::vector<std::string> body;         // the body pieces' mesh names
-  std::vector<std::string> closed;       // eyes, teeth, belt, plates: small or thin closed pieces
+  std::vector<std::string> closed;       // eyes, teeth, belt, plates, studs: small or thin closed pieces
   std::vector<std::string> cards;        // the hair cards' mesh
   std::vector<std::string> rigid;        // helmet, sword: static meshes under joints
 };

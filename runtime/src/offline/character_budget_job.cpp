@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "poselod/offline/character_budget_job.h"
 
+#include <algorithm>
 #include <cmath>
 #include <queue>
 
@@ -47,6 +48,9 @@ Status CharacterBudgetJob::validate(std::string* out_message) const {
     if (!(meshes[i].error_scale > 0) || !std::isfinite(meshes[i].error_scale))
       return internal::invalid(out_message, "CharacterBudgetJob: mesh " + std::to_string(i) +
                                                 " has an error scale that is not positive and finite");
+    if (std::isnan(meshes[i].removal_error) || meshes[i].removal_error < 0)
+      return internal::invalid(out_message, "CharacterBudgetJob: mesh " + std::to_string(i) +
+                                                " has a removal error that is negative or NaN");
     if (meshes[i].levels.validate() != Status::kOk)
       return internal::invalid(out_message, "CharacterBudgetJob: mesh " + std::to_string(i) +
                                                 "'s progressive mesh does not validate");
@@ -59,29 +63,45 @@ Status CharacterBudgetJob::run(std::string* out_message) const {
   if (s != Status::kOk) return s;
   CharacterBudget b;
   b.split_counts.assign(meshes.size(), 0);
+  b.removed.assign(meshes.size(), 0);
   apply_error_limit(meshes, max_error, &b);
-  for (size_t i = 0; i < meshes.size(); ++i) b.triangle_count += meshes[i].levels.triangles_at(b.split_counts[i]);
+  for (size_t i = 0; i < meshes.size(); ++i) {
+    b.removed[i] = std::isfinite(meshes[i].removal_error) && meshes[i].removal_error <= max_error;
+    if (!b.removed[i]) b.triangle_count += meshes[i].levels.triangles_at(b.split_counts[i]);
+  }
 
+  // The next step of mesh i: coming back when removed (at the level the error limit needs),
+  // else its next split.
+  const auto next_key = [&](size_t i) {
+    return b.removed[i] ? meshes[i].removal_error : level_error(meshes[i], b.split_counts[i]);
+  };
+  const auto has_next = [&](size_t i) { return b.removed[i] || b.split_counts[i] < meshes[i].levels.split_count; };
   if (target_triangle_count > 0) {
     std::priority_queue<NextSplit, std::vector<NextSplit>, AppliedLater> queue;
     for (size_t i = 0; i < meshes.size(); ++i)
-      if (b.split_counts[i] < meshes[i].levels.split_count)
-        queue.push({level_error(meshes[i], b.split_counts[i]), uint32_t(i)});
+      if (has_next(i)) queue.push({next_key(i), uint32_t(i)});
     while (!queue.empty()) {
       const NextSplit next = queue.top();
       const ProgressiveMeshView& v = meshes[next.mesh].levels;
       uint32_t& splits = b.split_counts[next.mesh];
-      const size_t added = size_t(v.triangles_at(splits + 1)) - v.triangles_at(splits);
+      const bool back = b.removed[next.mesh];
+      const size_t added = back ? size_t(v.triangles_at(splits)) : size_t(v.triangles_at(splits + 1)) - v.triangles_at(splits);
       if (b.triangle_count + added > target_triangle_count) break;
       queue.pop();
       b.triangle_count += added;
-      ++splits;
-      if (splits < v.split_count) queue.push({level_error(meshes[next.mesh], splits), next.mesh});
+      if (back) b.removed[next.mesh] = 0;
+      else ++splits;
+      if (has_next(next.mesh)) queue.push({next_key(next.mesh), next.mesh});
     }
+  } else {
+    std::fill(b.removed.begin(), b.removed.end(), uint8_t(0));  // no triangle limit: nothing to gain
+    b.triangle_count = 0;
+    for (size_t i = 0; i < meshes.size(); ++i) b.triangle_count += meshes[i].levels.triangles_at(b.split_counts[i]);
   }
   b.reached_target = target_triangle_count == 0 || b.triangle_count <= target_triangle_count;
   b.errors.resize(meshes.size());
-  for (size_t i = 0; i < meshes.size(); ++i) b.errors[i] = level_error(meshes[i], b.split_counts[i]);
+  for (size_t i = 0; i < meshes.size(); ++i)
+    b.errors[i] = b.removed[i] ? meshes[i].removal_error : level_error(meshes[i], b.split_counts[i]);
   *out = std::move(b);
   return Status::kOk;
 }

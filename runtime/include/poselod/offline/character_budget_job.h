@@ -14,6 +14,12 @@
 //   split that would exceed the target ends the job. Within a mesh this is its own order (its
 //   level errors do not increase towards full detail), so each mesh's result is one of its levels.
 //
+// A mesh with a finite `removal_error` (a small closed piece: the error of not drawing it at all)
+// may also be left out: it starts removed when removal_error is within max_error, and coming back
+// at its base (or the level the error limit needs) is one more step, ordered by removal_error
+// like a split. So a mesh stays removed only when its removal costs less than the error at which
+// the job ends (`removed`, 0 triangles, its error the removal error).
+//
 // A target of 0 means "no triangle limit" (only the error limit applies: with max_error infinite
 // every mesh stays at its base). The result can lie above the target when the base meshes alone
 // exceed it, or when the error limit forces splits: `reached_target` says which.
@@ -34,19 +40,21 @@ namespace poselod {
 struct BudgetMesh {
   ProgressiveMeshView levels;  // must validate(); not owned
   double error_scale = 1.0;    // the mesh's error units in the character's units (> 0, finite)
+  double removal_error = std::numeric_limits<double>::infinity();  // character units; infinity: never removed
 };
 
 struct CharacterBudget {
   std::vector<uint32_t> split_counts;  // per mesh: the splits to keep (0 = its base)
-  std::vector<double> errors;          // per mesh: its level's error, character units
+  std::vector<double> errors;          // per mesh: its level's error (removed: its removal error), character units
+  std::vector<uint8_t> removed;        // per mesh: 1 when left out (split_counts then 0)
   size_t triangle_count = 0;           // over all meshes at those levels
   bool reached_target = false;         // triangle_count <= target (or no target)
 };
 
 struct CharacterBudgetJob {
   // Fails with kInvalidArgument (message in `out_message` when not null) if `out` is null, a
-  // mesh's levels fail validate(), an error_scale is not positive and finite, or max_error is
-  // negative or NaN.
+  // mesh's levels fail validate(), an error_scale is not positive and finite, a removal_error is
+  // negative or NaN, or max_error is negative or NaN.
   Status validate(std::string* out_message = nullptr) const;
   Status run(std::string* out_message = nullptr) const;  // validate() first; `out` untouched on failure
 
