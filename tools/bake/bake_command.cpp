@@ -106,6 +106,7 @@ bool load_input(const BakeOptions& options, BakeInput* in, std::string* error) {
   }
   in->warnings.insert(in->warnings.end(), in->scene.warnings.begin(), in->scene.warnings.end());
   in->borders = find_shared_borders(in->scene);
+  in->diagonal = in->borders.diagonal;
   // With the character's budget, pieces that meet are joined: their borders collapse together.
   in->character = uses_character_budget(options, in->scene);
   if (in->character) join_pieces(&in->scene, &in->borders, &in->joins);

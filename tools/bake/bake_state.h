@@ -71,7 +71,7 @@ struct BakeInput {
   // --max-error each mesh's model units; infinity when lifted (--max-error inf) or not set.
   double ceiling = HUGE_VAL;
   bool ceiling_model_units = false;
-  double diagonal = 0;         // the character's bind-pose bounding-box diagonal as drawn, world units
+  double diagonal = 0;         // the character's bounding-box diagonal as drawn (SharedBorders::diagonal), world units
   std::string ceiling_source;  // how it was set, for messages ("--max-error", ...)
   std::vector<std::string> warnings;
 };

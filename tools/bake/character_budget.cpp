@@ -7,7 +7,6 @@
 #include <cstdio>
 
 #include "poselod/offline/character_budget_job.h"
-#include "shared_borders.h"
 
 namespace poselod {
 namespace {
@@ -169,14 +168,6 @@ double mesh_error_scale(const ImportedScene& scene, size_t i) {
 }
 
 void choose_ceiling(const BakeOptions& options, BakeInput* in) {
-  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-  for (size_t i = 0; i < in->scene.meshes.size(); ++i) {
-    const std::vector<double> p = drawn_positions(in->scene, i);
-    for (size_t k = 0; k < p.size(); ++k) lo[k % 3] = std::min(lo[k % 3], p[k]), hi[k % 3] = std::max(hi[k % 3], p[k]);
-  }
-  in->diagonal = hi[0] >= lo[0] ? std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                                            (hi[2] - lo[2]) * (hi[2] - lo[2]))
-                                : 0.0;
   char source[96];
   double fraction = HUGE_VAL;
   if (!std::isnan(options.max_error)) {

@@ -26,9 +26,10 @@ bool uses_character_budget(const BakeOptions& options, const ImportedScene& scen
 // determinant; 1 when that is not positive and finite.
 double mesh_error_scale(const ImportedScene& scene, size_t i);
 
-// The error ceiling of the bake (BakeInput::ceiling, diagonal and ceiling_source): --max-error,
-// else --max-error-relative or (without --per-mesh) kDefaultMaxErrorRelative times the
-// character's bind-pose bounding-box diagonal as drawn (world units); none with --per-mesh alone.
+// The error ceiling of the bake (BakeInput::ceiling and ceiling_source): --max-error, else
+// --max-error-relative or (without --per-mesh) kDefaultMaxErrorRelative times the character's
+// bind-pose bounding-box diagonal as drawn (BakeInput::diagonal, world units); none with
+// --per-mesh alone.
 void choose_ceiling(const BakeOptions& options, BakeInput* in);
 
 // "an error of E (P% of the character's size)" for world-unit error `e`, and "the error ceiling

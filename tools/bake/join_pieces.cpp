@@ -88,6 +88,11 @@ MeshSource join_geometry(const std::vector<MeshSource>& meshes, const std::vecto
   return out;
 }
 
+// The piece (member index) whose slots hold material id `material`.
+size_t piece_of(const std::vector<uint32_t>& first_slot, uint32_t material) {
+  return size_t(std::upper_bound(first_slot.begin(), first_slot.end(), material) - first_slot.begin()) - 1;
+}
+
 double triangle_area2(const SkinnedMesh& g, size_t t) {
   const uint32_t a = g.indices[t * 3], b = g.indices[t * 3 + 1], c = g.indices[t * 3 + 2];
   const double u[3] = {g.x[b] - g.x[a], g.y[b] - g.y[a], g.z[b] - g.z[a]};
@@ -111,7 +116,7 @@ void lock_largest_triangles(const MeshSource& joined, const std::vector<uint32_t
   std::vector<size_t> largest(first_slot.size(), SIZE_MAX);
   std::vector<double> area(first_slot.size(), -1.0);
   for (size_t t = 0; t < g.triangle_count(); ++t) {
-    const size_t piece = size_t(std::upper_bound(first_slot.begin(), first_slot.end(), g.materials[t]) - first_slot.begin()) - 1;
+    const size_t piece = piece_of(first_slot, g.materials[t]);
     const double a = triangle_area2(g, t);
     if (a > area[piece]) area[piece] = a, largest[piece] = t;
   }
@@ -185,20 +190,19 @@ std::vector<SkinnedMesh> split_joined(const SkinnedMesh& joined, const JoinedPie
   const std::vector<uint32_t>& first = joins.first_slot[k];
   const size_t pieces = first.size();
   std::vector<std::vector<uint32_t>> triangles(pieces);
-  for (uint32_t t = 0; t < joined.triangle_count(); ++t)
-    triangles[size_t(std::upper_bound(first.begin(), first.end(), joined.materials[t]) - first.begin()) - 1].push_back(t);
+  for (uint32_t t = 0; t < joined.triangle_count(); ++t) triangles[piece_of(first, joined.materials[t])].push_back(t);
   std::vector<SkinnedMesh> out(pieces);
   std::vector<uint32_t> remap(joined.vertex_count());
   for (size_t p = 0; p < pieces; ++p) {
     SkinnedMesh& m = out[p];
     m.influence_count = joined.influence_count;
     m.joint_count = joined.joint_count;
-    std::fill(remap.begin(), remap.end(), ~0u);
-    for (uint32_t t : triangles[p])
-      for (int c = 0; c < 3; ++c) remap[joined.indices[t * 3 + c]] = 0;
+    // The vertices its triangles use, in vertex order (work in the piece's size, not the mesh's).
     std::vector<uint32_t> used;
-    for (uint32_t v = 0; v < remap.size(); ++v)
-      if (remap[v] == 0) remap[v] = uint32_t(used.size()), used.push_back(v);
+    for (uint32_t t : triangles[p]) used.insert(used.end(), &joined.indices[t * 3], &joined.indices[t * 3] + 3);
+    std::sort(used.begin(), used.end());
+    used.erase(std::unique(used.begin(), used.end()), used.end());
+    for (uint32_t i = 0; i < used.size(); ++i) remap[used[i]] = i;
     for (uint32_t v : used) {
       m.x.push_back(joined.x[v]);
       m.y.push_back(joined.y[v]);

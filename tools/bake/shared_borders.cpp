@@ -9,6 +9,11 @@
 
 namespace poselod {
 
+double Box::diagonal() const {
+  if (!(hi[0] >= lo[0])) return 0;
+  return std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) + (hi[2] - lo[2]) * (hi[2] - lo[2]));
+}
+
 std::vector<double> drawn_positions(const ImportedScene& scene, size_t i) {
   const MeshSource& src = scene.meshes[i];
   const SkinnedMesh& g = src.geometry;
@@ -57,18 +62,16 @@ SharedBorders find_shared_borders(const ImportedScene& scene) {
   out.counts.assign(n, 0);
   std::vector<std::vector<double>> world(n);
   std::vector<std::vector<uint8_t>> border(n);
-  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  Box box;
   for (size_t i = 0; i < n; ++i) {
     out.locked[i].assign(scene.meshes[i].geometry.vertex_count(), 0);
-    if (n < 2) continue;
     world[i] = drawn_positions(scene, i);
-    border[i] = open_border_vertices(scene.meshes[i].geometry);
-    for (size_t k = 0; k < world[i].size(); ++k) lo[k % 3] = std::min(lo[k % 3], world[i][k]), hi[k % 3] = std::max(hi[k % 3], world[i][k]);
+    box.add(world[i]);
+    if (n > 1) border[i] = open_border_vertices(scene.meshes[i].geometry);
   }
+  out.diagonal = box.diagonal();
   if (n < 2) return out;
-  const double diagonal = std::sqrt((hi[0] - lo[0]) * (hi[0] - lo[0]) + (hi[1] - lo[1]) * (hi[1] - lo[1]) +
-                                    (hi[2] - lo[2]) * (hi[2] - lo[2]));
-  const double tolerance = std::max(1e-6 * diagonal, 1e-12);
+  const double tolerance = std::max(1e-6 * out.diagonal, 1e-12);
   // Border vertices by grid cell of the tolerance's size; a match is within the tolerance in one
   // of the 27 cells around.
   const auto cell = [&](const double* p, int dx, int dy, int dz) {

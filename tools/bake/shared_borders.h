@@ -7,6 +7,8 @@
 // locked in both meshes (SimplifyJob::locked_vertices), so that the pieces stay joined, without a
 // crack, at every level of every output. Internal to the bake command.
 
+#include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <utility>
@@ -20,6 +22,7 @@ struct SharedBorders {
   std::vector<std::vector<uint8_t>> locked;  // per mesh, per vertex: 1 on a shared border
   std::vector<size_t> counts;                // per mesh: its vertices on a shared border
   std::vector<std::pair<uint32_t, uint32_t>> pairs;  // meshes (i < j) that share a border, in order
+  double diagonal = 0;  // the scene's bounding-box diagonal as drawn (world units; 0 when empty)
 };
 
 // The vertices on an open border of their mesh (an edge of one triangle once the mesh is welded
@@ -27,6 +30,17 @@ struct SharedBorders {
 // draws them (rest pose, world units: static meshes through their node, skinned ones through
 // their skin), within 1e-6 of the scene's bounding-box diagonal.
 SharedBorders find_shared_borders(const ImportedScene& scene);
+
+// The axis-aligned box around points given as xyz triples.
+struct Box {
+  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  template <class T>
+  void add(const std::vector<T>& xyz) {
+    for (size_t k = 0; k < xyz.size(); ++k)
+      lo[k % 3] = std::min(lo[k % 3], double(xyz[k])), hi[k % 3] = std::max(hi[k % 3], double(xyz[k]));
+  }
+  double diagonal() const;  // 0 for an empty box
+};
 
 // Every vertex of scene.meshes[i] where the file draws it in its rest pose (world units: a
 // static mesh through its node, a skinned one through its skin), 3 doubles each.

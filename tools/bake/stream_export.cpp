@@ -9,6 +9,10 @@ bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, con
                    const std::vector<double>& error_scales, const std::vector<ProgressiveMeshData>& progressive,
                    const std::vector<std::vector<LevelError>>& levels, uint32_t chunk_bytes, std::vector<uint8_t>* out,
                    std::string* error) {
+  if (names.size() != scene.meshes.size() || error_scales.size() != scene.meshes.size()) {
+    *error = "internal error: one name and error scale per mesh expected";
+    return false;
+  }
   std::vector<PlodSkinSource> skins;
   for (const Skin& skin : scene.skeleton.skins) {
     PlodSkinSource s;
@@ -24,12 +28,12 @@ bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, con
   for (size_t i = 0; i < scene.meshes.size(); ++i) {
     const MeshSource& src = scene.meshes[i];
     PlodMeshSource m;
-    m.name = i < names.size() ? names[i] : model.meshes[size_t(src.mesh)].name;
+    m.name = names[i];
     if (src.node >= 0) m.node = model.nodes[size_t(src.node)].name;
     m.skin = src.skin;
     m.data = &progressive[i];
     m.levels = levels[i];
-    if (i < error_scales.size()) m.error_scale = error_scales[i];
+    m.error_scale = error_scales[i];
     meshes.push_back(std::move(m));
   }
   PlodWriteOptions options;

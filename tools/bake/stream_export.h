@@ -18,8 +18,8 @@ namespace poselod {
 
 // `progressive[i]` and `levels[i]` belong to scene.meshes[i], named `names[i]` (a mesh of
 // pieces joined for the bake, join_pieces.h, is one stream mesh named after all of them), with
-// `error_scales[i]` world units per model unit (the chunks go largest world error first). Fails (message in `error`) if the
-// writer refuses the data.
+// `error_scales[i]` world units per model unit (the chunks go largest world error first). Fails
+// (message in `error`) if the writer refuses the data.
 bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, const std::vector<std::string>& names,
                    const std::vector<double>& error_scales, const std::vector<ProgressiveMeshData>& progressive,
                    const std::vector<std::vector<LevelError>>& levels, uint32_t chunk_bytes, std::vector<uint8_t>* out,

@@ -12,26 +12,6 @@
 namespace poselod {
 namespace {
 
-// Linear blend skinning of a level's positions into one pose (vertex blocks in parallel; each
-// vertex is independent, so the result does not depend on the schedule).
-std::vector<float> skin_level(const SkinnedMesh& m, const SkinningPoses* poses, size_t pose) {
-  const size_t nv = m.vertex_count();
-  std::vector<float> out(nv * 3);
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, nv, 4096), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t v = r.begin(); v != r.end(); ++v) {
-      const double p[3] = {m.x[v], m.y[v], m.z[v]};
-      double k[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
-      if (poses && m.influence_count > 0) {
-        uint16_t joints[kMaxInfluences];
-        float weights[kMaxInfluences];
-        for (uint32_t s = 0; s < m.influence_count; ++s) joints[s] = m.joints[s][v], weights[s] = m.weights[s][v];
-        poses->blend(pose, joints, weights, m.influence_count, k);
-      }
-      for (int c = 0; c < 3; ++c) out[v * 3 + size_t(c)] = float(k[c * 4] * p[0] + k[c * 4 + 1] * p[1] + k[c * 4 + 2] * p[2] + k[c * 4 + 3]);
-    }
-  });
-  return out;
-}
 
 // Area samples plus (a capped, evenly strided subset of) the vertices the triangles use.
 std::vector<float> probe_points(const std::vector<float>& positions, const std::vector<uint32_t>& indices, size_t samples,
@@ -62,6 +42,25 @@ double diagonal(const std::vector<float>& positions) {
 }
 
 }  // namespace
+
+std::vector<float> skin_positions(const SkinnedMesh& m, const SkinningPoses* poses, size_t pose) {
+  const size_t nv = m.vertex_count();
+  std::vector<float> out(nv * 3);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, nv, 4096), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t v = r.begin(); v != r.end(); ++v) {
+      const double p[3] = {m.x[v], m.y[v], m.z[v]};
+      double k[12] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0};
+      if (poses && m.influence_count > 0) {
+        uint16_t joints[kMaxInfluences];
+        float weights[kMaxInfluences];
+        for (uint32_t s = 0; s < m.influence_count; ++s) joints[s] = m.joints[s][v], weights[s] = m.weights[s][v];
+        poses->blend(pose, joints, weights, m.influence_count, k);
+      }
+      for (int c = 0; c < 3; ++c) out[v * 3 + size_t(c)] = float(k[c * 4] * p[0] + k[c * 4 + 1] * p[1] + k[c * 4 + 2] * p[2] + k[c * 4 + 3]);
+    }
+  });
+  return out;
+}
 
 std::vector<uint32_t> log_uniform_levels(const ProgressiveMeshData& data, uint32_t count) {
   const ProgressiveMeshView view = data.view();
@@ -105,7 +104,7 @@ bool measure_level_errors(const ProgressiveMeshData& data, const SkinningPoses* 
   // fine to coarse so the floor grows as it is needed.
   std::vector<double> worst(levels.size(), 0.0);
   for (size_t p : pose_ids) {
-    const std::vector<float> ref = skin_level(full, poses, p);
+    const std::vector<float> ref = skin_positions(full, poses, p);
     SurfaceIndex ref_index;
     if (!ref_index.build(ref, full.indices, error, SurfaceIndex::Build::kFast)) return false;
     const std::vector<float> ref_points = probe_points(ref, full.indices, options.samples, options.seed + p);
@@ -116,7 +115,7 @@ bool measure_level_errors(const ProgressiveMeshData& data, const SkinningPoses* 
       if (meshes[l].triangle_count() == 0) {  // nothing left: as far off as the whole mesh is wide
         worst[l] = std::max(worst[l], diagonal(ref));
       } else {
-        const std::vector<float> pos = skin_level(meshes[l], poses, p);
+        const std::vector<float> pos = skin_positions(meshes[l], poses, p);
         SurfaceIndex index;
         if (!index.build(pos, meshes[l].indices, error, SurfaceIndex::Build::kFast)) return false;
         const std::vector<float> points = probe_points(pos, meshes[l].indices, options.samples, options.seed + p + 7919);

@@ -38,6 +38,11 @@ struct LevelErrorOptions {
 bool measure_level_errors(const ProgressiveMeshData& data, const SkinningPoses* poses, const LevelErrorOptions& options,
                           std::vector<LevelError>* out, std::string* error);
 
+// `m`'s positions skinned into pose `pose` of `poses` by linear blend skinning (model units in,
+// the skin's units out; as they are when `poses` is null or the mesh has no influences), xyz
+// floats; vertex blocks in parallel, the same result for any schedule.
+std::vector<float> skin_positions(const SkinnedMesh& m, const SkinningPoses* poses, size_t pose);
+
 // The split counts log-uniform in triangle count that measure_level_errors uses (0 and
 // split_count included, ascending, unique).
 std::vector<uint32_t> log_uniform_levels(const ProgressiveMeshData& data, uint32_t count);

@@ -3,9 +3,10 @@
 
 #include <array>
 #include <cmath>
-#include <cstring>
 
 #include "figure_shape.h"
+#include "gltf/gltf_accessors.h"
+#include "gltf/gltf_export.h"
 #include "piece_split.h"
 #include "procedural_gltf.h"
 
@@ -167,45 +168,10 @@ PartMesh helmet() {
   return m;
 }
 
-// Appends `bytes` to buffer 0 as a new view (4-byte aligned) and returns its index.
-int add_view(tinygltf::Model* model, const void* bytes, size_t size, int target) {
-  std::vector<unsigned char>& data = model->buffers[0].data;
-  while (data.size() % 4) data.push_back(0);
-  tinygltf::BufferView view;
-  view.buffer = 0;
-  view.byteOffset = data.size();
-  view.byteLength = size;
-  view.target = target;
-  const auto* b = static_cast<const unsigned char*>(bytes);
-  data.insert(data.end(), b, b + size);
-  model->bufferViews.push_back(view);
-  return int(model->bufferViews.size() - 1);
-}
-
-template <class T>
-int add_accessor(tinygltf::Model* model, const std::vector<T>& values, int type, int component, int target,
-                 bool min_max) {
-  tinygltf::Accessor a;
-  a.bufferView = add_view(model, values.data(), values.size() * sizeof(T), target);
-  a.componentType = component;
-  a.type = type;
-  const size_t n = size_t(tinygltf::GetNumComponentsInType(uint32_t(type)));
-  a.count = values.size() / n;
-  if (min_max) {
-    a.minValues.assign(n, HUGE_VAL);
-    a.maxValues.assign(n, -HUGE_VAL);
-    for (size_t i = 0; i < values.size(); ++i) {
-      a.minValues[i % n] = std::min(a.minValues[i % n], double(values[i]));
-      a.maxValues[i % n] = std::max(a.maxValues[i % n], double(values[i]));
-    }
-  }
-  model->accessors.push_back(a);
-  return int(model->accessors.size() - 1);
-}
-
 // `part` as a mesh named `name`: positions mapped through `to_local` (the node's frame), normals
 // from the faces, planar UVs; skinned to `joint` with weight 1 when joint >= 0. Returns its index.
-int add_mesh(tinygltf::Model* model, const PartMesh& part, const std::string& name, const Affine3& to_local, int joint) {
+int add_mesh(tinygltf::Model* model, AccessorWriter* writer, const PartMesh& part, const std::string& name,
+             const Affine3& to_local, int joint) {
   std::vector<float> pos, nrm(part.p.size() * 3, 0.0f), uv;
   std::vector<P3> n(part.p.size());
   for (size_t i = 0; i < part.t.size(); i += 3) {
@@ -226,23 +192,20 @@ int add_mesh(tinygltf::Model* model, const PartMesh& part, const std::string& na
   tinygltf::Primitive prim;
   prim.mode = TINYGLTF_MODE_TRIANGLES;
   prim.material = model->materials.empty() ? -1 : 0;
-  prim.attributes["POSITION"] = add_accessor(model, pos, TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT,
-                                             TINYGLTF_TARGET_ARRAY_BUFFER, true);
-  prim.attributes["NORMAL"] = add_accessor(model, nrm, TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT,
-                                           TINYGLTF_TARGET_ARRAY_BUFFER, false);
-  prim.attributes["TEXCOORD_0"] = add_accessor(model, uv, TINYGLTF_TYPE_VEC2, TINYGLTF_COMPONENT_TYPE_FLOAT,
-                                               TINYGLTF_TARGET_ARRAY_BUFFER, false);
+  constexpr int kFloat = TINYGLTF_COMPONENT_TYPE_FLOAT, kVertex = TINYGLTF_TARGET_ARRAY_BUFFER;
+  prim.attributes["POSITION"] = writer->add_floats(model, pos, TINYGLTF_TYPE_VEC3, kFloat, false, true, kVertex);
+  prim.attributes["NORMAL"] = writer->add_floats(model, nrm, TINYGLTF_TYPE_VEC3, kFloat, false, false, kVertex);
+  prim.attributes["TEXCOORD_0"] = writer->add_floats(model, uv, TINYGLTF_TYPE_VEC2, kFloat, false, false, kVertex);
   if (joint >= 0) {
-    std::vector<uint16_t> joints(part.p.size() * 4, 0);
+    std::vector<uint32_t> joints(part.p.size() * 4, 0);
     std::vector<float> weights(part.p.size() * 4, 0.0f);
-    for (size_t v = 0; v < part.p.size(); ++v) joints[v * 4] = uint16_t(joint), weights[v * 4] = 1.0f;
-    prim.attributes["JOINTS_0"] = add_accessor(model, joints, TINYGLTF_TYPE_VEC4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
-                                               TINYGLTF_TARGET_ARRAY_BUFFER, false);
-    prim.attributes["WEIGHTS_0"] = add_accessor(model, weights, TINYGLTF_TYPE_VEC4, TINYGLTF_COMPONENT_TYPE_FLOAT,
-                                                TINYGLTF_TARGET_ARRAY_BUFFER, false);
+    for (size_t v = 0; v < part.p.size(); ++v) joints[v * 4] = uint32_t(joint), weights[v * 4] = 1.0f;
+    prim.attributes["JOINTS_0"] =
+        writer->add_uints(model, joints, TINYGLTF_TYPE_VEC4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, kVertex);
+    prim.attributes["WEIGHTS_0"] = writer->add_floats(model, weights, TINYGLTF_TYPE_VEC4, kFloat, false, false, kVertex);
   }
-  prim.indices = add_accessor(model, part.t, TINYGLTF_TYPE_SCALAR, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
-                              TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, false);
+  prim.indices = writer->add_uints(model, part.t, TINYGLTF_TYPE_SCALAR, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
+                                   TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
   tinygltf::Mesh mesh;
   mesh.name = name;
   mesh.primitives.push_back(prim);
@@ -292,6 +255,8 @@ bool make_parts_character(const FigureOptions& options, size_t min_piece_triangl
     return false;
   }
   const Affine3 world = Affine3::identity();
+  AccessorWriter writer;  // the parts' data, packed into the model's buffer at the end
+  const size_t first_new_view = m.bufferViews.size();
   const double hy = procedural::kHeadCentreY;
   struct Skinned {
     PartMesh mesh;
@@ -308,7 +273,7 @@ bool make_parts_character(const FigureOptions& options, size_t min_piece_triangl
       {shell(0.215, 0.16, 1.38, 1.25 * kPi, 1.75 * kPi, 16, false, 0.01, 0.14), "back_plate", procedural::kSpine2},
   };
   for (const Skinned& s : skinned) {
-    add_node(&m, add_mesh(&m, s.mesh, s.name, world, s.joint), s.name, -1, true);
+    add_node(&m, add_mesh(&m, &writer, s.mesh, s.name, world, s.joint), s.name, -1, true);
     parts->closed.push_back(s.name);
   }
   // Studs on the belt's front: tiny closed pieces, each its own mesh.
@@ -316,20 +281,23 @@ bool make_parts_character(const FigureOptions& options, size_t min_piece_triangl
     const double a = kPi * (0.3 + 0.4 * double(k) / 7);
     const std::string name = "stud_" + std::to_string(k);
     const PartMesh stud = sphere({0.202 * std::cos(a), 0.975, 0.137 * std::sin(a)}, 0.003);
-    add_node(&m, add_mesh(&m, stud, name, world, procedural::kHips), name, -1, true);
+    add_node(&m, add_mesh(&m, &writer, stud, name, world, procedural::kHips), name, -1, true);
     parts->closed.push_back(name);
   }
-  add_node(&m, add_mesh(&m, hair_cards(), "hair_cards", world, procedural::kHead), "hair_cards", -1, true);
+  add_node(&m, add_mesh(&m, &writer, hair_cards(), "hair_cards", world, procedural::kHead), "hair_cards", -1, true);
   parts->cards.push_back("hair_cards");
   // The props in their joints' frames: the bind pose places them where the body has them.
   const Affine3 to_head = inverse(rig.skeleton.rest_global(procedural::kHead));
   const Affine3 to_hand = inverse(rig.skeleton.rest_global(procedural::kRightHand));
-  add_node(&m, add_mesh(&m, helmet(), "helmet", to_head, -1), "helmet", head, false);
-  add_node(&m, add_mesh(&m, bar({-0.76, procedural::kArmY, 0.0}, {-0.76, procedural::kArmY, 0.8}, {1, 0, 0}, {0, 1, 0},
+  add_node(&m, add_mesh(&m, &writer, helmet(), "helmet", to_head, -1), "helmet", head, false);
+  add_node(&m, add_mesh(&m, &writer, bar({-0.76, procedural::kArmY, 0.0}, {-0.76, procedural::kArmY, 0.8}, {1, 0, 0}, {0, 1, 0},
                                 0.02, 0.006, 12),
                         "sword", to_hand, -1),
            "sword", hand, false);
   parts->rigid = {"helmet", "sword"};
+  for (size_t v = first_new_view; v < m.bufferViews.size(); ++v) m.bufferViews[v].buffer = -1;  // in the writer's bytes
+  std::vector<std::string> warnings;
+  if (!pack_buffers(&m, writer.bytes(), error, &warnings)) return false;
   *out = std::move(m);
   return true;
 }

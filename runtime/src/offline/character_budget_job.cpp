@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: MIT
 #include "poselod/offline/character_budget_job.h"
 
-#include <algorithm>
 #include <cmath>
 #include <queue>
 
@@ -66,7 +65,9 @@ Status CharacterBudgetJob::run(std::string* out_message) const {
   b.removed.assign(meshes.size(), 0);
   apply_error_limit(meshes, max_error, &b);
   for (size_t i = 0; i < meshes.size(); ++i) {
-    b.removed[i] = std::isfinite(meshes[i].removal_error) && meshes[i].removal_error <= max_error;
+    // Without a triangle target nothing is gained by leaving a mesh out.
+    b.removed[i] = target_triangle_count > 0 && std::isfinite(meshes[i].removal_error) &&
+                   meshes[i].removal_error <= max_error;
     if (!b.removed[i]) b.triangle_count += meshes[i].levels.triangles_at(b.split_counts[i]);
   }
 
@@ -93,10 +94,6 @@ Status CharacterBudgetJob::run(std::string* out_message) const {
       else ++splits;
       if (has_next(next.mesh)) queue.push({next_key(next.mesh), next.mesh});
     }
-  } else {
-    std::fill(b.removed.begin(), b.removed.end(), uint8_t(0));  // no triangle limit: nothing to gain
-    b.triangle_count = 0;
-    for (size_t i = 0; i < meshes.size(); ++i) b.triangle_count += meshes[i].levels.triangles_at(b.split_counts[i]);
   }
   b.reached_target = target_triangle_count == 0 || b.triangle_count <= target_triangle_count;
   b.errors.resize(meshes.size());
