@@ -227,6 +227,72 @@ TEST_CASE("bake: small closed pieces are left out only when that costs less than
   CHECK(test::load_model(dir + "/kept.glb").meshes.size() == m.meshes.size());
 }
 
+TEST_CASE("bake: a LOD chain leaves small closed pieces out of the levels whose error passes their size",
+          "[tools][bake][budget][lod]") {
+  CharacterParts parts;
+  const tinygltf::Model& m = character(&parts);
+  const std::string dir = test::temp_dir("character_parts_lod_removed");
+  std::string error, output;
+  REQUIRE(save_gltf(m, dir + "/in.glb", &error));
+  REQUIRE(test::run_poselod({"bake", dir + "/in.glb", "-o", dir + "/chain.glb", "--lods", "0.1,0.01,0.005",
+                             "--report", dir + "/chain.json"},
+                            &output) == 0);
+  const nlohmann::json r = nlohmann::json::parse(test::read_file(dir + "/chain.json"));
+  const tinygltf::Model out = test::load_model(dir + "/chain.glb");
+  // Per level: the largest error of a mesh drawn there.
+  std::vector<double> level_error(4, 0.0);
+  for (const auto& mesh : r["meshes"])
+    for (const auto& lod : mesh["lods"])
+      if (!lod.value("removed", false)) {
+        const size_t k = lod["level"];
+        level_error[k] = std::max(level_error[k], lod["error"].get<double>() * mesh["error_scale"].get<double>());
+      }
+  std::vector<std::string> removed;
+  for (const auto& mesh : r["meshes"]) {
+    const std::string name = mesh["name"];
+    CAPTURE(name);
+    bool gone = false;
+    double previous = 0;
+    for (const auto& lod : mesh["lods"]) {
+      const double e = lod["error"];
+      CHECK(e >= previous);  // the errors never decrease towards the coarse end
+      previous = e;
+      if (!lod.value("removed", false)) {
+        CHECK_FALSE(gone);  // once left out, left out at every coarser level
+        continue;
+      }
+      gone = true;
+      CHECK(lod["triangles"] == 0);
+      // Left out only where not drawing it costs less than the level's error elsewhere.
+      CHECK(mesh["removal_error"].get<double>() <= level_error[lod["level"].get<size_t>()] * (1 + 1e-6));
+      CHECK(std::find(parts.closed.begin(), parts.closed.end(), name) != parts.closed.end());
+    }
+    if (gone) removed.push_back(name);
+  }
+  REQUIRE_FALSE(removed.empty());
+  CHECK(output.find("left out (a small closed piece") != std::string::npos);
+  // In the file: the piece's chain has a level node that draws nothing (no mesh, no skin), and
+  // the finer levels are drawn.
+  for (const std::string& name : removed) {
+    CAPTURE(name);
+    const int node = node_of_mesh(out, mesh_named(out, name));
+    REQUIRE(node >= 0);
+    const tinygltf::Value& ids = out.nodes[size_t(node)].extensions.at("MSFT_lod").Get("ids");
+    REQUIRE(ids.ArrayLen() >= 1);
+    const int last = ids.Get(int(ids.ArrayLen()) - 1).GetNumberAsInt();
+    CHECK(out.nodes[size_t(last)].mesh == -1);
+    CHECK(out.nodes[size_t(last)].skin == -1);
+    if (ids.ArrayLen() > 1) CHECK(out.nodes[size_t(ids.Get(0).GetNumberAsInt())].mesh >= 0);
+  }
+  // --keep-pieces: every level draws every mesh.
+  REQUIRE(test::run_poselod({"bake", dir + "/in.glb", "-o", dir + "/kept.glb", "--lods", "0.1,0.01,0.005",
+                             "--keep-pieces", "--quiet", "--report", dir + "/kept.json"},
+                            &output) == 0);
+  const nlohmann::json k = nlohmann::json::parse(test::read_file(dir + "/kept.json"));
+  for (const auto& mesh : k["meshes"])
+    for (const auto& lod : mesh["lods"]) CHECK_FALSE(lod.contains("removed"));
+}
+
 TEST_CASE("measure: a static prop under a joint moves rigidly with it in every pose", "[tools][measure][budget]") {
   CharacterParts parts;
   const ImportedScene scene = test::import_model(character(&parts));

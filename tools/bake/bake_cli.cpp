@@ -101,7 +101,8 @@ void declare(CommandLine& cli, BakeOptions* o, std::vector<std::string>* positio
 
   cli.flag("--keep-pieces", &o->keep_pieces,
            "never leave out a small closed piece (an eye, a tooth) whose removal costs less than the error the "
-           "character's budget ends at (by default such pieces are dropped from the simplified glTF and reported)");
+           "character's budget ends at (by default such pieces are dropped from the simplified glTF, or from the LOD "
+           "levels whose error passes their size, and reported)");
 
   cli.group("method:");
   cli.value("--method", &o->method, "dsd|pose|static",

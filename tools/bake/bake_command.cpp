@@ -163,8 +163,9 @@ SimplifyOptions simplify_options(const BakeOptions& options, const MeshSource& s
 }
 
 // Mesh i's measured error table, its --lods levels (measured exactly) and their coverages.
-// `lod_splits`: each --lods level's splits of this mesh (the character's budget), or null for
-// the level holding that ratio of this mesh's own triangles.
+// `lod_splits`: each --lods level's splits of this mesh (the character's budget; kRemovedLevel
+// where the level leaves it out), or null for the level holding that ratio of this mesh's own
+// triangles.
 bool measure_levels(const BakeOptions& options, const MeshSource& src, const SkinningPoses* skin_poses, size_t i,
                     const std::vector<uint32_t>* lod_splits, MeshReport* rep, BakeResults* r, std::string* error) {
   const auto t_levels = Clock::now();
@@ -177,24 +178,37 @@ bool measure_levels(const BakeOptions& options, const MeshSource& src, const Ski
     lod.ratio = options.lods[k];
     lod.splits = lod_splits ? (*lod_splits)[k]
                             : r->chains[i].view().splits_for_triangles(uint32_t(std::llround(lod.ratio * double(nt))));
+    lod.removed = lod.splits == kRemovedLevel;
+    if (lod.removed) lod.splits = 0;
+    else lo.extra_splits.push_back(lod.splits);
     rep->lods.push_back(lod);
-    lo.extra_splits.push_back(lod.splits);
   }
   if (!measure_level_errors(r->chains[i], skin_poses, lo, &r->tables[i], error)) {
     *error = options.input + ": mesh '" + rep->name + "': " + *error;
     return false;
   }
   rep->radius = bounding_radius(src.geometry);
-  // A level with the splits of the one before (LOD 0: all of them) would be the same mesh again:
-  // it is not written (the report and the summary say so).
+  // A level with the splits of the one before (LOD 0: all of them), or left out like the one
+  // before, would be the same mesh again: it is not written (the report and the summary say so).
   std::vector<uint32_t> splits;
   uint32_t finer = r->chains[i].split_count;
+  bool finer_removed = false;
+  size_t written = 0;
   for (LodReport& lod : rep->lods) {
-    lod.duplicate = lod.splits == finer;
-    if (!lod.duplicate) splits.push_back(lod.splits), finer = lod.splits;
+    lod.duplicate = lod.removed ? finer_removed : !finer_removed && lod.splits == finer;
+    if (lod.duplicate) continue;
+    ++written;
+    if (!lod.removed) splits.push_back(lod.splits), finer = lod.splits;
+    finer_removed = lod.removed;
   }
-  r->lod_meshes[i] = level_meshes(r->chains[i], splits, false);  // one playback for all levels
-  if (splits.empty()) {
+  // One playback for all drawn levels; a level that leaves the mesh out is an empty mesh.
+  std::vector<SkinnedMesh> drawn = level_meshes(r->chains[i], splits, false);
+  r->lod_meshes[i].clear();
+  for (size_t k = 0, d = 0; k < rep->lods.size(); ++k) {
+    if (rep->lods[k].duplicate) continue;
+    r->lod_meshes[i].push_back(rep->lods[k].removed ? SkinnedMesh() : std::move(drawn[d++]));
+  }
+  if (written == 0) {
     for (LodReport& lod : rep->lods) lod.triangles = r->chains[i].view().triangle_count();
     r->seconds_levels += seconds(t_levels, Clock::now());
     return true;
@@ -202,10 +216,14 @@ bool measure_levels(const BakeOptions& options, const MeshSource& src, const Ski
   r->lod_errors[i].push_back(0.0);  // LOD 0, the full mesh
   double previous = kMaxCoverage;
   size_t level = 0;
+  float coarsest = 0;  // the errors never decrease towards the coarse end
   for (LodReport& lod : rep->lods) {
-    lod.error = error_for_splits(r->tables[i], lod.splits);
+    // Left out: its error is what not drawing it costs (model units), at least the finer level's.
+    lod.error = lod.removed ? std::max(coarsest, float(rep->removal_error / rep->error_scale))
+                            : error_for_splits(r->tables[i], lod.splits);
+    coarsest = std::max(coarsest, lod.error);
     if (lod.duplicate) {
-      lod.triangles = r->chains[i].view().triangles_at(lod.splits);
+      lod.triangles = lod.removed ? 0 : r->chains[i].view().triangles_at(lod.splits);
       continue;
     }
     lod.triangles = uint32_t(r->lod_meshes[i][level++].triangle_count());
@@ -220,6 +238,19 @@ bool measure_levels(const BakeOptions& options, const MeshSource& src, const Ski
   r->coverages[i].push_back(0.0);
   r->seconds_levels += seconds(t_levels, Clock::now());
   return true;
+}
+
+// The bake's poses as skinning matrices of mesh `src`'s skin (made once per skin), or null for a
+// static mesh.
+const SkinningPoses* skin_poses_of(BakeInput* in, const MeshSource& src) {
+  if (src.skin < 0 || size_t(src.skin) >= in->scene.skeleton.skins.size()) return nullptr;
+  const size_t skin = size_t(src.skin), skins = in->scene.skeleton.skins.size();
+  if (in->skin_poses.size() != skins) in->skin_poses.resize(skins), in->skin_poses_made.assign(skins, 0);
+  if (!in->skin_poses_made[skin]) {
+    in->skin_poses[skin] = skinning_poses(in->scene.skeleton, skin, in->poses.poses);
+    in->skin_poses_made[skin] = 1;
+  }
+  return &in->skin_poses[skin];
 }
 
 // Simplifies mesh i (and with --stream or --lods keeps its whole collapse sequence and measures
@@ -239,12 +270,11 @@ bool bake_mesh(const BakeOptions& options, size_t i, Progress& progress, BakeInp
   rep.target = options.triangles > 0
                    ? size_t(std::llround(double(options.triangles) * double(nt) / double(in->scene.triangle_count())))
                    : size_t(std::llround(options.ratio * double(nt)));
-  SkinningPoses skin_poses;
-  if (rep.skinned) skin_poses = skinning_poses(in->scene.skeleton, size_t(src.skin), in->poses.poses);
+  const SkinningPoses* skin_poses = rep.skinned ? skin_poses_of(in, src) : nullptr;
 
   SimplifyJob job;
   job.mesh = &src.geometry;
-  job.poses = rep.skinned ? &skin_poses : nullptr;
+  job.poses = skin_poses;
   // The ceiling in this mesh's model units; with the character's budget it applies to the levels.
   const double ceiling = in->ceiling_model_units ? in->ceiling : in->ceiling / rep.error_scale;
   job.options = simplify_options(options, src, character ? 0 : rep.target, character ? HUGE_VAL : ceiling);
@@ -270,14 +300,14 @@ bool bake_mesh(const BakeOptions& options, size_t i, Progress& progress, BakeInp
   r->seconds_progressive += rep.stats.seconds_progressive;
   if (character) {
     // A small closed piece may be left out of the simplified glTF (small_pieces.h).
-    if (!options.keep_pieces && options.lods.empty() && (!in->joins.joined() || in->joins.members[i].size() == 1))
-      rep.removal_error = removal_error(*in, i, rep.skinned ? &skin_poses : nullptr);
+    if (!options.keep_pieces && (!in->joins.joined() || in->joins.members[i].size() == 1))
+      rep.removal_error = removal_error(*in, i, skin_poses);
     r->reports.push_back(rep);
     return true;
   }
   if (progressive) {
     progress.message(std::string(context) + "measuring level errors");
-    if (!measure_levels(options, src, rep.skinned ? &skin_poses : nullptr, i, nullptr, &rep, r, error)) return false;
+    if (!measure_levels(options, src, skin_poses, i, nullptr, &rep, r, error)) return false;
   }
   if (!rep.stats.reached_target) {
     std::string line = "mesh '" + rep.name + "': stopped at " + std::to_string(rep.stats.output_triangle_count) +
@@ -310,10 +340,7 @@ bool bake_character_levels(const BakeOptions& options, Progress& progress, BakeI
   for (size_t i = 0; i < in->scene.meshes.size(); ++i) {
     const MeshSource& src = in->scene.meshes[i];
     progress.message("mesh '" + r->reports[i].name + "': measuring level errors");
-    SkinningPoses skin_poses;
-    if (src.skin >= 0) skin_poses = skinning_poses(in->scene.skeleton, size_t(src.skin), in->poses.poses);
-    if (!measure_levels(options, src, src.skin >= 0 ? &skin_poses : nullptr, i, &lod_splits[i], &r->reports[i], r,
-                        error))
+    if (!measure_levels(options, src, skin_poses_of(in, src), i, &lod_splits[i], &r->reports[i], r, error))
       return false;
   }
   return true;
@@ -473,6 +500,7 @@ std::string report_json(const BakeOptions& options, const BakeInput& in, const B
                         {"ratio", r.lods[k].ratio},
                         {"triangles", r.lods[k].triangles},
                         {"error", r.lods[k].error}});
+        if (r.lods[k].removed) lods.back()["removed"] = true;
         if (r.lods[k].duplicate) lods.back()["duplicate"] = true;
         else lods.back()["min_screen_coverage"] = cover[written++];
       }
@@ -506,16 +534,24 @@ void print_summary(const BakeOptions& options, const BakeInput& in, const BakeRe
     const MeshReport& r = reports[i];
     size_t written = 0;
     for (size_t k = 0; k < r.lods.size(); ++k) {
-      if (r.lods[k].duplicate)
-        std::snprintf(summary, sizeof(summary), "  '%s' LOD%zu: the same %u triangles as LOD%zu, not written",
-                      r.name.c_str(), k + 1, r.lods[k].triangles, k);
+      // The mesh's name apart: a joined mesh's can be long.
+      if (r.lods[k].duplicate && r.lods[k].removed)
+        std::snprintf(summary, sizeof(summary), "LOD%zu: left out as in LOD%zu, not written", k + 1, k);
+      else if (r.lods[k].duplicate)
+        std::snprintf(summary, sizeof(summary), "LOD%zu: the same %u triangles as LOD%zu, not written", k + 1,
+                      r.lods[k].triangles, k);
+      else if (r.lods[k].removed)
+        std::snprintf(summary, sizeof(summary),
+                      "LOD%zu: left out (a small closed piece; not drawing it costs %.4g, under %g px once the "
+                      "character is below %.3g of the viewport height; --keep-pieces keeps it)",
+                      k + 1, double(r.lods[k].error), double(options.lod_pixels), results.coverages[i][written++]);
       else
         std::snprintf(summary, sizeof(summary),
-                      "  '%s' LOD%zu: %u triangles, pose-aware error %.4g, under %g px once the character is below "
-                      "%.3g of the viewport height",
-                      r.name.c_str(), k + 1, r.lods[k].triangles, double(r.lods[k].error), double(options.lod_pixels),
+                      "LOD%zu: %u triangles, pose-aware error %.4g, under %g px once the character is below %.3g of "
+                      "the viewport height",
+                      k + 1, r.lods[k].triangles, double(r.lods[k].error), double(options.lod_pixels),
                       results.coverages[i][written++]);
-      progress.message(summary);
+      progress.message("  '" + r.name + "' " + summary);
     }
   }
   if (!options.stream.empty()) {

@@ -27,6 +27,7 @@ struct LodReport {
   uint32_t splits = 0, triangles = 0;
   float error = 0;
   bool duplicate = false;  // the same mesh as the finer level: not written
+  bool removed = false;    // a small closed piece this level leaves out (small_pieces.h)
 };
 
 // One piece of a joined mesh (join_pieces.h).
@@ -74,6 +75,9 @@ struct BakeInput {
   double diagonal = 0;         // the character's bounding-box diagonal as drawn (SharedBorders::diagonal), world units
   std::string ceiling_source;  // how it was set, for messages ("--max-error", ...)
   std::vector<std::string> warnings;
+  // Per skin, the sampled poses as skinning matrices, made on first use (skin_poses_of).
+  std::vector<SkinningPoses> skin_poses;
+  std::vector<uint8_t> skin_poses_made;
 };
 
 // Every mesh's results, kept until the outputs are written.

@@ -105,11 +105,12 @@ std::string removed_pieces(const BakeResults& r) {
          " whose removal costs less than the error the character's budget ends at: " + names + "; --keep-pieces keeps them";
 }
 
-bool run_budget(const BakeResults& r, size_t target, double max_error, const std::string& input, CharacterBudget* out,
-                std::string* error) {
+// `removal`: small closed pieces may be left out (their removal errors given to the job).
+bool run_budget(const BakeResults& r, size_t target, double max_error, bool removal, const std::string& input,
+                CharacterBudget* out, std::string* error) {
   CharacterBudgetJob job;
   for (size_t i = 0; i < r.chains.size(); ++i)
-    job.meshes.push_back({r.chains[i].view(), r.reports[i].error_scale, r.reports[i].removal_error});
+    job.meshes.push_back({r.chains[i].view(), r.reports[i].error_scale, removal ? r.reports[i].removal_error : HUGE_VAL});
   job.target_triangle_count = target;
   job.max_error = max_error;
   job.out = out;
@@ -139,13 +140,13 @@ size_t relaxed_target(const BakeResults& r, size_t target) {
 // share keep their bases and the others share what is left as if those had taken only their
 // share (rather than all going to their bases for a target no level reaches). `reached`: the
 // requested target was met.
-bool budget_levels(const BakeResults& r, size_t target, double max_error, const std::string& input,
+bool budget_levels(const BakeResults& r, size_t target, double max_error, bool removal, const std::string& input,
                    CharacterBudget* out, bool* reached, std::string* error) {
-  if (!run_budget(r, target, max_error, input, out, error)) return false;
+  if (!run_budget(r, target, max_error, removal, input, out, error)) return false;
   *reached = out->reached_target;
   if (out->reached_target) return true;
   const size_t relaxed = relaxed_target(r, target);
-  return relaxed == target || run_budget(r, relaxed, max_error, input, out, error);
+  return relaxed == target || run_budget(r, relaxed, max_error, removal, input, out, error);
 }
 
 }  // namespace
@@ -189,23 +190,34 @@ void choose_ceiling(const BakeOptions& options, BakeInput* in) {
   in->ceiling_source = source;
 }
 
+namespace {
+
+// "E" and, when the ceiling is in world units, "P% of the character's size" (else empty).
+std::string error_value(const BakeInput& in, double e, std::string* share) {
+  char text[64];
+  std::snprintf(text, sizeof(text), "%.6g", e);
+  share->clear();
+  if (in.diagonal > 0 && !in.ceiling_model_units) {
+    char s[64];
+    std::snprintf(s, sizeof(s), "%.4g%% of the character's size", 100.0 * e / in.diagonal);
+    *share = s;
+  }
+  return text;
+}
+
+}  // namespace
+
 std::string describe_ceiling(const BakeInput& in) {
-  char text[96];
-  if (in.diagonal > 0 && !in.ceiling_model_units)
-    std::snprintf(text, sizeof(text), "the error ceiling of %.6g (%.4g%% of the character's size; ", in.ceiling,
-                  100.0 * in.ceiling / in.diagonal);
-  else
-    std::snprintf(text, sizeof(text), "the error ceiling of %.6g (", in.ceiling);
-  return text + in.ceiling_source + "; --max-error inf lifts it)";
+  std::string share;
+  const std::string value = error_value(in, in.ceiling, &share);
+  return "the error ceiling of " + value + " (" + (share.empty() ? "" : share + "; ") + in.ceiling_source +
+         "; --max-error inf lifts it)";
 }
 
 std::string describe_error(const BakeInput& in, double e) {
-  char text[96];
-  if (in.diagonal > 0 && !in.ceiling_model_units)
-    std::snprintf(text, sizeof(text), "an error of %.6g (%.4g%% of the character's size)", e, 100.0 * e / in.diagonal);
-  else
-    std::snprintf(text, sizeof(text), "an error of %.6g", e);
-  return text;
+  std::string share;
+  const std::string value = error_value(in, e, &share);
+  return "an error of " + value + (share.empty() ? "" : " (" + share + ")");
 }
 
 size_t character_target(const BakeOptions& options, const ImportedScene& scene) {
@@ -218,7 +230,10 @@ bool apply_character_budget(const BakeOptions& options, BakeInput* in, BakeResul
   r->character = true;
   r->target = character_target(options, in->scene);
   CharacterBudget budget;
-  if (!budget_levels(*r, r->target, in->ceiling, options.input, &budget, &r->reached_target, error)) return false;
+  // With --lods the output is the chain (LOD 0 the full meshes): pieces are left out per level.
+  if (!budget_levels(*r, r->target, in->ceiling, options.lods.empty(), options.input, &budget, &r->reached_target,
+                     error))
+    return false;
   for (size_t i = 0; i < r->reports.size(); ++i) {
     MeshReport& rep = r->reports[i];
     const ProgressiveMeshView levels = r->chains[i].view();
@@ -256,8 +271,10 @@ bool character_lod_splits(const BakeOptions& options, const BakeInput& in, const
     CharacterBudget budget;
     const size_t target = size_t(std::llround(ratio * double(in.scene.triangle_count())));
     bool reached = false;
-    if (!budget_levels(r, std::max<size_t>(target, 1), HUGE_VAL, options.input, &budget, &reached, error)) return false;
-    for (size_t i = 0; i < r.chains.size(); ++i) (*splits)[i].push_back(budget.split_counts[i]);
+    if (!budget_levels(r, std::max<size_t>(target, 1), HUGE_VAL, true, options.input, &budget, &reached, error))
+      return false;
+    for (size_t i = 0; i < r.chains.size(); ++i)
+      (*splits)[i].push_back(budget.removed[i] ? kRemovedLevel : budget.split_counts[i]);
   }
   return true;
 }

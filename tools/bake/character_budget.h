@@ -46,8 +46,12 @@ size_t character_target(const BakeOptions& options, const ImportedScene& scene);
 // target. False with a message when the budget cannot be computed (a chain that does not validate).
 bool apply_character_budget(const BakeOptions& options, BakeInput* in, BakeResults* r, std::string* error);
 
+// A --lods level that leaves the mesh out (a small closed piece, small_pieces.h).
+constexpr uint32_t kRemovedLevel = 0xffffffffu;
+
 // The --lods levels under the character's budget: per mesh, per level, the splits of the level
-// that holds `ratio` of the character's triangles.
+// that holds `ratio` of the character's triangles, or kRemovedLevel where that level leaves the
+// mesh out (its removal costs less than the level's error).
 bool character_lod_splits(const BakeOptions& options, const BakeInput& in, const BakeResults& r,
                           std::vector<std::vector<uint32_t>>* splits, std::string* error);
 

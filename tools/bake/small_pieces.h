@@ -2,9 +2,9 @@
 #pragma once
 
 // Small closed pieces (an eye, a tooth, a stud) that the character's budget may leave out of the
-// simplified glTF when not drawing them costs less than the error the budget ends at
-// (CharacterBudgetJob's removal_error), as meshoptimizer's prune option drops small components.
-// `--keep-pieces` turns it off. Internal to the bake command.
+// simplified glTF, or of the LOD chain's levels, when not drawing them costs less than the error
+// the budget ends at (CharacterBudgetJob's removal_error), as meshoptimizer's prune option drops
+// small components. `--keep-pieces` turns it off. Internal to the bake command.
 
 #include <cstddef>
 

@@ -598,8 +598,12 @@ bool export_lod_chain(const tinygltf::Model& input, const ImportedScene& scene,
       *error = "internal error: one screen coverage and one error per level expected";
       return false;
     }
-    std::vector<int> lod_meshes;
+    std::vector<int> lod_meshes;  // -1: the level draws nothing
     for (size_t k = 0; k < lods[i].size(); ++k) {
+      if (lods[i][k].triangle_count() == 0) {
+        lod_meshes.push_back(-1);
+        continue;
+      }
       const size_t dest = model.meshes.size();
       model.meshes.push_back(input.meshes[size_t(src.mesh)]);
       tinygltf::Mesh& m = model.meshes.back();
@@ -621,12 +625,12 @@ bool export_lod_chain(const tinygltf::Model& input, const ImportedScene& scene,
         const tinygltf::Node& base = model.nodes[n];
         lod.name = (base.name.empty() ? "node" + std::to_string(n) : base.name) + "_LOD" + std::to_string(k + 1);
         lod.mesh = lod_meshes[k];
-        lod.skin = base.skin;
+        lod.skin = lod.mesh >= 0 ? base.skin : -1;
         lod.translation = base.translation;
         lod.rotation = base.rotation;
         lod.scale = base.scale;
         lod.matrix = base.matrix;
-        lod.weights = base.weights;
+        if (lod.mesh >= 0) lod.weights = base.weights;
         ids.push_back(tinygltf::Value(int(model.nodes.size())));
         model.nodes.push_back(std::move(lod));
       }

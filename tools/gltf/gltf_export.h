@@ -40,7 +40,8 @@ bool export_scene(const tinygltf::Model& input, const ImportedScene& scene, cons
 // extras.MSFT_screencoverage = coverage[i] (lods[i].size() + 1 values, the last usually 0) and
 // extras.poselod_lod_errors = errors[i] (lods[i].size() + 1 values, model units: each level's
 // pose-aware error measured at bake, 0 for the full mesh; viewers show it, engines may select by it).
-// Meshes with no levels are left as they are.
+// A level with no triangles leaves the mesh out: its node has no mesh, skin or weights. Meshes
+// with no levels are left as they are.
 bool export_lod_chain(const tinygltf::Model& input, const ImportedScene& scene,
                       const std::vector<std::vector<SkinnedMesh>>& lods, const std::vector<std::vector<double>>& coverage,
                       const std::vector<std::vector<double>>& errors, tinygltf::Model* out, std::string* error, std::vector<std::string>* warnings);
