@@ -76,7 +76,7 @@ TEST_CASE("Every glTF the bake writes passes the Khronos glTF-Validator with zer
       {dir + "/still.glb", "-o", dir + "/still_out.glb", "--ratio", "0.4"},
       {dir + "/leg.glb", "-o", dir + "/leg_lods.glb", "--method", "pose", "--lods", "0.6,0.3"},
       {dir + "/parts.glb", "-o", dir + "/parts_out.glb", "--ratio", "0.01"},
-      {dir + "/parts.glb", "-o", dir + "/parts_lods.glb", "--lods", "0.3,0.05"},
+      {dir + "/parts.glb", "-o", dir + "/parts_lods.glb", "--lods", "0.3,0.05,0.01"},  // 1%: studs left out
   };
   std::vector<std::string> outputs = {in, dir + "/parts.glb"};  // the procedural inputs themselves, too
   for (const std::vector<std::string>& b : bakes) {
