@@ -162,8 +162,17 @@ bool bake_poselod(const ModelCase& mc, const MethodCase& method, const ImportedS
   bo.max_error = HUGE_VAL;  // no error ceiling: every method compared at the same triangle count
   bo.quiet = true;
   const bool spread = mc.multipart && !method.uncut;  // the report's meshes are the pieces
-  if (spread) bo.report = row->file.substr(0, row->file.size() - 4) + ".json";
+  bo.report = row->file.substr(0, row->file.size() - 4) + ".json";
   if (run_bake(bo) != 0) return false;
+  {
+    // What the bake says about a target it did not reach ("... stopped at N triangles ...").
+    std::ifstream in(bo.report);
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (!j.is_discarded() && j.contains("warnings") && j["warnings"].is_array())
+      for (const nlohmann::json& w : j["warnings"])
+        if (w.is_string() && w.get<std::string>().find("stopped at") != std::string::npos)
+          row->short_reason += (row->short_reason.empty() ? "" : "; ") + w.get<std::string>();
+  }
   if (spread && !read_spread(bo.report, ref, row, error)) {
     std::fprintf(stderr, "%s\n", error->c_str());
     return false;
@@ -309,6 +318,7 @@ int main(int argc, char** argv) {
   if (!all_multipart.empty() || !multipart_notes.empty())
     write_multipart_section(md, all_multipart, multipart_notes, mp.str(), multipart_methods, opt.ratios,
                             multipart_seconds);
+  write_target_check(md, all, all_multipart, "dsd optimal", opt.ratios);
   const double minutes = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count() / 60.0;
   write_run_line(md, argc, argv, minutes);
   write_report_file(opt.out_md, md.str());

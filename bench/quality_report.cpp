@@ -44,7 +44,7 @@ void write_model_summary(std::ostream& md, const Results& all, const std::string
         continue;
       }
       md << " " << fmt(p.m.hausdorff_mean / m.m.hausdorff_mean) << " / " << fmt(p.m.hausdorff_max / m.m.hausdorff_max)
-         << (m.triangles > m.target * 102 / 100 + 1 ? " (meshoptimizer short: " + std::to_string(m.triangles) + ")" : "")
+         << (!within_target(m) ? " (meshoptimizer short: " + std::to_string(m.triangles) + ")" : "")
          << " |";
     }
     md << "\n";
@@ -175,7 +175,7 @@ void write_ratio_table(std::ostream& sec, bool multipart, const std::vector<Meth
   for (const MethodCase& method : methods) {
     const Row& r = rows.at(method.label);
     const double d = r.m.diagonal;
-    sec << "| " << r.method << " | " << r.triangles << (r.triangles > r.target * 102 / 100 + 1 ? " (short)" : "")
+    sec << "| " << r.method << " | " << r.triangles << (within_target(r) ? "" : " (short)")
         << " | " << pct(r.m.hausdorff_mean / d) << " | " << pct(r.m.hausdorff_max / d) << " | "
         << pct(r.m.hausdorff_p95 / d) << " | " << pct(r.m.rms_mean / d) << " | "
         << (mo_ok ? fmt(r.m.hausdorff_mean / mo_row.m.hausdorff_mean) : std::string("-")) << " | "
@@ -214,11 +214,38 @@ void write_border_notes(std::ostream& sec, const CaseRows& rows, const std::vect
   std::string missed;
   for (double ratio : ratios)
     for (const auto& [label, r] : rows.at(ratio))
-      if (r.has_spread && r.triangles > r.target * 102 / 100 + 1)
+      if (r.has_spread && !within_target(r))
         missed += std::string(missed.empty() ? "" : "; ") + "`" + label + "` at " + fmt(100 * ratio, "%.0f") +
                   "%: " + std::to_string(r.triangles) + " for " + std::to_string(r.target);
   sec << (missed.empty() ? " Every poselod bake reached its target." : " Short of the target: " + missed + ".")
       << "\n\n";
+}
+
+bool within_target(const Row& r) { return r.triangles <= r.target * 102 / 100 + 1; }
+
+void write_target_check(std::ostream& md, const Results& all, const Results& all_multipart, const std::string& label,
+                        const std::vector<double>& ratios) {
+  md << "\n## Targets reached\n\n"
+     << "Every case at every ratio, baked with `" << label << "` (the bake's default): the triangles against the "
+        "target, whether they are within 2% of it, and where they are not, what the bake said (its warnings, "
+        "naming the meshes that kept the triangles and why).\n\n"
+     << "| model | ratio | triangles / target | within 2% | the bake's reason |\n|---|---|---|---|---|\n";
+  size_t cases = 0, reached = 0;
+  for (const Results* results : {&all, &all_multipart})
+    for (const auto& [name, case_rows] : *results)
+      for (double ratio : ratios) {
+        const auto at = case_rows.find(ratio);
+        if (at == case_rows.end() || !at->second.count(label)) continue;
+        const Row& r = at->second.at(label);
+        const bool ok = within_target(r);
+        ++cases;
+        reached += ok;
+        std::string reason = ok ? "" : r.short_reason.empty() ? "(none given)" : r.short_reason;
+        std::replace(reason.begin(), reason.end(), '|', '/');
+        md << "| " << name << " | " << fmt(100 * ratio, "%.0f") << "% | " << r.triangles << " / " << r.target
+           << " | " << (ok ? "yes" : "**no**") << " | " << reason << " |\n";
+      }
+  md << "\n" << reached << " of " << cases << " within 2% of the target.\n";
 }
 
 void write_picture(std::ostream& sec, const std::string& name, const std::string& label, double ratio,

@@ -31,7 +31,13 @@ struct Row {
   bool has_spread = false;
   double mesh_error_max = 0, mesh_error_median = 0;
   size_t shared_border_vertices = 0, vertices = 0;
+  // poselod rows: the bake's warnings that say why a target was not reached (its report's
+  // "warnings" naming the meshes that stopped and why), joined by "; ".
+  std::string short_reason;
 };
+
+// Whether a row reached its target within 2% (one triangle of slack for small targets).
+bool within_target(const Row& r);
 
 // One case's rows: by ratio, then by method label.
 using RatioRows = std::map<std::string, Row>;
@@ -72,6 +78,11 @@ void write_summaries(std::ostream& md, const Results& all, const std::vector<Met
 void write_multipart_section(std::ostream& md, const Results& all_multipart, const std::string& notes,
                              const std::string& tables, const std::vector<MethodCase>& methods,
                              const std::vector<double>& ratios, double seconds);
+
+// Every case (single- and multi-part) at every ratio baked with `label`: triangles against the
+// target, within 2% or not, and the bake's reason when not.
+void write_target_check(std::ostream& md, const Results& all, const Results& all_multipart, const std::string& label,
+                        const std::vector<double>& ratios);
 
 // The command line and how long the run took.
 void write_run_line(std::ostream& md, int argc, char** argv, double minutes);
