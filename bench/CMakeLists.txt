@@ -13,7 +13,8 @@ add_executable(bench_playback bench_playback.cpp)
 target_link_libraries(bench_playback PRIVATE poselod_offline poselod_procedural TBB::tbb poselod_warnings)
 
 # Bake cost against meshopt_simplify at rising sizes (bench/RESULTS.md, "Performance").
-add_executable(bench_scale bench_scale.cpp)
+add_executable(bench_scale bench_scale.cpp quality_cases.cpp meshopt_baseline.cpp)
+target_include_directories(bench_scale PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bench_scale PRIVATE poselod_commands meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json
                       TBB::tbb poselod_warnings)
 target_compile_definitions(bench_scale PRIVATE POSELOD_BUILD_TYPE="${CMAKE_BUILD_TYPE}")

@@ -17,12 +17,18 @@
 //     loaded file; for meshopt, the loaded and welded input plus meshopt_simplify's own memory.
 //  3. The quadric phase alone on the figure (--quadric-size): 1, 8, 32, 128 poses x 1 and 2
 //     threads, with poses x points per second.
+//  4. The character's budget against --per-mesh (--multipart, on by default): the multi-part
+//     characters of bench_quality (figure_parts; Xbot_pieces when the models are there; their
+//     uncut versions), each baked as the command does by default (dsd, --ratio 0.1) under the
+//     character's budget and with --per-mesh, with and without --stream:
+//     median whole-command seconds, triangles reached, collapses and peak memory.
 //
 // The ratio lines compare the bake without load and write (what meshopt_simplify's time covers
 // is the simplification alone) and the whole command.
 //
 //   bench_scale [--sizes 50000,200000,800000,3000000] [--runs 5] [--poses 32] [--threads 0]
 //               [--models ../shared/models] [--dir /tmp/poselod-bench] [--quadric-size 200000]
+//               [--multipart 1|0|only]   (only: section 4 alone)
 #include <meshoptimizer.h>
 #include <sys/wait.h>
 #include <tbb/global_control.h>
@@ -55,6 +61,7 @@
 #include "poselod/offline/welded_mesh.h"
 #include "procedural/procedural_gltf.h"
 #include "procedural/procedural_rig.h"
+#include "quality_cases.h"
 
 #ifndef POSELOD_BUILD_TYPE
 #define POSELOD_BUILD_TYPE "unknown"
@@ -259,6 +266,107 @@ nlohmann::json task_poselod(const Input& in, Placement placement, int runs, size
   return out;
 }
 
+// A multi-part character baked as the command does by default (dsd, --ratio 0.1), under the
+// character's budget or --per-mesh, with or without
+// --stream: median whole-command seconds, the first bake's peak memory, triangles and collapses.
+nlohmann::json task_budget(const Input& in, bool per_mesh, bool stream, int runs, int threads, const std::string& dir) {
+  BakeOptions o;
+  o.input = in.path;
+  const std::string stem = dir + "/" + in.name + (per_mesh ? "_per_mesh" : "_character") + (stream ? "_stream" : "");
+  o.output = stem + ".glb";
+  if (stream) o.stream = stem + ".plod";
+  o.report = stem + ".json";
+  o.ratio = 0.1;  // the default error ceiling (none with --per-mesh) does not bind at 10% on these
+  o.per_mesh = per_mesh;
+  o.threads = threads;
+  o.quiet = true;
+  std::vector<double> wall;
+  double peak_kb = 0;
+  for (int r = 0; r <= runs; ++r) {
+    const auto a = Clock::now();
+    if (run_bake(o) != 0) return {{"error", "bake failed"}};
+    if (r == 0) peak_kb = status_kb("VmHWM");
+    else wall.push_back(seconds(a, Clock::now()));
+  }
+  std::ifstream f(o.report);
+  const nlohmann::json j = nlohmann::json::parse(f);
+  size_t collapses = 0;
+  for (const nlohmann::json& m : j["meshes"]) collapses += m["collapses"].get<size_t>();
+  const Timing w = summarize(wall);
+  return {{"median", w.median},
+          {"min", w.min},
+          {"max", w.max},
+          {"peak_kb", peak_kb},
+          {"meshes", j["meshes"].size()},
+          {"triangles_in", j["triangles"]["before"]},
+          {"triangles_out", j["triangles"]["after"]},
+          {"collapse", j["seconds"]["collapse"]},
+          {"quadrics", j["seconds"]["quadrics"]},
+          {"collapses", collapses}};
+}
+
+// Section 4: the character's budget against --per-mesh on the multi-part characters.
+int run_multipart(const std::string& models, const std::string& dir, int runs, int threads) {
+  std::vector<quality::ModelCase> cases;
+  std::string notes, error;
+  const std::string work = dir + "/multipart";
+  if (std::system(("mkdir -p '" + work + "'").c_str()) != 0) return 1;
+  const nlohmann::json made = in_child([&]() -> nlohmann::json {
+    std::vector<quality::ModelCase> c;
+    std::string n, e;
+    if (!quality::list_cases(work, models, "figure_parts,Xbot_pieces", &c, &n, &e)) return {{"error", e}};
+    nlohmann::json list = nlohmann::json::array();
+    for (const quality::ModelCase& m : c)
+      if (m.multipart) list.push_back({{"name", m.name}, {"path", m.path}, {"uncut", m.uncut_path}});
+    return {{"cases", list}, {"notes", n}};
+  });
+  if (made.contains("error")) {
+    std::fprintf(stderr, "multipart: %s\n", made["error"].get<std::string>().c_str());
+    return 1;
+  }
+  std::printf("\nThe character's budget against --per-mesh (dsd, --ratio 0.1; whole command, median seconds "
+              "(min-max); peak MB of the first bake):\n\n");
+  if (!made["notes"].get<std::string>().empty()) std::printf("%s", made["notes"].get<std::string>().c_str());
+  std::printf("| input | meshes | triangles | mode | glTF s | triangles out | collapses | collapse s | quadrics s | "
+              "peak MB | --stream s | peak MB |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::vector<std::string> ratios;
+  for (const nlohmann::json& c : made["cases"]) {
+    std::vector<Input> inputs = {{c["name"], c["path"]}, {c["name"].get<std::string>() + "_uncut", c["uncut"]}};
+    double character[2] = {0, 0}, per_mesh[2] = {0, 0};
+    for (const Input& in : inputs) {
+      const bool uncut = &in == &inputs[1];
+      for (bool pm : {false, true}) {
+        if (uncut && pm) continue;  // the uncut body: its character bake only, for the joined mesh's cost
+        const nlohmann::json g = in_child([&] { return task_budget(in, pm, false, runs, threads, dir); });
+        const nlohmann::json s = in_child([&] { return task_budget(in, pm, true, runs, threads, dir); });
+        for (const nlohmann::json* j : {&g, &s})
+          if (j->contains("error")) {
+            std::fprintf(stderr, "%s: %s\n", in.name.c_str(), (*j)["error"].get<std::string>().c_str());
+            return 1;
+          }
+        std::printf("| %s | %zu | %zu | %s | %.3f (%.3f-%.3f) | %zu | %zu | %.3f | %.3f | %.0f | %.3f (%.3f-%.3f) | %.0f |\n",
+                    in.name.c_str(), g["meshes"].get<size_t>(), g["triangles_in"].get<size_t>(),
+                    pm ? "per-mesh" : "character", g["median"].get<double>(), g["min"].get<double>(),
+                    g["max"].get<double>(), g["triangles_out"].get<size_t>(), g["collapses"].get<size_t>(),
+                    g["collapse"].get<double>(), g["quadrics"].get<double>(), g["peak_kb"].get<double>() / 1024,
+                    s["median"].get<double>(), s["min"].get<double>(), s["max"].get<double>(),
+                    s["peak_kb"].get<double>() / 1024);
+        if (uncut) continue;
+        (pm ? per_mesh : character)[0] = g["median"];
+        (pm ? per_mesh : character)[1] = s["median"];
+      }
+    }
+    char b[200];
+    std::snprintf(b, sizeof(b), "%s: character / per-mesh %.2fx (glTF), %.2fx (--stream)", c["name"].get<std::string>().c_str(),
+                  character[0] / per_mesh[0], character[1] / per_mesh[1]);
+    ratios.push_back(b);
+    std::fflush(stdout);
+  }
+  std::printf("\n");
+  for (const std::string& l : ratios) std::printf("- %s\n", l.c_str());
+  return 0;
+}
+
 // Like for like with meshopt_simplify: the pose method's simplification alone (weld, quadrics
 // over the sampled poses, collapse) to 10%, no collapse log, stream or level errors.
 nlohmann::json task_simplify_only(const Input& in, int runs, size_t pose_count) {
@@ -353,6 +461,7 @@ int main(int argc, char** argv) {
   int runs = 5;
   size_t poses = 32, quadric_size = 200000;
   int threads = 0;
+  bool multipart = true, multipart_only = false;
   std::string models = "../shared/models", dir = "/tmp/poselod-bench";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -370,6 +479,11 @@ int main(int argc, char** argv) {
     else if (a == "--models") models = next();
     else if (a == "--dir") dir = next();
     else if (a == "--quadric-size") quadric_size = size_t(std::atoll(next().c_str()));
+    else if (a == "--multipart") {
+      const std::string v = next();
+      multipart_only = v == "only";
+      multipart = multipart_only || std::atoi(v.c_str()) != 0;
+    }
     else {
       std::fprintf(stderr, "unknown option %s\n", a.c_str());
       return 2;
@@ -382,6 +496,7 @@ int main(int argc, char** argv) {
               MESHOPTIMIZER_VERSION / 1000, MESHOPTIMIZER_VERSION % 1000 / 10,
               threads > 0 ? std::to_string(threads).c_str() : "all", runs, poses);
 
+  if (multipart_only) return run_multipart(models, dir, runs, threads);
   std::vector<Input> inputs;
   for (const char* m : {"Soldier", "Xbot", "Ely", "FoxClassic"}) {
     const std::string path = models + "/" + m + ".glb";
@@ -479,5 +594,6 @@ int main(int argc, char** argv) {
                   r["min"].get<double>(), r["max"].get<double>(), p * points / med * 1e-6, med / p);
     }
   }
+  if (multipart) return run_multipart(models, dir, runs, threads);
   return 0;
 }
