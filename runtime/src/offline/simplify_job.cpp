@@ -80,27 +80,32 @@ NormalizedPoints normalized_points(const WeldedMesh& welded, const internal::Eng
 bool accumulate_quadrics(const WeldedMesh& welded, const NormalizedPoints& n, const SkinningPoses& quadric_poses,
                          const SimplifyOptions& options, Method method, internal::EngineSetup* setup) {
   const size_t np = welded.point_count;
-  std::vector<QuadricStreams> quadrics;
-  if (np > 0) {
-    QuadricAccumulateJob job = QuadricAccumulateJob::from_welded(welded);
-    job.x = n.x;
-    job.y = n.y;
-    job.z = n.z;
-    job.fold_weight = options.fold_weight;
-    job.border_weight = options.border_weight;
-    job.poses = &quadric_poses;
-    job.separate_poses = method == Method::kDsd;
-    job.out = &quadrics;
-    if (job.run() != Status::kOk) return false;
-  }
-  const size_t slices = quadrics.size();
-  setup->quadric_slices = std::max<size_t>(slices, 1);
+  const bool separate = method == Method::kDsd && quadric_poses.pose_count > 0;
+  setup->quadric_slices = separate ? std::max<size_t>(quadric_poses.pose_count, 1) : 1;
   setup->quadrics.assign(np * setup->quadric_slices * kQuadricCoeffCount, 0.0f);
-  for (size_t s = 0; s < slices; ++s)
+  if (np == 0) return true;
+  QuadricAccumulateJob job = QuadricAccumulateJob::from_welded(welded);
+  job.x = n.x;
+  job.y = n.y;
+  job.z = n.z;
+  job.fold_weight = options.fold_weight;
+  job.border_weight = options.border_weight;
+  job.separate_poses = separate;
+  // Per-pose quadrics (dsd) one pose at a time, each interleaved into the engine's layout as soon
+  // as it is made, so only one pose's streams exist beside it (each pose's quadric depends on its
+  // pose alone: the same values as all poses in one run).
+  std::vector<QuadricStreams> quadrics;
+  SkinningPoses one;
+  job.out = &quadrics;
+  for (size_t s = 0; s < setup->quadric_slices; ++s) {
+    if (separate) one = quadric_poses.select({s});
+    job.poses = separate ? &one : &quadric_poses;
+    if (job.run() != Status::kOk || quadrics.size() != 1) return false;
     for (unsigned c = 0; c < kQuadricCoeffCount; ++c) {
-      const float* src = quadrics[s].coeff[c].data();
+      const float* src = quadrics[0].coeff[c].data();
       for (size_t p = 0; p < np; ++p) setup->quadrics[(p * setup->quadric_slices + s) * kQuadricCoeffCount + c] = src[p];
     }
+  }
   return true;
 }
 
