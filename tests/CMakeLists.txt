@@ -51,6 +51,7 @@ add_executable(poselod_tests_tools
   tools/test_bake.cpp
   tools/test_character_budget.cpp
   tools/test_character_parts.cpp
+  tools/test_level_samples.cpp
   tools/test_batch.cpp
   tools/test_gltf_import.cpp
   tools/test_gltf_validator.cpp

@@ -79,6 +79,7 @@ add_library(poselod_commands STATIC
   bake/character_budget.cpp
   bake/join_pieces.cpp
   bake/memory_budget.cpp
+  bake/level_samples.cpp
   bake/shared_borders.cpp
   bake/small_pieces.cpp
   bake/stream_export.cpp

@@ -20,6 +20,7 @@
 #include "cli/progress.h"
 #include "bake_state.h"
 #include "character_budget.h"
+#include "level_samples.h"
 #include "small_pieces.h"
 #include "stream_export.h"
 #include "poselod/offline/pose_set.h"
@@ -111,6 +112,7 @@ bool load_input(const BakeOptions& options, BakeInput* in, std::string* error) {
   in->character = uses_character_budget(options, in->scene);
   if (in->character) join_pieces(&in->scene, &in->borders, &in->joins);
   choose_ceiling(options, in);
+  in->level_samples = level_sample_counts(in->scene, LevelErrorOptions().samples);
   return true;
 }
 
@@ -166,13 +168,16 @@ SimplifyOptions simplify_options(const BakeOptions& options, const MeshSource& s
 // `lod_splits`: each --lods level's splits of this mesh (the character's budget; kRemovedLevel
 // where the level leaves it out), or null for the level holding that ratio of this mesh's own
 // triangles.
-bool measure_levels(const BakeOptions& options, const MeshSource& src, const SkinningPoses* skin_poses, size_t i,
+bool measure_levels(const BakeOptions& options, const BakeInput& in, const SkinningPoses* skin_poses, size_t i,
                     const std::vector<uint32_t>* lod_splits, MeshReport* rep, BakeResults* r, std::string* error) {
   const auto t_levels = Clock::now();
+  const MeshSource& src = in.scene.meshes[i];
   const size_t nt = src.geometry.triangle_count();
   LevelErrorOptions lo;
   lo.levels = options.level_error_levels;
   lo.poses = options.level_error_poses;
+  lo.vertex_samples = lo.samples;  // every mesh probes its vertices as a whole character would
+  lo.samples = in.level_samples[i];
   for (size_t k = 0; k < options.lods.size(); ++k) {
     LodReport lod;
     lod.ratio = options.lods[k];
@@ -307,7 +312,7 @@ bool bake_mesh(const BakeOptions& options, size_t i, Progress& progress, BakeInp
   }
   if (progressive) {
     progress.message(std::string(context) + "measuring level errors");
-    if (!measure_levels(options, src, skin_poses, i, nullptr, &rep, r, error)) return false;
+    if (!measure_levels(options, *in, skin_poses, i, nullptr, &rep, r, error)) return false;
   }
   if (!rep.stats.reached_target) {
     std::string line = "mesh '" + rep.name + "': stopped at " + std::to_string(rep.stats.output_triangle_count) +
@@ -340,7 +345,7 @@ bool bake_character_levels(const BakeOptions& options, Progress& progress, BakeI
   for (size_t i = 0; i < in->scene.meshes.size(); ++i) {
     const MeshSource& src = in->scene.meshes[i];
     progress.message("mesh '" + r->reports[i].name + "': measuring level errors");
-    if (!measure_levels(options, src, skin_poses_of(in, src), i, &lod_splits[i], &r->reports[i], r, error))
+    if (!measure_levels(options, *in, skin_poses_of(in, src), i, &lod_splits[i], &r->reports[i], r, error))
       return false;
   }
   return true;

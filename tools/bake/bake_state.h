@@ -75,6 +75,7 @@ struct BakeInput {
   double diagonal = 0;         // the character's bounding-box diagonal as drawn (SharedBorders::diagonal), world units
   std::string ceiling_source;  // how it was set, for messages ("--max-error", ...)
   std::vector<std::string> warnings;
+  std::vector<size_t> level_samples;  // per mesh, the area samples of its level errors (level_samples.h)
   // Per skin, the sampled poses as skinning matrices, made on first use (skin_poses_of).
   std::vector<SkinningPoses> skin_poses;
   std::vector<uint8_t> skin_poses_made;

@@ -15,14 +15,14 @@ namespace {
 
 // Area samples plus (a capped, evenly strided subset of) the vertices the triangles use.
 std::vector<float> probe_points(const std::vector<float>& positions, const std::vector<uint32_t>& indices, size_t samples,
-                                uint64_t seed) {
+                                size_t vertex_samples, uint64_t seed) {
   std::vector<float> points = sample_surface(positions, indices, samples, seed);
   std::vector<uint8_t> used(positions.size() / 3, 0);
   for (uint32_t i : indices) used[i] = 1;
   std::vector<uint32_t> vertices;
   for (uint32_t v = 0; v < used.size(); ++v)
     if (used[v]) vertices.push_back(v);
-  const size_t take = std::min(vertices.size(), samples);
+  const size_t take = std::min(vertices.size(), vertex_samples);
   for (size_t k = 0; k < take; ++k) {
     const uint32_t v = vertices[k * vertices.size() / take];
     points.insert(points.end(), &positions[size_t(v) * 3], &positions[size_t(v) * 3 + 3]);
@@ -103,11 +103,12 @@ bool measure_level_errors(const ProgressiveMeshData& data, const SkinningPoses* 
   // monotone pass below), so a distance at or below that floor cannot change it. Levels go from
   // fine to coarse so the floor grows as it is needed.
   std::vector<double> worst(levels.size(), 0.0);
+  const size_t vertex_samples = options.vertex_samples > 0 ? options.vertex_samples : options.samples;
   for (size_t p : pose_ids) {
     const std::vector<float> ref = skin_positions(full, poses, p);
     SurfaceIndex ref_index;
     if (!ref_index.build(ref, full.indices, error, SurfaceIndex::Build::kFast)) return false;
-    const std::vector<float> ref_points = probe_points(ref, full.indices, options.samples, options.seed + p);
+    const std::vector<float> ref_points = probe_points(ref, full.indices, options.samples, vertex_samples, options.seed + p);
     double floor = 0;  // max of worst[] over the finer levels
     for (size_t l = levels.size(); l-- > 0;) {
       if (levels[l] == data.split_count) continue;
@@ -118,7 +119,7 @@ bool measure_level_errors(const ProgressiveMeshData& data, const SkinningPoses* 
         const std::vector<float> pos = skin_positions(meshes[l], poses, p);
         SurfaceIndex index;
         if (!index.build(pos, meshes[l].indices, error, SurfaceIndex::Build::kFast)) return false;
-        const std::vector<float> points = probe_points(pos, meshes[l].indices, options.samples, options.seed + p + 7919);
+        const std::vector<float> points = probe_points(pos, meshes[l].indices, options.samples, vertex_samples, options.seed + p + 7919);
         const double h = ref_index.max_distance(points.data(), points.size() / 3, floor);
         worst[l] = std::max(worst[l], index.max_distance(ref_points.data(), ref_points.size() / 3, h));
       }

@@ -9,7 +9,7 @@
 // finer one (a running max from the full mesh down).
 //
 // Each side of a distance uses `samples` area samples plus its vertices (all of them up to
-// `samples`, else an evenly strided subset of that many), measured to the exact closest point of
+// `vertex_samples`, else an evenly strided subset of that many), measured to the exact closest point of
 // the other side (Embree point queries). Distances are in the mesh's model units (the bind-pose
 // space its positions are given in). Deterministic for any thread count.
 
@@ -27,6 +27,7 @@ struct LevelErrorOptions {
   uint32_t levels = 24;      // log-uniform levels measured between base and full
   uint32_t poses = 8;        // of the given poses: this many, evenly spaced (all if fewer)
   size_t samples = 3000;     // area samples per surface, level and pose
+  size_t vertex_samples = 0; // vertices probed per surface (all up to this many); 0: `samples`
   uint64_t seed = 1;
   std::vector<uint32_t> extra_splits;  // levels (split counts) to measure as well
 };

@@ -1,0 +1,43 @@
+// SPDX-License-Identifier: MIT
+#include "level_samples.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "shared_borders.h"
+
+namespace poselod {
+namespace {
+
+// The drawn surface area of mesh i (world units squared).
+double drawn_area(const ImportedScene& scene, size_t i) {
+  const std::vector<double> p = drawn_positions(scene, i);
+  const std::vector<uint32_t>& idx = scene.meshes[i].geometry.indices;
+  double area = 0;
+  for (size_t t = 0; t + 2 < idx.size(); t += 3) {
+    const double* a = &p[size_t(idx[t]) * 3];
+    const double* b = &p[size_t(idx[t + 1]) * 3];
+    const double* c = &p[size_t(idx[t + 2]) * 3];
+    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
+    area += 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  }
+  return std::isfinite(area) ? area : 0.0;
+}
+
+}  // namespace
+
+std::vector<size_t> level_sample_counts(const ImportedScene& scene, size_t samples) {
+  const size_t n = scene.meshes.size();
+  std::vector<size_t> out(n, samples);
+  if (n < 2) return out;
+  std::vector<double> area(n);
+  double total = 0;
+  for (size_t i = 0; i < n; ++i) total += area[i] = drawn_area(scene, i);
+  if (!(total > 0)) return out;
+  for (size_t i = 0; i < n; ++i)
+    out[i] = std::min(samples, std::max(kMinLevelSamples, size_t(std::llround(double(samples) * area[i] / total))));
+  return out;
+}
+
+}  // namespace poselod
