@@ -44,16 +44,16 @@ std::string stop_reason(const ProgressiveMeshView& levels, const MeshReport& rep
 // "'NAME' (B triangles, every point locked)", or with "no valid collapse left" (at its base) or
 // "at its simplest", how many of its points are locked and how many vertices lie on shared borders.
 std::string floor_label(const MeshReport& rep) {
-  char line[320];
+  char line[200];  // the name apart: a joined mesh's can be long
   if (rep.stop == "locked") {
-    std::snprintf(line, sizeof(line), "'%s' (%zu triangles, every point locked)", rep.name.c_str(), rep.base_triangles);
+    std::snprintf(line, sizeof(line), " (%zu triangles, every point locked)", rep.base_triangles);
   } else {
-    std::snprintf(line, sizeof(line), "'%s' (%zu triangles%s; %zu of %zu points locked, %zu vertices on borders shared with "
-                  "other meshes)", rep.name.c_str(), rep.base_triangles,
+    std::snprintf(line, sizeof(line), " (%zu triangles%s; %zu of %zu points locked, %zu vertices on borders shared with "
+                  "other meshes)", rep.base_triangles,
                   rep.stop == "floor" ? ", no valid collapse left" : " at its simplest", rep.stats.locked_point_count,
                   rep.stats.point_count, rep.shared_border);
   }
-  return line;
+  return "'" + rep.name + "'" + line;
 }
 
 // The meshes holding most of the triangles (at most 8 named, largest first by `count`).
@@ -84,6 +84,8 @@ std::string short_of_target(const BakeInput& in, const BakeResults& r, size_t tr
   line += ": the meshes' simplest levels hold " + std::to_string(bases) + " triangles together";
   if (at_floor == 1) line += " (1 mesh is at its simplest level)";
   else if (at_floor > 1) line += " (" + std::to_string(at_floor) + " meshes are at their simplest level)";
+  if (triangles > bases)  // budget_levels: the meshes that can go further keep their share of the target
+    line += ", and the other meshes kept their share of the target rather than go down to their simplest levels";
   return line + "; most in " + largest_meshes(r, [](const MeshReport& m) { return m.base_triangles; });
 }
 
