@@ -20,8 +20,9 @@
 //  4. The character's budget against --per-mesh (--multipart, on by default): the multi-part
 //     characters of bench_quality (figure_parts; Xbot_pieces when the models are there; their
 //     uncut versions), each baked as the command does by default (dsd, --ratio 0.1) under the
-//     character's budget and with --per-mesh, with and without --stream:
-//     median whole-command seconds, triangles reached, collapses and peak memory.
+//     character's budget and with --per-mesh, with and without --stream, each bake its own
+//     process and the configurations taking turns run by run: median whole-command seconds,
+//     triangles reached, collapses and peak memory.
 //
 // The ratio lines compare the bake without load and write (what meshopt_simplify's time covers
 // is the simplification alone) and the whole command.
@@ -266,10 +267,10 @@ nlohmann::json task_poselod(const Input& in, Placement placement, int runs, size
   return out;
 }
 
-// A multi-part character baked as the command does by default (dsd, --ratio 0.1), under the
-// character's budget or --per-mesh, with or without
-// --stream: median whole-command seconds, the first bake's peak memory, triangles and collapses.
-nlohmann::json task_budget(const Input& in, bool per_mesh, bool stream, int runs, int threads, const std::string& dir) {
+// One bake of a multi-part character as the command does it by default (dsd, --ratio 0.1), under
+// the character's budget or --per-mesh, with or without --stream, in this (fresh) process: its
+// wall seconds, peak memory, triangles and collapses.
+nlohmann::json task_budget(const Input& in, bool per_mesh, bool stream, int threads, const std::string& dir) {
   BakeOptions o;
   o.input = in.path;
   const std::string stem = dir + "/" + in.name + (per_mesh ? "_per_mesh" : "_character") + (stream ? "_stream" : "");
@@ -280,35 +281,28 @@ nlohmann::json task_budget(const Input& in, bool per_mesh, bool stream, int runs
   o.per_mesh = per_mesh;
   o.threads = threads;
   o.quiet = true;
-  std::vector<double> wall;
-  double peak_kb = 0;
-  for (int r = 0; r <= runs; ++r) {
-    const auto a = Clock::now();
-    if (run_bake(o) != 0) return {{"error", "bake failed"}};
-    if (r == 0) peak_kb = status_kb("VmHWM");
-    else wall.push_back(seconds(a, Clock::now()));
-  }
+  const auto a = Clock::now();
+  if (run_bake(o) != 0) return {{"error", "bake failed"}};
+  const double wall = seconds(a, Clock::now());
   std::ifstream f(o.report);
   const nlohmann::json j = nlohmann::json::parse(f);
   size_t collapses = 0;
   for (const nlohmann::json& m : j["meshes"]) collapses += m["collapses"].get<size_t>();
-  const Timing w = summarize(wall);
-  return {{"median", w.median},
-          {"min", w.min},
-          {"max", w.max},
-          {"peak_kb", peak_kb},
+  return {{"wall", wall},
+          {"peak_kb", status_kb("VmHWM")},
           {"meshes", j["meshes"].size()},
           {"triangles_in", j["triangles"]["before"]},
           {"triangles_out", j["triangles"]["after"]},
           {"collapse", j["seconds"]["collapse"]},
           {"quadrics", j["seconds"]["quadrics"]},
+          {"level_errors", j["seconds"]["level_errors"]},
           {"collapses", collapses}};
 }
 
-// Section 4: the character's budget against --per-mesh on the multi-part characters.
+// Section 4: the character's budget against --per-mesh on the multi-part characters. The modes
+// take turns run by run (each bake its own process), so a busy spell of the machine falls on all
+// of them; the first round is a warm-up.
 int run_multipart(const std::string& models, const std::string& dir, int runs, int threads) {
-  std::vector<quality::ModelCase> cases;
-  std::string notes, error;
   const std::string work = dir + "/multipart";
   if (std::system(("mkdir -p '" + work + "'").c_str()) != 0) return 1;
   const nlohmann::json made = in_child([&]() -> nlohmann::json {
@@ -325,40 +319,54 @@ int run_multipart(const std::string& models, const std::string& dir, int runs, i
     return 1;
   }
   std::printf("\nThe character's budget against --per-mesh (dsd, --ratio 0.1; whole command, median seconds "
-              "(min-max); peak MB of the first bake):\n\n");
+              "(min-max) of %d runs taking turns; peak MB):\n\n", runs);
   if (!made["notes"].get<std::string>().empty()) std::printf("%s", made["notes"].get<std::string>().c_str());
   std::printf("| input | meshes | triangles | mode | glTF s | triangles out | collapses | collapse s | quadrics s | "
-              "peak MB | --stream s | peak MB |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+              "peak MB | --stream s | level errors s | peak MB |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<std::string> ratios;
+  struct Config {
+    Input in;
+    bool per_mesh, stream;
+  };
   for (const nlohmann::json& c : made["cases"]) {
-    std::vector<Input> inputs = {{c["name"], c["path"]}, {c["name"].get<std::string>() + "_uncut", c["uncut"]}};
-    double character[2] = {0, 0}, per_mesh[2] = {0, 0};
-    for (const Input& in : inputs) {
-      const bool uncut = &in == &inputs[1];
-      for (bool pm : {false, true}) {
-        if (uncut && pm) continue;  // the uncut body: its character bake only, for the joined mesh's cost
-        const nlohmann::json g = in_child([&] { return task_budget(in, pm, false, runs, threads, dir); });
-        const nlohmann::json s = in_child([&] { return task_budget(in, pm, true, runs, threads, dir); });
-        for (const nlohmann::json* j : {&g, &s})
-          if (j->contains("error")) {
-            std::fprintf(stderr, "%s: %s\n", in.name.c_str(), (*j)["error"].get<std::string>().c_str());
-            return 1;
-          }
-        std::printf("| %s | %zu | %zu | %s | %.3f (%.3f-%.3f) | %zu | %zu | %.3f | %.3f | %.0f | %.3f (%.3f-%.3f) | %.0f |\n",
-                    in.name.c_str(), g["meshes"].get<size_t>(), g["triangles_in"].get<size_t>(),
-                    pm ? "per-mesh" : "character", g["median"].get<double>(), g["min"].get<double>(),
-                    g["max"].get<double>(), g["triangles_out"].get<size_t>(), g["collapses"].get<size_t>(),
-                    g["collapse"].get<double>(), g["quadrics"].get<double>(), g["peak_kb"].get<double>() / 1024,
-                    s["median"].get<double>(), s["min"].get<double>(), s["max"].get<double>(),
-                    s["peak_kb"].get<double>() / 1024);
-        if (uncut) continue;
-        (pm ? per_mesh : character)[0] = g["median"];
-        (pm ? per_mesh : character)[1] = s["median"];
+    const Input cut{c["name"], c["path"]}, uncut{c["name"].get<std::string>() + "_uncut", c["uncut"]};
+    std::vector<Config> configs;
+    for (const Input* in : {&cut, &uncut})
+      for (bool pm : {false, true})
+        for (bool stream : {false, true})
+          if (in == &cut || !pm) configs.push_back({*in, pm, stream});  // the uncut body: its default bake only
+    std::vector<std::vector<nlohmann::json>> results(configs.size());
+    for (int r = 0; r <= runs; ++r)
+      for (size_t k = 0; k < configs.size(); ++k) {
+        const Config& cf = configs[k];
+        nlohmann::json j = in_child([&] { return task_budget(cf.in, cf.per_mesh, cf.stream, threads, dir); });
+        if (j.contains("error")) {
+          std::fprintf(stderr, "%s: %s\n", cf.in.name.c_str(), j["error"].get<std::string>().c_str());
+          return 1;
+        }
+        if (r > 0) results[k].push_back(std::move(j));
       }
+    auto med = [&](size_t k, const char* key) {
+      std::vector<double> v;
+      for (const nlohmann::json& j : results[k]) v.push_back(j[key].get<double>());
+      return summarize(v);
+    };
+    double wall[2][2] = {{0, 0}, {0, 0}};  // [per_mesh][stream], the cut character
+    for (size_t k = 0; k + 1 < configs.size(); k += 2) {  // glTF then --stream of one input and mode
+      const Config& cf = configs[k];
+      const nlohmann::json& g = results[k].back();
+      const Timing tg = med(k, "wall"), ts = med(k + 1, "wall");
+      std::printf("| %s | %zu | %zu | %s | %.3f (%.3f-%.3f) | %zu | %zu | %.3f | %.3f | %.0f | %.3f (%.3f-%.3f) | %.3f | %.0f |\n",
+                  cf.in.name.c_str(), g["meshes"].get<size_t>(), g["triangles_in"].get<size_t>(),
+                  cf.per_mesh ? "per-mesh" : "character", tg.median, tg.min, tg.max, g["triangles_out"].get<size_t>(),
+                  g["collapses"].get<size_t>(), med(k, "collapse").median, med(k, "quadrics").median,
+                  med(k, "peak_kb").median / 1024, ts.median, ts.min, ts.max, med(k + 1, "level_errors").median,
+                  med(k + 1, "peak_kb").median / 1024);
+      if (cf.in.name == cut.name) wall[cf.per_mesh][0] = tg.median, wall[cf.per_mesh][1] = ts.median;
     }
     char b[200];
-    std::snprintf(b, sizeof(b), "%s: character / per-mesh %.2fx (glTF), %.2fx (--stream)", c["name"].get<std::string>().c_str(),
-                  character[0] / per_mesh[0], character[1] / per_mesh[1]);
+    std::snprintf(b, sizeof(b), "%s: character / per-mesh %.2fx (glTF), %.2fx (--stream)", cut.name.c_str(),
+                  wall[0][0] / wall[1][0], wall[0][1] / wall[1][1]);
     ratios.push_back(b);
     std::fflush(stdout);
   }
