@@ -82,10 +82,12 @@ TEST_CASE("make_parts_character builds a body in pieces with eyes, teeth, hair c
       CHECK(by_name[name]->geometry.triangle_count() >= 12);
     }
   }
-  // The cards are two-sided: both sides' vertices weld into one point each, so the cards' edges
-  // have a triangle facing each way (and the inner ones four: non-manifold).
+  // The cards are two-sided: each side its own vertices (at the same positions), the back's
+  // triangles reversed; the weld keeps the sides apart, each a strip with open borders.
   const SkinnedMesh& cards = by_name["hair_cards"]->geometry;
-  CHECK(weld_mesh(cards).point_count * 2 == cards.vertex_count());
+  const WeldedMesh welded_cards = weld_mesh(cards);
+  CHECK(welded_cards.point_count == cards.vertex_count());
+  CHECK(welded_cards.border_edge_triangle.size() == 16 * 2 * 10);  // 10 border edges per side
   CHECK(cards.triangle_count() == 16 * 2 * 8);
   // Skinned parts to one joint with weight 1; the props static, parented to Head and RightHand.
   for (const std::string& name : parts.closed) CHECK(by_name[name]->skin == 0);
@@ -153,6 +155,12 @@ TEST_CASE("bake: a character of parts keeps every part, its props static on thei
     }
     const nlohmann::json r = nlohmann::json::parse(test::read_file(out + ".json"));
     CHECK(r["triangles"]["after"] == triangles);
+    // The two-sided cards simplify like any sheet (flat strips: both sides to a quad per card).
+    for (const auto& mesh : r["meshes"])
+      if (mesh["name"] == "hair_cards") {
+        CHECK(mesh["locked_points"] == 0);
+        CHECK(mesh["triangles"]["after"].get<size_t>() <= 16 * 2 * 2);
+      }
     const size_t target = r["budget"]["target_triangles"].get<size_t>();
     if (r["budget"]["reached_target"] == true) {
       CHECK(triangles <= target);

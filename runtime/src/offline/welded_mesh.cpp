@@ -2,6 +2,7 @@
 #include "poselod/offline/welded_mesh.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <unordered_map>
@@ -13,7 +14,7 @@ namespace {
 
 // Key of a render vertex for welding: position bits and the sorted non-zero influences.
 struct WeldKey {
-  uint32_t bits[3 + 2 * kMaxInfluences];
+  uint32_t bits[4 + 2 * kMaxInfluences];  // position, influences, the side of a two-sided sheet
   uint32_t size;
   bool operator==(const WeldKey& o) const {
     return size == o.size && std::memcmp(bits, o.bits, size * sizeof(uint32_t)) == 0;
@@ -74,17 +75,80 @@ void build_csr(const std::vector<uint32_t>& items, size_t arity, size_t point_co
   for (size_t i = 0; i < items.size(); ++i) (*list)[fill[items[i]]++] = uint32_t(i / arity);
 }
 
-// Points: render vertices with the same position bits and influences are one.
-void weld_points(const SkinnedMesh& mesh, WeldedMesh* w) {
+// Render vertices with the same key (position bits, influences and, when `side` is given, the
+// vertex's side) are one point: point ids in order of first appearance.
+void weld_by_key(const SkinnedMesh& mesh, const std::vector<uint8_t>* side, std::vector<uint32_t>* point_of_vertex,
+                 std::vector<uint32_t>* representative) {
   const size_t n = mesh.vertex_count();
-  w->point_of_vertex.resize(n);
+  point_of_vertex->assign(n, 0);
+  representative->clear();
   std::unordered_map<WeldKey, uint32_t, WeldKeyHash> map;
   map.reserve(n);
   for (size_t v = 0; v < n; ++v) {
-    auto it = map.emplace(make_key(mesh, v), uint32_t(w->representative.size()));
-    if (it.second) w->representative.push_back(uint32_t(v));
-    w->point_of_vertex[v] = it.first->second;
+    WeldKey key = make_key(mesh, v);
+    if (side) key.bits[key.size++] = (*side)[v];
+    auto it = map.emplace(key, uint32_t(representative->size()));
+    if (it.second) representative->push_back(uint32_t(v));
+    (*point_of_vertex)[v] = it.first->second;
   }
+}
+
+struct TripleHash {
+  size_t operator()(const std::array<uint32_t, 3>& k) const {
+    uint64_t h = 1469598103934665603ull;
+    for (uint32_t x : k) h = (h ^ x) * 1099511628211ull;
+    return size_t(h ^ (h >> 29));
+  }
+};
+
+// Two-sided sheets: a triangle whose points are another's in reverse order is its back. Pairs
+// are made in triangle order (the side whose first triangle comes first is the front); a render
+// vertex is on the back side when every triangle that uses it is a back. Empty when the mesh has
+// no such pair.
+std::vector<uint8_t> back_side_vertices(const SkinnedMesh& mesh, const std::vector<uint32_t>& point) {
+  const size_t nt = mesh.triangle_count();
+  std::unordered_map<std::array<uint32_t, 3>, std::vector<uint32_t>, TripleHash> by_points;
+  std::vector<uint8_t> parity(nt, 0);
+  for (size_t t = 0; t < nt; ++t) {
+    std::array<uint32_t, 3> k = {point[mesh.indices[t * 3]], point[mesh.indices[t * 3 + 1]],
+                                 point[mesh.indices[t * 3 + 2]]};
+    if (k[0] == k[1] || k[1] == k[2] || k[0] == k[2]) continue;
+    uint8_t odd = 0;  // swaps to sort the three: the orientation relative to the sorted order
+    if (k[0] > k[1]) std::swap(k[0], k[1]), odd ^= 1;
+    if (k[1] > k[2]) std::swap(k[1], k[2]), odd ^= 1;
+    if (k[0] > k[1]) std::swap(k[0], k[1]), odd ^= 1;
+    parity[t] = odd;
+    by_points[k].push_back(uint32_t(t));
+  }
+  std::vector<uint8_t> back(nt, 0);
+  bool any = false;
+  for (auto& entry : by_points) {
+    const std::vector<uint32_t>& ts = entry.second;  // ascending
+    if (ts.size() < 2) continue;
+    std::vector<uint32_t> front, other;
+    for (uint32_t t : ts) (parity[t] == parity[ts[0]] ? front : other).push_back(t);
+    for (size_t k = 0; k < std::min(front.size(), other.size()); ++k) back[other[k]] = 1, any = true;
+  }
+  if (!any) return {};
+  std::vector<uint32_t> uses(mesh.vertex_count(), 0), back_uses(mesh.vertex_count(), 0);
+  for (size_t t = 0; t < nt; ++t)
+    for (int c = 0; c < 3; ++c) {
+      const uint32_t v = mesh.indices[t * 3 + size_t(c)];
+      ++uses[v];
+      back_uses[v] += back[t];
+    }
+  std::vector<uint8_t> side(mesh.vertex_count(), 0);
+  for (size_t v = 0; v < side.size(); ++v) side[v] = uses[v] > 0 && back_uses[v] == uses[v];
+  return side;
+}
+
+// Points: render vertices with the same position bits and influences are one, except that the
+// back of a two-sided sheet gets points of its own, so each side is a sheet with open borders
+// (rather than every edge shared by a triangle facing each way, which no collapse may touch).
+void weld_points(const SkinnedMesh& mesh, WeldedMesh* w) {
+  weld_by_key(mesh, nullptr, &w->point_of_vertex, &w->representative);
+  const std::vector<uint8_t> side = back_side_vertices(mesh, w->point_of_vertex);
+  if (!side.empty()) weld_by_key(mesh, &side, &w->point_of_vertex, &w->representative);
   w->point_count = w->representative.size();
 }
 

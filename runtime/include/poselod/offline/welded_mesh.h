@@ -9,6 +9,12 @@
 // Vertices at the same position but with different influences are kept apart (they already tear
 // apart in every pose but the bind pose; welding them would change the skinning).
 //
+// Two-sided sheets (hair cards, leaves, cloth: every triangle duplicated with its corners in
+// reverse order) keep their two sides apart: the vertices used only by the reversed copies (the
+// later of each pair) get points of their own, so each side is a sheet with open borders that
+// simplifies on its own, instead of one surface whose every edge has a triangle facing each way
+// (which no collapse may touch).
+//
 // Triangles whose corners weld to fewer than three distinct points are dropped (zero area).
 // Point streams are padded to padded_count(point_count): padding copies the last point's
 // position and has zero weights.
