@@ -155,6 +155,7 @@ bool bake_poselod(const ModelCase& mc, const MethodCase& method, const ImportedS
   bo.regularize = method.regularize;
   bo.fold_weight = method.fold;
   bo.poses.bind_weight = method.bind_weight;
+  if (method.poses > 0) bo.poses.pose_count = method.poses;
   bo.poses.clips = mc.clips;
   bo.poses.source = mc.pose_source;
   bo.pose_config = mc.pose_config;
