@@ -93,47 +93,69 @@ void weld_by_key(const SkinnedMesh& mesh, const std::vector<uint8_t>* side, std:
   }
 }
 
-struct TripleHash {
-  size_t operator()(const std::array<uint32_t, 3>& k) const {
-    uint64_t h = 1469598103934665603ull;
-    for (uint32_t x : k) h = (h ^ x) * 1099511628211ull;
-    return size_t(h ^ (h >> 29));
-  }
-};
-
 // Two-sided sheets: a triangle whose points are another's in reverse order is its back. Pairs
-// are made in triangle order (the side whose first triangle comes first is the front); a render
-// vertex is on the back side when every triangle that uses it is a back. Empty when the mesh has
-// no such pair.
-std::vector<uint8_t> back_side_vertices(const SkinnedMesh& mesh, const std::vector<uint32_t>& point) {
+// are made in triangle order (of the triangles over one set of three points, those oriented as
+// the first are fronts, the others backs, paired in order); a render vertex is on the back side
+// when every triangle that uses it is a back. Empty when the mesh has no such pair. Triangles are
+// compared only with those sharing their lowest point (a list per point, 4 bytes per triangle).
+std::vector<uint8_t> back_side_vertices(const SkinnedMesh& mesh, const std::vector<uint32_t>& point,
+                                        size_t point_count) {
   const size_t nt = mesh.triangle_count();
-  std::unordered_map<std::array<uint32_t, 3>, std::vector<uint32_t>, TripleHash> by_points;
-  std::vector<uint8_t> parity(nt, 0);
-  for (size_t t = 0; t < nt; ++t) {
+  struct Corner {
+    std::array<uint32_t, 3> sorted;
+    uint8_t odd;  // orientation against the sorted order
+  };
+  const auto corners = [&](size_t t, Corner* c) {
     std::array<uint32_t, 3> k = {point[mesh.indices[t * 3]], point[mesh.indices[t * 3 + 1]],
                                  point[mesh.indices[t * 3 + 2]]};
-    if (k[0] == k[1] || k[1] == k[2] || k[0] == k[2]) continue;
-    uint8_t odd = 0;  // swaps to sort the three: the orientation relative to the sorted order
+    if (k[0] == k[1] || k[1] == k[2] || k[0] == k[2]) return false;
+    uint8_t odd = 0;
     if (k[0] > k[1]) std::swap(k[0], k[1]), odd ^= 1;
     if (k[1] > k[2]) std::swap(k[1], k[2]), odd ^= 1;
     if (k[0] > k[1]) std::swap(k[0], k[1]), odd ^= 1;
-    parity[t] = odd;
-    by_points[k].push_back(uint32_t(t));
-  }
+    *c = {k, odd};
+    return true;
+  };
+  std::vector<uint32_t> offsets(point_count + 1, 0);
+  Corner c{};
+  for (size_t t = 0; t < nt; ++t)
+    if (corners(t, &c)) ++offsets[c.sorted[0] + 1];
+  for (size_t p = 0; p < point_count; ++p) offsets[p + 1] += offsets[p];
+  std::vector<uint32_t> items(offsets[point_count]), fill(offsets.begin(), offsets.end() - 1);
+  for (size_t t = 0; t < nt; ++t)
+    if (corners(t, &c)) items[fill[c.sorted[0]]++] = uint32_t(t);  // ascending per point
   std::vector<uint8_t> back(nt, 0);
   bool any = false;
-  for (auto& entry : by_points) {
-    const std::vector<uint32_t>& ts = entry.second;  // ascending
-    if (ts.size() < 2) continue;
-    std::vector<uint32_t> front, other;
-    for (uint32_t t : ts) (parity[t] == parity[ts[0]] ? front : other).push_back(t);
-    for (size_t k = 0; k < std::min(front.size(), other.size()); ++k) back[other[k]] = 1, any = true;
+  std::vector<std::pair<Corner, uint32_t>> list;  // reused: one point's triangles
+  std::vector<uint32_t> front, other;
+  for (size_t p = 0; p < point_count; ++p) {
+    if (offsets[p + 1] - offsets[p] < 2) continue;
+    list.clear();
+    for (uint32_t k = offsets[p]; k < offsets[p + 1]; ++k) {
+      corners(items[k], &c);
+      // Insertion by the sorted points, after equal ones: stable (triangle order within a group).
+      size_t at = list.size();
+      list.push_back({c, items[k]});
+      for (; at > 0 && c.sorted < list[at - 1].first.sorted; --at) list[at] = list[at - 1];
+      list[at] = {c, items[k]};
+    }
+    for (size_t g = 0; g < list.size();) {
+      size_t e = g + 1;
+      while (e < list.size() && list[e].first.sorted == list[g].first.sorted) ++e;
+      if (e - g > 1) {  // one set of three points: fronts oriented as the first, the others backs
+        front.clear();
+        other.clear();
+        for (size_t k = g; k < e; ++k) (list[k].first.odd == list[g].first.odd ? front : other).push_back(list[k].second);
+        for (size_t k = 0; k < std::min(front.size(), other.size()); ++k) back[other[k]] = 1, any = true;
+      }
+      g = e;
+    }
   }
   if (!any) return {};
   std::vector<uint32_t> uses(mesh.vertex_count(), 0), back_uses(mesh.vertex_count(), 0);
   for (size_t t = 0; t < nt; ++t)
-    for (int c = 0; c < 3; ++c) {
-      const uint32_t v = mesh.indices[t * 3 + size_t(c)];
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t v = mesh.indices[t * 3 + size_t(k)];
       ++uses[v];
       back_uses[v] += back[t];
     }
@@ -147,7 +169,7 @@ std::vector<uint8_t> back_side_vertices(const SkinnedMesh& mesh, const std::vect
 // (rather than every edge shared by a triangle facing each way, which no collapse may touch).
 void weld_points(const SkinnedMesh& mesh, WeldedMesh* w) {
   weld_by_key(mesh, nullptr, &w->point_of_vertex, &w->representative);
-  const std::vector<uint8_t> side = back_side_vertices(mesh, w->point_of_vertex);
+  const std::vector<uint8_t> side = back_side_vertices(mesh, w->point_of_vertex, w->representative.size());
   if (!side.empty()) weld_by_key(mesh, &side, &w->point_of_vertex, &w->representative);
   w->point_count = w->representative.size();
 }
