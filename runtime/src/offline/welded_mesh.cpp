@@ -97,7 +97,7 @@ void weld_by_key(const SkinnedMesh& mesh, const std::vector<uint8_t>* side, std:
 // are made in triangle order (of the triangles over one set of three points, those oriented as
 // the first are fronts, the others backs, paired in order); a render vertex is on the back side
 // when every triangle that uses it is a back. Empty when the mesh has no such pair. Triangles are
-// compared only with those sharing their lowest point (a list per point, 4 bytes per triangle).
+// compared only with those sharing their lowest point (build_csr's lists, 8 bytes per triangle).
 std::vector<uint8_t> back_side_vertices(const SkinnedMesh& mesh, const std::vector<uint32_t>& point,
                                         size_t point_count) {
   const size_t nt = mesh.triangle_count();
@@ -116,14 +116,12 @@ std::vector<uint8_t> back_side_vertices(const SkinnedMesh& mesh, const std::vect
     *c = {k, odd};
     return true;
   };
-  std::vector<uint32_t> offsets(point_count + 1, 0);
+  // Each triangle listed under its lowest point (a degenerate one too; it is skipped below).
+  std::vector<uint32_t> lowest(nt), offsets, items;
+  for (size_t t = 0; t < nt; ++t)
+    lowest[t] = std::min({point[mesh.indices[t * 3]], point[mesh.indices[t * 3 + 1]], point[mesh.indices[t * 3 + 2]]});
+  build_csr(lowest, 1, point_count, &offsets, &items);
   Corner c{};
-  for (size_t t = 0; t < nt; ++t)
-    if (corners(t, &c)) ++offsets[c.sorted[0] + 1];
-  for (size_t p = 0; p < point_count; ++p) offsets[p + 1] += offsets[p];
-  std::vector<uint32_t> items(offsets[point_count]), fill(offsets.begin(), offsets.end() - 1);
-  for (size_t t = 0; t < nt; ++t)
-    if (corners(t, &c)) items[fill[c.sorted[0]]++] = uint32_t(t);  // ascending per point
   std::vector<uint8_t> back(nt, 0);
   bool any = false;
   std::vector<std::pair<Corner, uint32_t>> list;  // reused: one point's triangles
@@ -132,7 +130,7 @@ std::vector<uint8_t> back_side_vertices(const SkinnedMesh& mesh, const std::vect
     if (offsets[p + 1] - offsets[p] < 2) continue;
     list.clear();
     for (uint32_t k = offsets[p]; k < offsets[p + 1]; ++k) {
-      corners(items[k], &c);
+      if (!corners(items[k], &c)) continue;
       // Insertion by the sorted points, after equal ones: stable (triangle order within a group).
       size_t at = list.size();
       list.push_back({c, items[k]});
