@@ -128,6 +128,8 @@ bool choose_poses(const BakeOptions& options, Progress& progress, BakeInput* in,
     return false;
   }
   progress.message("poses: " + in->poses.description);
+  for (size_t s = 0; s < in->scene.skeleton.skins.size(); ++s)
+    in->skin_poses.push_back(skinning_poses(in->scene.skeleton, s, in->poses.poses));
   return true;
 }
 
@@ -245,17 +247,9 @@ bool measure_levels(const BakeOptions& options, const BakeInput& in, const Skinn
   return true;
 }
 
-// The bake's poses as skinning matrices of mesh `src`'s skin (made once per skin), or null for a
-// static mesh.
-const SkinningPoses* skin_poses_of(BakeInput* in, const MeshSource& src) {
-  if (src.skin < 0 || size_t(src.skin) >= in->scene.skeleton.skins.size()) return nullptr;
-  const size_t skin = size_t(src.skin), skins = in->scene.skeleton.skins.size();
-  if (in->skin_poses.size() != skins) in->skin_poses.resize(skins), in->skin_poses_made.assign(skins, 0);
-  if (!in->skin_poses_made[skin]) {
-    in->skin_poses[skin] = skinning_poses(in->scene.skeleton, skin, in->poses.poses);
-    in->skin_poses_made[skin] = 1;
-  }
-  return &in->skin_poses[skin];
+// The bake's poses as skinning matrices of mesh `src`'s skin, or null for a static mesh.
+const SkinningPoses* skin_poses_of(const BakeInput& in, const MeshSource& src) {
+  return src.skin >= 0 && size_t(src.skin) < in.skin_poses.size() ? &in.skin_poses[size_t(src.skin)] : nullptr;
 }
 
 // Simplifies mesh i (and with --stream or --lods keeps its whole collapse sequence and measures
@@ -275,7 +269,7 @@ bool bake_mesh(const BakeOptions& options, size_t i, Progress& progress, BakeInp
   rep.target = options.triangles > 0
                    ? size_t(std::llround(double(options.triangles) * double(nt) / double(in->scene.triangle_count())))
                    : size_t(std::llround(options.ratio * double(nt)));
-  const SkinningPoses* skin_poses = rep.skinned ? skin_poses_of(in, src) : nullptr;
+  const SkinningPoses* skin_poses = rep.skinned ? skin_poses_of(*in, src) : nullptr;
 
   SimplifyJob job;
   job.mesh = &src.geometry;
@@ -345,7 +339,7 @@ bool bake_character_levels(const BakeOptions& options, Progress& progress, BakeI
   for (size_t i = 0; i < in->scene.meshes.size(); ++i) {
     const MeshSource& src = in->scene.meshes[i];
     progress.message("mesh '" + r->reports[i].name + "': measuring level errors");
-    if (!measure_levels(options, *in, skin_poses_of(in, src), i, &lod_splits[i], &r->reports[i], r, error))
+    if (!measure_levels(options, *in, skin_poses_of(*in, src), i, &lod_splits[i], &r->reports[i], r, error))
       return false;
   }
   return true;

@@ -76,9 +76,7 @@ struct BakeInput {
   std::string ceiling_source;  // how it was set, for messages ("--max-error", ...)
   std::vector<std::string> warnings;
   std::vector<size_t> level_samples;  // per mesh, the area samples of its level errors (level_samples.h)
-  // Per skin, the sampled poses as skinning matrices, made on first use (skin_poses_of).
-  std::vector<SkinningPoses> skin_poses;
-  std::vector<uint8_t> skin_poses_made;
+  std::vector<SkinningPoses> skin_poses;  // per skin, the sampled poses as skinning matrices (none if nothing is skinned)
 };
 
 // Every mesh's results, kept until the outputs are written.
