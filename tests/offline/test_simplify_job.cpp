@@ -543,3 +543,64 @@ TEST_CASE("Fold planes keep the rim of a thin blade", "[build][simplify][fold]")
   CAPTURE(dp.hausdorff, df.hausdorff, plain.triangle_count(), folded.triangle_count());
   CHECK(df.hausdorff < 0.5 * dp.hausdorff);
 }
+
+TEST_CASE("DSD combines the per-pose errors as their power mean", "[build][simplify][dsd]") {
+  const ProceduralRig figure = make_figure(FigureOptions{32, 1});
+  SimplifyOptions o;
+  o.method = Method::kDsd;
+  o.target_triangle_count = figure.mesh.triangle_count() / 4;
+  auto records_for = [&](const SkinningPoses& poses, float norm) {
+    o.pose_norm = norm;
+    std::vector<CollapseRecord> records;
+    simplify(figure.mesh, &poses, o, nullptr, &records);
+    REQUIRE(!records.empty());
+    return records;
+  };
+  SECTION("one pose: every exponent gives that pose's error") {
+    // The power mean of a single value is the value, so the collapses are the same ones.
+    const SkinningPoses bind = SkinningPoses::make_bind_pose(figure.mesh.joint_count);
+    const std::vector<CollapseRecord> mean = records_for(bind, 1.0f), rms = records_for(bind, 2.0f),
+                                      high = records_for(bind, 7.5f);
+    REQUIRE(rms.size() == mean.size());
+    REQUIRE(high.size() == mean.size());
+    for (size_t i = 0; i < mean.size(); ++i) {
+      CAPTURE(i);
+      REQUIRE(rms[i].removed == mean[i].removed);
+      REQUIRE(high[i].kept == mean[i].kept);
+      CHECK(rms[i].error == Approx(mean[i].error).epsilon(1e-4).margin(1e-9));
+      CHECK(high[i].error == Approx(mean[i].error).epsilon(1e-4).margin(1e-9));
+    }
+  }
+  SECTION("many poses: a higher exponent never makes the cheapest collapse cheaper") {
+    // For every candidate the power mean grows with the exponent (power mean inequality), and the
+    // first collapse is the cheapest valid one, so its error cannot fall as the exponent rises.
+    const SkinningPoses poses = table_poses(figure, 8);
+    const float first_mean = records_for(poses, 1.0f)[0].error;
+    const float first_rms = records_for(poses, 2.0f)[0].error;
+    const float first_high = records_for(poses, 8.0f)[0].error;
+    CHECK(first_rms >= first_mean * (1 - 1e-6f));
+    CHECK(first_high >= first_rms * (1 - 1e-6f));
+    // And the bake really differs: the worst poses now weigh more.
+    const std::vector<CollapseRecord> a = records_for(poses, 1.0f), b = records_for(poses, 4.0f);
+    bool differ = a.size() != b.size();
+    for (size_t i = 0; !differ && i < a.size(); ++i) differ = a[i].removed != b[i].removed || a[i].kept != b[i].kept;
+    CHECK(differ);
+  }
+  SECTION("out-of-range exponents are refused") {
+    SkinnedMesh out;
+    SimplifyJob job;
+    const SkinningPoses poses = table_poses(figure, 2);
+    job.mesh = &figure.mesh;
+    job.poses = &poses;
+    job.out_mesh = &out;
+    job.options.method = Method::kDsd;
+    std::string message;
+    for (float bad : {0.0f, 0.99f, 16.5f, std::nanf(""), HUGE_VALF}) {
+      job.options.pose_norm = bad;
+      CHECK(job.validate(&message) == Status::kInvalidArgument);
+      CHECK(message.find("pose_norm") != std::string::npos);
+    }
+    job.options.pose_norm = 16.0f;
+    CHECK(job.validate() == Status::kOk);
+  }
+}

@@ -160,6 +160,10 @@ void declare(CommandLine& cli, BakeOptions* o, std::vector<std::string>* positio
             "point quadric at each vertex, W x its area weight (meshoptimizer 1.x uses 0.1); keeps thin parts, evens "
             "out triangles",
             weight("needs a non-negative weight"));
+  cli.value("--pose-norm", &o->pose_norm, "P",
+            "dsd: combine each collapse's per-pose errors as their power mean with exponent P; 1 = mean, 2 = root mean "
+            "square, larger = nearer the worst pose",
+            number([](double p) { return p >= 1 && p <= 16; }, "needs a number in [1, 16]"));
 
   cli.group("levels (progressive mesh):");
   cli.value("--stream", &o->stream, "OUT.plod",

@@ -162,6 +162,7 @@ SimplifyOptions simplify_options(const BakeOptions& options, const MeshSource& s
   so.flip_check_pose_count = options.flip_check_poses;
   so.border_weight = options.border_weight;
   so.regularize = options.regularize;
+  so.pose_norm = options.pose_norm;
   so.fold_weight = options.fold_weight;
   return so;
 }
@@ -415,6 +416,7 @@ std::string report_json(const BakeOptions& options, const BakeInput& in, const B
   j["method"] = to_string(options.method);
   j["placement"] = to_string(options.placement);
   j["regularize"] = options.regularize;
+  j["pose_norm"] = options.pose_norm;
   j["fold_weight"] = options.fold_weight;
   j["poses"] = {{"count", in.any_skinned ? in.poses.poses.pose_count : 0},
                 {"source", in.poses.source},

@@ -51,6 +51,7 @@ struct BakeOptions {
   float border_weight = 1.0f;
   float regularize = 0.0f;      // point-quadric regularization weight (simplify_job.h)
   float fold_weight = 1.0f;     // fold constraint weight (simplify_job.h)
+  float pose_norm = 2.0f;       // dsd: power mean over poses of each collapse's errors (simplify_job.h)
   // Progressive output. Either makes the collapses go on to a small base mesh and measures each
   // mesh's pose-aware level error table (measure/level_errors.h).
   std::string stream;               // also write the .plod stream here

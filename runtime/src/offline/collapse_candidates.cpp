@@ -93,6 +93,9 @@ double CollapseEngine::dsd_cost(uint32_t u, uint32_t v, const double w[3], doubl
   // Each pose's quadric at the new point skinned into that pose.
   const InfluenceSet infl =
       t >= 1.0 ? influences_[v] : blend_influences(influences_[u], influences_[v], t, setup_.options.influence_cap);
+  // The power mean over poses (SimplifyOptions::pose_norm): weights rho_i * w_i, values e_i / w_i.
+  // p = 1 sums the errors directly (the mean needs no division per pose).
+  const double p = double(setup_.options.pose_norm);
   double err = 0, weight = 0;
   for (size_t i = 0; i < setup_.quadric_slices; ++i) {
     const Quadric q = sum_quadrics(qu + i * kQuadricCoeffCount, qv + i * kQuadricCoeffCount);
@@ -102,10 +105,18 @@ double CollapseEngine::dsd_cost(uint32_t u, uint32_t v, const double w[3], doubl
     const double py = m[4] * w[0] + m[5] * w[1] + m[6] * w[2] + m[7];
     const double pz = m[8] * w[0] + m[9] * w[1] + m[10] * w[2] + m[11];
     const double rho = setup_.dsd_poses->weights[i];
-    err += rho * std::max(0.0, q.error(px, py, pz));
+    const double e = std::max(0.0, q.error(px, py, pz));
+    if (p == 1.0) {
+      err += rho * e;
+    } else if (q.w > 0) {
+      const double mean_sq = e / q.w;
+      err += rho * q.w * (p == 2.0 ? mean_sq * mean_sq : std::pow(mean_sq, p));
+    }
     weight += rho * q.w;
   }
-  return err / std::max(weight, 1e-30);
+  const double mean = err / std::max(weight, 1e-30);
+  if (p == 1.0) return mean;
+  return p == 2.0 ? std::sqrt(mean) : std::pow(mean, 1.0 / p);
 }
 
 void CollapseEngine::evaluate(Candidate& c, bool optimal) const {

@@ -199,6 +199,8 @@ Status SimplifyJob::validate(std::string* out_message) const {
     return internal::invalid(out_message, "border and fold weights must be non-negative numbers");
   if (!(options.regularize >= 0) || !std::isfinite(options.regularize))
     return internal::invalid(out_message, "regularize must be a non-negative number");
+  if (!(options.pose_norm >= 1.0f && options.pose_norm <= 16.0f))
+    return internal::invalid(out_message, "pose_norm must be a number in [1, 16]");
   if (!locked_vertices.empty() && locked_vertices.size() != mesh->vertex_count())
     return internal::invalid(out_message, "locked_vertices has " + std::to_string(locked_vertices.size()) +
                                               " entries for " + std::to_string(mesh->vertex_count()) + " vertices");

@@ -61,6 +61,13 @@ struct SimplifyOptions {
   // tessellation (for kDsd: in each pose, at the point's posed position). 0 disables it;
   // meshoptimizer uses 0.1.
   float regularize = 0.0f;
+  // kDsd only: how a collapse's per-pose errors combine, as their power mean with exponent
+  // `pose_norm`, weighted by each pose's weight times the quadric's area in that pose:
+  //   E = ( sum_i rho_i w_i (e_i / w_i)^p / sum_i rho_i w_i )^(1/p)
+  // where e_i / w_i is the area-weighted mean squared distance in pose i. 1 is the plain mean
+  // (Mohr & Gleicher's DSD), 2 the root mean square over poses (measured best on held-out motion,
+  // bench/RESULTS.md); larger values approach the worst pose. Must be in [1, 16].
+  float pose_norm = 2.0f;
 };
 
 // One performed collapse: point `removed` went into `kept` (point indices of the welded mesh),
