@@ -153,6 +153,7 @@ bool bake_poselod(const ModelCase& mc, const MethodCase& method, const ImportedS
   bo.method = method.method;
   bo.placement = method.placement;
   bo.regularize = method.regularize;
+  if (method.pose_norm > 0) bo.pose_norm = method.pose_norm;
   bo.fold_weight = method.fold;
   bo.poses.bind_weight = method.bind_weight;
   if (method.poses > 0) bo.poses.pose_count = method.poses;
