@@ -75,8 +75,9 @@ NormalizedPoints normalized_points(const WeldedMesh& welded, const internal::Eng
   return n;
 }
 
-// Each point's quadrics (one, or one per pose for dsd), point-major for the collapse loop:
-// setup->quadrics[point][slice][kQuadricCoeffCount].
+// Each point's quadrics (one, or one per pose for dsd), point-major for the collapse loop and
+// pose-minor within a point, so the per-pose cost runs across poses in contiguous lanes:
+// setup->quadrics[point][kQuadricCoeffCount][slice].
 bool accumulate_quadrics(const WeldedMesh& welded, const NormalizedPoints& n, const SkinningPoses& quadric_poses,
                          const SimplifyOptions& options, Method method, internal::EngineSetup* setup) {
   const size_t np = welded.point_count;
@@ -103,7 +104,7 @@ bool accumulate_quadrics(const WeldedMesh& welded, const NormalizedPoints& n, co
     if (job.run() != Status::kOk || quadrics.size() != 1) return false;
     for (unsigned c = 0; c < kQuadricCoeffCount; ++c) {
       const float* src = quadrics[0].coeff[c].data();
-      for (size_t p = 0; p < np; ++p) setup->quadrics[(p * setup->quadric_slices + s) * kQuadricCoeffCount + c] = src[p];
+      for (size_t p = 0; p < np; ++p) setup->quadrics[(p * kQuadricCoeffCount + c) * setup->quadric_slices + s] = src[p];
     }
   }
   return true;
@@ -127,10 +128,10 @@ void add_point_quadrics(const WeldedMesh& welded, const NormalizedPoints& n, con
         quadric_poses.blend(slice, joints, weights, count, m);
         for (int r = 0; r < 3; ++r) pos[r] = m[r * 4] * n.x[p] + m[r * 4 + 1] * n.y[p] + m[r * 4 + 2] * n.z[p] + m[r * 4 + 3];
       }
-      float* q = &setup->quadrics[(p * slices_n + slice) * kQuadricCoeffCount];
-      const Quadric r = Quadric::from_point(pos[0], pos[1], pos[2], weight * q[kW]);
+      float* q = &setup->quadrics[p * kQuadricCoeffCount * slices_n + slice];
+      const Quadric r = Quadric::from_point(pos[0], pos[1], pos[2], weight * q[kW * slices_n]);
       const double add[kQuadricCoeffCount] = {r.a00, r.a11, r.a22, r.a01, r.a02, r.a12, r.b0, r.b1, r.b2, r.c, r.w};
-      for (unsigned c = 0; c < kQuadricCoeffCount; ++c) q[c] = float(q[c] + add[c]);
+      for (unsigned c = 0; c < kQuadricCoeffCount; ++c) q[c * slices_n] = float(q[c * slices_n] + add[c]);
     }
   }
 }

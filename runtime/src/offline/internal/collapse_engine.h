@@ -31,7 +31,7 @@ struct EngineSetup {
   double center[3] = {0, 0, 0};
   double scale = 1;                   // model = normalized * scale + center
   SimplifyOptions options;
-  std::vector<float> quadrics;        // [point][slice][11], normalized space
+  std::vector<float> quadrics;        // [point][11][slice], normalized space
   size_t quadric_slices = 1;          // 1, or the pose count for kDsd
   const SkinningPoses* dsd_poses = nullptr;    // normalized space, kDsd only
   const SkinningPoses* check_poses = nullptr;  // normalized space, may be null
@@ -128,7 +128,10 @@ class CollapseEngine {
   std::vector<PointClass> point_class_;
   std::vector<uint32_t> version_;
   std::vector<InfluenceSet> influences_;
-  std::vector<float> quadrics_;  // [point][slice][kQuadricCoeffCount]
+  std::vector<float> quadrics_;  // [point][kQuadricCoeffCount][slice]
+  // kDsd: the poses' skinning matrices across poses, [joint][12][pose] in double (the values of
+  // dsd_poses->matrices), so a blend for every pose runs in contiguous lanes.
+  std::vector<double> dsd_lanes_;
   size_t check_count_ = 0;
   std::vector<float> check_pos_;  // [point][check][3]
   std::vector<float> check_scratch_;  // [check][3]
