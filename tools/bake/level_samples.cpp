@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "measure/triangle_area.h"
 #include "shared_borders.h"
 
 namespace poselod {
@@ -18,9 +19,7 @@ double drawn_area(const ImportedScene& scene, size_t i) {
     const double* a = &p[size_t(idx[t]) * 3];
     const double* b = &p[size_t(idx[t + 1]) * 3];
     const double* c = &p[size_t(idx[t + 2]) * 3];
-    const double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-    const double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]};
-    area += 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    area += triangle_area(a, b, c);
   }
   return std::isfinite(area) ? area : 0.0;
 }

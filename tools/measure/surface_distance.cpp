@@ -9,6 +9,8 @@
 #include <cmath>
 #include <mutex>
 
+#include "triangle_area.h"
+
 namespace poselod {
 namespace {
 
@@ -245,10 +247,7 @@ std::vector<float> sample_surface(const std::vector<float>& positions, const std
     const float* a = &positions[size_t(indices[t * 3]) * 3];
     const float* b = &positions[size_t(indices[t * 3 + 1]) * 3];
     const float* c = &positions[size_t(indices[t * 3 + 2]) * 3];
-    const double e1[3] = {double(b[0]) - a[0], double(b[1]) - a[1], double(b[2]) - a[2]};
-    const double e2[3] = {double(c[0]) - a[0], double(c[1]) - a[1], double(c[2]) - a[2]};
-    const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-    cdf[t + 1] = cdf[t] + 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    cdf[t + 1] = cdf[t] + triangle_area(a, b, c);
   }
   std::vector<float> out;
   if (nt == 0 || !(cdf[nt] > 0)) return out;

@@ -9,6 +9,7 @@
 #include "gltf/gltf_io.h"
 #include "measure/pose_aware_metro.h"
 #include "measure/retarget.h"
+#include "measure/triangle_area.h"
 #include "measure/test_poses.h"
 #include "face_colors.h"
 #include "png_file.h"
@@ -100,10 +101,7 @@ double median_area(const PosedGeometry& g) {
   for (size_t t = 0; t < a.size(); ++t) {
     const float* p[3];
     for (int k = 0; k < 3; ++k) p[k] = &g.positions[size_t(g.indices[t * 3 + size_t(k)]) * 3];
-    const double e1[3] = {double(p[1][0]) - p[0][0], double(p[1][1]) - p[0][1], double(p[1][2]) - p[0][2]};
-    const double e2[3] = {double(p[2][0]) - p[0][0], double(p[2][1]) - p[0][1], double(p[2][2]) - p[0][2]};
-    const double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-    a[t] = 0.5 * std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    a[t] = triangle_area(p[0], p[1], p[2]);
   }
   if (a.empty()) return 1;
   std::nth_element(a.begin(), a.begin() + long(a.size() / 2), a.end());
