@@ -11,6 +11,7 @@ endif()
 
 option(POSELOD_WERROR "Treat warnings as errors" OFF)
 option(POSELOD_SERIAL "Run offline-layer jobs without TBB tasks (debugging)" OFF)
+option(POSELOD_AVX2_DISPATCH "Also build the dsd cost's per-pose loops for AVX2, used when the CPU has it" ON)
 option(POSELOD_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(POSELOD_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(POSELOD_ASSERTS "Keep POSELOD_ASSERT checks in optimized builds" OFF)
@@ -53,7 +54,7 @@ if(POSELOD_SANITIZE)
   add_link_options(-fsanitize=${POSELOD_SANITIZE})
 endif()
 
-message(STATUS "poselod ${PROJECT_VERSION}: build type ${CMAKE_BUILD_TYPE}, serial=${POSELOD_SERIAL}, "
+message(STATUS "poselod ${PROJECT_VERSION}: build type ${CMAKE_BUILD_TYPE}, serial=${POSELOD_SERIAL}, avx2 dispatch=${POSELOD_AVX2_DISPATCH}, "
                "werror=${POSELOD_WERROR}, asserts=${POSELOD_ASSERTS}, sanitize='${POSELOD_SANITIZE}', tests=${POSELOD_BUILD_TESTS}, "
                "bench=${POSELOD_BUILD_BENCH}")
 

@@ -32,6 +32,7 @@ add_library(poselod_offline STATIC
   src/offline/collapse_queue.cpp
   src/offline/collapse_record.cpp
   src/offline/collapse_validity.cpp
+  src/offline/dsd_lanes.cpp
   src/offline/influences.cpp
   src/offline/plod_writer.cpp
   src/offline/point_class.cpp
@@ -50,6 +51,9 @@ add_library(poselod_offline STATIC
 target_include_directories(poselod_offline PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/offline)
 target_link_libraries(poselod_offline PUBLIC poselod_base poselod_playback
   PRIVATE $<BUILD_INTERFACE:poselod_warnings> $<BUILD_INTERFACE:poselod_glm>)
+if(POSELOD_AVX2_DISPATCH)
+  target_compile_definitions(poselod_offline PRIVATE POSELOD_AVX2_DISPATCH=1)
+endif()
 if(POSELOD_SERIAL)
   target_compile_definitions(poselod_offline PRIVATE POSELOD_SERIAL=1)
 else()

@@ -19,6 +19,7 @@ target_compile_definitions(poselod_test_support PUBLIC
 # One executable per layer: the offline simplifier, the playback library, the tools.
 add_executable(poselod_tests_offline
   offline/test_character_budget_job.cpp
+  offline/test_dsd_lanes.cpp
   offline/test_influences.cpp
   offline/test_leg.cpp
   offline/test_pose_sampler.cpp

@@ -9,6 +9,7 @@
 #include <cstring>
 
 #include "internal/collapse_math.h"
+#include "internal/dsd_lanes.h"
 
 namespace poselod {
 namespace internal {
@@ -86,77 +87,6 @@ InfluenceSet CollapseEngine::blended(const Candidate& c) const {
   return blend_influences(influences_[c.remove], influences_[c.keep], c.t, setup_.options.influence_cap);
 }
 
-namespace {
-
-// Poses per block of the per-pose loops: each block's lanes are computed side by side (loops the
-// compiler vectorizes), then folded into the sums in pose order, so the result is the same as one
-// pose at a time.
-constexpr size_t kPoseLanes = 16;
-
-// The blended skinning matrices of `infl` for poses [p0, p0 + n): out[e][lane], the same sums in
-// the same order as SkinningPoses::blend (joint by joint from zero, in double).
-void blend_lanes(const std::vector<double>& lanes, size_t pose_count, const InfluenceSet& infl, size_t p0, size_t n,
-                 double out[12][kPoseLanes]) {
-  if (infl.count == 0) {
-    for (int e = 0; e < 12; ++e)
-      for (size_t l = 0; l < n; ++l) out[e][l] = 0;
-    return;
-  }
-  for (uint32_t i = 0; i < infl.count; ++i) {
-    const double w = double(infl.weight[i]);
-    const double* k = &lanes[size_t(infl.joint[i]) * 12 * pose_count + p0];
-    for (int e = 0; e < 12; ++e) {
-      const double* ke = k + size_t(e) * pose_count;
-      if (i == 0) {
-        for (size_t l = 0; l < n; ++l) out[e][l] = 0.0 + w * ke[l];  // as from a zeroed sum
-      } else {
-        for (size_t l = 0; l < n; ++l) out[e][l] += w * ke[l];
-      }
-    }
-  }
-}
-
-// Quadric::transformed(M).scaled(rho) for each lane's quadric (the sum of the float slices `qa`
-// and `qb` at lanes [p0, p0 + n), stride `pose_count` per coefficient) and skinning matrix m,
-// term for term as those functions compute it; out[coefficient][lane].
-void pulled_back_lanes(const float* qa, const float* qb, size_t pose_count, size_t p0, size_t n,
-                       const double m[12][kPoseLanes], const double* rho, double out[kQuadricCoeffCount][kPoseLanes]) {
-  for (size_t l = 0; l < n; ++l) {
-    auto q = [&](unsigned c) { return double(qa[c * pose_count + p0 + l]) + qb[c * pose_count + p0 + l]; };
-    const double a00 = q(kA00), a11 = q(kA11), a22 = q(kA22), a01 = q(kA01), a02 = q(kA02), a12 = q(kA12);
-    const double b0 = q(kB0), b1 = q(kB1), b2 = q(kB2), c = q(kC), w = q(kW);
-    const double r00 = m[0][l], r01 = m[1][l], r02 = m[2][l], t0 = m[3][l];
-    const double r10 = m[4][l], r11 = m[5][l], r12 = m[6][l], t1 = m[7][l];
-    const double r20 = m[8][l], r21 = m[9][l], r22 = m[10][l], t2 = m[11][l];
-    // AR = A R
-    const double ar00 = a00 * r00 + a01 * r10 + a02 * r20, ar01 = a00 * r01 + a01 * r11 + a02 * r21,
-                 ar02 = a00 * r02 + a01 * r12 + a02 * r22;
-    const double ar10 = a01 * r00 + a11 * r10 + a12 * r20, ar11 = a01 * r01 + a11 * r11 + a12 * r21,
-                 ar12 = a01 * r02 + a11 * r12 + a12 * r22;
-    const double ar20 = a02 * r00 + a12 * r10 + a22 * r20, ar21 = a02 * r01 + a12 * r11 + a22 * r21,
-                 ar22 = a02 * r02 + a12 * r12 + a22 * r22;
-    // R^T A R (the six unique entries)
-    const double n00 = r00 * ar00 + r10 * ar10 + r20 * ar20, n11 = r01 * ar01 + r11 * ar11 + r21 * ar21,
-                 n22 = r02 * ar02 + r12 * ar12 + r22 * ar22;
-    const double n01 = r00 * ar01 + r10 * ar11 + r20 * ar21, n02 = r00 * ar02 + r10 * ar12 + r20 * ar22,
-                 n12 = r01 * ar02 + r11 * ar12 + r21 * ar22;
-    // A t + b
-    const double atb0 = a00 * t0 + a01 * t1 + a02 * t2 + b0, atb1 = a01 * t0 + a11 * t1 + a12 * t2 + b1,
-                 atb2 = a02 * t0 + a12 * t1 + a22 * t2 + b2;
-    const double nb0 = r00 * atb0 + r10 * atb1 + r20 * atb2, nb1 = r01 * atb0 + r11 * atb1 + r21 * atb2,
-                 nb2 = r02 * atb0 + r12 * atb1 + r22 * atb2;
-    const double tat = t0 * (atb0 - b0) + t1 * (atb1 - b1) + t2 * (atb2 - b2);
-    const double nc = tat + 2.0 * (b0 * t0 + b1 * t1 + b2 * t2) + c;
-    const double s = rho[p0 + l];
-    out[kA00][l] = n00 * s, out[kA11][l] = n11 * s, out[kA22][l] = n22 * s;
-    out[kA01][l] = n01 * s, out[kA02][l] = n02 * s, out[kA12][l] = n12 * s;
-    out[kB0][l] = nb0 * s, out[kB1][l] = nb1 * s, out[kB2][l] = nb2 * s;
-    out[kC][l] = nc * s, out[kW][l] = w * s;
-  }
-}
-
-}  // namespace
-
 double CollapseEngine::dsd_cost(uint32_t u, uint32_t v, const double w[3], double t) const {
   const size_t S = setup_.quadric_slices;
   const float* qu = &quadrics_[size_t(u) * kQuadricCoeffCount * S];
@@ -172,21 +102,9 @@ double CollapseEngine::dsd_cost(uint32_t u, uint32_t v, const double w[3], doubl
   for (size_t p0 = 0; p0 < S; p0 += kPoseLanes) {
     const size_t n = std::min(kPoseLanes, S - p0);
     double m[12][kPoseLanes];
-    blend_lanes(dsd_lanes_, S, infl, p0, n, m);
+    lanes_->blend(dsd_lanes_.data(), S, infl, p0, n, m);
     double e[kPoseLanes], qw[kPoseLanes];
-    auto q = [&](unsigned c, size_t l) { return double(qu[c * S + p0 + l]) + qv[c * S + p0 + l]; };
-    for (size_t l = 0; l < n; ++l) {
-      const double x = m[0][l] * w[0] + m[1][l] * w[1] + m[2][l] * w[2] + m[3][l];
-      const double y = m[4][l] * w[0] + m[5][l] * w[1] + m[6][l] * w[2] + m[7][l];
-      const double z = m[8][l] * w[0] + m[9][l] * w[1] + m[10][l] * w[2] + m[11][l];
-      // Quadric::error, term for term.
-      const double ax = q(kA00, l) * x + q(kA01, l) * y + q(kA02, l) * z;
-      const double ay = q(kA01, l) * x + q(kA11, l) * y + q(kA12, l) * z;
-      const double az = q(kA02, l) * x + q(kA12, l) * y + q(kA22, l) * z;
-      const double ql = x * ax + y * ay + z * az + 2.0 * (q(kB0, l) * x + q(kB1, l) * y + q(kB2, l) * z) + q(kC, l);
-      e[l] = 0.0 < ql ? ql : 0.0;  // std::max(0.0, ql)
-      qw[l] = q(kW, l);
-    }
+    lanes_->errors(m, w, qu, qv, S, p0, n, e, qw);
     for (size_t l = 0; l < n; ++l) {
       const double r = rho[p0 + l];
       if (p == 1.0) {
@@ -241,9 +159,9 @@ void CollapseEngine::evaluate(Candidate& c, bool optimal) const {
       for (size_t p0 = 0; p0 < S; p0 += kPoseLanes) {
         const size_t lanes = std::min(kPoseLanes, S - p0);
         double k[12][kPoseLanes];
-        blend_lanes(dsd_lanes_, S, mid, p0, lanes, k);
+        lanes_->blend(dsd_lanes_.data(), S, mid, p0, lanes, k);
         double pulled[kQuadricCoeffCount][kPoseLanes];
-        pulled_back_lanes(qu, qv, S, p0, lanes, k, setup_.dsd_poses->weights.data(), pulled);
+        lanes_->pulled_back(qu, qv, S, p0, lanes, k, setup_.dsd_poses->weights.data(), pulled);
         for (size_t l = 0; l < lanes; ++l) {
           q.a00 += pulled[kA00][l], q.a11 += pulled[kA11][l], q.a22 += pulled[kA22][l];
           q.a01 += pulled[kA01][l], q.a02 += pulled[kA02][l], q.a12 += pulled[kA12][l];

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "internal/dsd_lanes.h"
 #include "internal/edge_heap.h"
 #include "internal/point_class.h"
 #include "poselod/offline/collapse_log.h"
@@ -132,6 +133,7 @@ class CollapseEngine {
   // kDsd: the poses' skinning matrices across poses, [joint][12][pose] in double (the values of
   // dsd_poses->matrices), so a blend for every pose runs in contiguous lanes.
   std::vector<double> dsd_lanes_;
+  const DsdLanes* lanes_ = &dsd_lanes();  // the per-pose loops' build (dsd_lanes.h)
   size_t check_count_ = 0;
   std::vector<float> check_pos_;  // [point][check][3]
   std::vector<float> check_scratch_;  // [check][3]
