@@ -102,7 +102,7 @@ double CollapseEngine::dsd_cost(uint32_t u, uint32_t v, const double w[3], doubl
   for (size_t p0 = 0; p0 < S; p0 += kPoseLanes) {
     const size_t n = std::min(kPoseLanes, S - p0);
     double m[12][kPoseLanes];
-    lanes_->blend(dsd_lanes_.data(), S, infl, p0, n, m);
+    lanes_->blend(pose_matrices_.data(), S, infl, p0, n, m);
     double e[kPoseLanes], qw[kPoseLanes];
     lanes_->errors(m, w, qu, qv, S, p0, n, e, qw);
     for (size_t l = 0; l < n; ++l) {
@@ -159,7 +159,7 @@ void CollapseEngine::evaluate(Candidate& c, bool optimal) const {
       for (size_t p0 = 0; p0 < S; p0 += kPoseLanes) {
         const size_t lanes = std::min(kPoseLanes, S - p0);
         double k[12][kPoseLanes];
-        lanes_->blend(dsd_lanes_.data(), S, mid, p0, lanes, k);
+        lanes_->blend(pose_matrices_.data(), S, mid, p0, lanes, k);
         double pulled[kQuadricCoeffCount][kPoseLanes];
         lanes_->pulled_back(qu, qv, S, p0, lanes, k, setup_.dsd_poses->weights.data(), pulled);
         for (size_t l = 0; l < lanes; ++l) {

@@ -61,11 +61,11 @@ CollapseEngine::CollapseEngine(EngineSetup setup) : setup_(std::move(setup)) {
   quadrics_ = std::move(setup_.quadrics);
   if (const SkinningPoses* dp = setup_.dsd_poses) {
     const size_t S = dp->pose_count, J = dp->joint_count;
-    dsd_lanes_.resize(J * 12 * S);
+    pose_matrices_.resize(J * 12 * S);
     for (size_t j = 0; j < J; ++j)
       for (size_t i = 0; i < S; ++i) {
         const float* k = dp->matrix(i, j);
-        for (int e = 0; e < 12; ++e) dsd_lanes_[(j * 12 + size_t(e)) * S + i] = double(k[e]);
+        for (int e = 0; e < 12; ++e) pose_matrices_[(j * 12 + size_t(e)) * S + i] = double(k[e]);
       }
   }
 

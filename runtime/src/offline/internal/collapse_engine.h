@@ -130,10 +130,10 @@ class CollapseEngine {
   std::vector<uint32_t> version_;
   std::vector<InfluenceSet> influences_;
   std::vector<float> quadrics_;  // [point][kQuadricCoeffCount][slice]
-  // kDsd: the poses' skinning matrices across poses, [joint][12][pose] in double (the values of
-  // dsd_poses->matrices), so a blend for every pose runs in contiguous lanes.
-  std::vector<double> dsd_lanes_;
-  const DsdLanes* lanes_ = &dsd_lanes();  // the per-pose loops' build (dsd_lanes.h)
+  // kDsd: the poses' skinning matrices laid out for the lane loops, [joint][12][pose] in double
+  // (the values of dsd_poses->matrices), and the build of those loops this CPU runs (dsd_lanes.h).
+  std::vector<double> pose_matrices_;
+  const DsdLanes* lanes_ = &dsd_lanes();
   size_t check_count_ = 0;
   std::vector<float> check_pos_;  // [point][check][3]
   std::vector<float> check_scratch_;  // [check][3]
