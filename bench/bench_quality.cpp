@@ -157,6 +157,7 @@ bool bake_poselod(const ModelCase& mc, const MethodCase& method, const ImportedS
   bo.fold_weight = method.fold;
   bo.poses.bind_weight = method.bind_weight;
   if (method.poses > 0) bo.poses.pose_count = method.poses;
+  if (method.seed > 0) bo.poses.seed = method.seed;
   bo.poses.clips = mc.clips;
   bo.poses.source = mc.pose_source;
   bo.pose_config = mc.pose_config;

@@ -210,7 +210,8 @@ bool parse_method(const std::string& spec, MethodCase* out) {
   // Modifiers: +regW (regularization weight, default 0.1), +foldW (fold weight; the bake's
   // default of 1 when not given, +fold0 for plain QSlim planes), +bindW (weight of the bind pose
   // in the pose integral, default 0.25), +posesN (N sampled poses instead of the bake's 32), +normP
-  // (dsd: power mean P over poses instead of the bake's default).
+  // (dsd: power mean P over poses instead of the bake's default), +seedS (the pose sampler's seed
+  // instead of the bake's 1).
   std::vector<std::string> parts = split(name, '+');
   const std::string base = parts.empty() ? name : parts[0];
   for (size_t i = 1; i < parts.size(); ++i) {
@@ -219,6 +220,7 @@ bool parse_method(const std::string& spec, MethodCase* out) {
     else if (parts[i].rfind("bind", 0) == 0) m.bind_weight = parts[i].size() > 4 ? std::stod(parts[i].substr(4)) : 0.25;
     else if (parts[i].rfind("poses", 0) == 0 && parts[i].size() > 5) m.poses = size_t(std::stoul(parts[i].substr(5)));
     else if (parts[i].rfind("norm", 0) == 0 && parts[i].size() > 4) m.pose_norm = std::stof(parts[i].substr(4));
+    else if (parts[i].rfind("seed", 0) == 0 && parts[i].size() > 4) m.seed = std::stoull(parts[i].substr(4));
     else return false;
   }
   if (base == "pose") m.method = Method::kPose;

@@ -36,6 +36,7 @@ struct MethodCase {
   double bind_weight = 0;
   size_t poses = 0;       // sampled poses for the bake (0: the bake's default)
   float pose_norm = 0;    // dsd's power mean over poses (0: the bake's default)
+  uint64_t seed = 0;      // the pose sampler's seed (0: the bake's default)
   bool per_mesh = false;  // BakeOptions::per_mesh: each mesh to its own ratio, no shared budget
   bool uncut = false;     // multi-part cases: bake the uncut character, measure against the pieces
 };
