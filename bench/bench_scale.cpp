@@ -334,7 +334,7 @@ int run_multipart(const std::string& models, const std::string& dir, int runs, i
     for (const Input* in : {&cut, &uncut})
       for (bool pm : {false, true})
         for (bool stream : {false, true})
-          if (in == &cut || !pm) configs.push_back({*in, pm, stream});  // the uncut body: its default bake only
+          configs.push_back({*in, pm, stream});
     std::vector<std::vector<nlohmann::json>> results(configs.size());
     for (int r = 0; r <= runs; ++r)
       for (size_t k = 0; k < configs.size(); ++k) {
@@ -351,7 +351,7 @@ int run_multipart(const std::string& models, const std::string& dir, int runs, i
       for (const nlohmann::json& j : results[k]) v.push_back(j[key].get<double>());
       return summarize(v);
     };
-    double wall[2][2] = {{0, 0}, {0, 0}};  // [per_mesh][stream], the cut character
+    double wall[2][2][2] = {};  // [uncut][per_mesh][stream]
     for (size_t k = 0; k + 1 < configs.size(); k += 2) {  // glTF then --stream of one input and mode
       const Config& cf = configs[k];
       const nlohmann::json& g = results[k].back();
@@ -362,11 +362,15 @@ int run_multipart(const std::string& models, const std::string& dir, int runs, i
                   g["collapses"].get<size_t>(), med(k, "collapse").median, med(k, "quadrics").median,
                   med(k, "peak_kb").median / 1024, ts.median, ts.min, ts.max, med(k + 1, "level_errors").median,
                   med(k + 1, "peak_kb").median / 1024);
-      if (cf.in.name == cut.name) wall[cf.per_mesh][0] = tg.median, wall[cf.per_mesh][1] = ts.median;
+      const bool u = cf.in.name != cut.name;
+      wall[u][cf.per_mesh][0] = tg.median, wall[u][cf.per_mesh][1] = ts.median;
     }
-    char b[200];
-    std::snprintf(b, sizeof(b), "%s: character / per-mesh %.2fx (glTF), %.2fx (--stream)", cut.name.c_str(),
-                  wall[0][0] / wall[1][0], wall[0][1] / wall[1][1]);
+    // The cut character's ratio includes joining its pieces (the uncut rows have nothing to join):
+    // the uncut one's is the global order alone, on the same meshes in both modes.
+    char b[300];
+    std::snprintf(b, sizeof(b), "%s: character / per-mesh %.2fx (glTF), %.2fx (--stream); uncut, the same meshes in "
+                  "both modes: %.2fx, %.2fx", cut.name.c_str(), wall[0][0][0] / wall[0][1][0],
+                  wall[0][0][1] / wall[0][1][1], wall[1][0][0] / wall[1][1][0], wall[1][0][1] / wall[1][1][1]);
     ratios.push_back(b);
     std::fflush(stdout);
   }
