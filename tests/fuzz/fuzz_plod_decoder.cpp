@@ -8,7 +8,11 @@
 //      mutations reach the parsers and the per-chunk validation;
 //  (c) the same copy in pieces whose sizes come from the input (a generator seeded from the
 //      header's reserved words, which the decoder does not interpret), which must end in exactly
-//      the state of (b): a piece boundary never changes what is decoded.
+//      the state of (b): a piece boundary never changes what is decoded. Meanwhile a playback per
+//      mesh follows the stream: reset when the mesh's base arrives, extended after every piece
+//      (which must work: a decoder's later view extends its earlier one), and selection over
+//      available_levels() must never ask for a split that has not arrived. At the end finish()
+//      is kOk exactly for a complete stream.
 // After each decode every mesh_ready() mesh must validate, and a ProgressivePlayback over
 // buffers of exactly the view's sizes moves across its levels, so the address sanitizer catches
 // any access out of bounds that validation let through. Violations trap.
@@ -19,6 +23,7 @@
 
 #include "poselod/playback/impl/crc32.h"
 #include "poselod/playback/plod_decoder.h"
+#include "poselod/playback/lod_select.h"
 #include "poselod/playback/progressive_mesh.h"
 
 using namespace poselod;
@@ -131,6 +136,34 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size >= 48) state ^= load_u32(data + 32) ^ load_u32(data + 36) * 0x85ebca6bu ^ load_u32(data + 40) * 0xc2b2ae35u;
   if (state == 0) state = 1;
   PlodDecoder pieces(kMemoryLimit);
+  struct Follow {
+    std::vector<uint32_t> indices;
+    std::vector<float> floats;
+    ProgressivePlayback playback;
+  };
+  std::vector<Follow> follow;
+  const auto follow_stream = [&] {
+    if (follow.size() < pieces.mesh_count() && pieces.mesh_count() <= 16) follow.resize(pieces.mesh_count());
+    for (uint32_t m = 0; m < follow.size(); ++m) {
+      if (!pieces.mesh_ready(m)) continue;
+      const ProgressiveMeshView v = pieces.view(m);
+      Follow& f = follow[m];
+      if (!f.playback.ready()) {
+        if (v.triangle_count() > kMaxPlayback || v.vertex_count > kMaxPlayback) continue;
+        f.indices.assign(v.index_buffer_size(), 0);
+        f.floats.assign(v.float_buffer_size(), 0.0f);
+        FUZZ_CHECK(f.playback.reset(v, {f.indices, f.floats, {}, {}}) == Status::kOk);
+      } else {
+        FUZZ_CHECK(f.playback.extend(v) == Status::kOk);
+      }
+      const span<const LevelError> levels = pieces.available_levels(m);
+      FUZZ_CHECK(valid_level_table(levels, pieces.splits_received(m), pieces.mesh_info(m).triangle_count));
+      f.playback.set_split_count(select_splits(levels, 0.0f, f.playback.split_count(), 0.0f));
+      FUZZ_CHECK(f.playback.split_count() <= pieces.splits_received(m));
+      f.playback.set_split_count(pieces.splits_received(m));
+      FUZZ_CHECK(f.playback.split_count() == pieces.splits_received(m));
+    }
+  };
   size_t at = 0;
   while (at < fixed.size()) {
     state ^= state << 13;
@@ -141,8 +174,13 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const Status s = pieces.feed(fixed.data() + at, take);
     FUZZ_CHECK(s == pieces.status());
     at += take;
+    follow_stream();
   }
   check(pieces);
   check_same(whole, pieces);
+  const bool complete = whole.complete(), failed = whole.status() != Status::kOk;
+  const Status end = whole.finish();
+  FUZZ_CHECK((end == Status::kOk) == complete);
+  FUZZ_CHECK(!failed || end == whole.status());
   return 0;
 }

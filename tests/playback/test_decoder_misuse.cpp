@@ -105,6 +105,7 @@ TEST_CASE("Decoder misuse: an empty decoder answers every call safely", "[plod][
     CHECK(!d.mesh_ready(m));
     CHECK(d.splits_received(m) == 0);
     CHECK(d.view(m).validate() != Status::kOk);
+    CHECK(d.available_levels(m).empty());
   }
   // Empty feeds do nothing, with or without data.
   const uint8_t byte = 'P';

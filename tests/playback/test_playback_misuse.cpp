@@ -344,3 +344,62 @@ TEST_CASE("Playback misuse: views that do not validate are refused, and read onl
     check_empty(p);
   }
 }
+
+TEST_CASE("Playback misuse: extend takes only a longer view of the same arrays, and changes nothing else",
+          "[playback][misuse]") {
+  const ProgressiveMeshStorage& data = leg().data;
+  const uint32_t n = data.split_count;
+  REQUIRE(n >= 4);
+  const ProgressiveMeshView part = data.view(n / 2), all = data.view();
+  Buffers b(all);
+  ProgressivePlayback p;
+  REQUIRE(p.extend(all) == Status::kInvalidArgument);  // nothing to extend
+  CHECK(says(p.message(), "empty playback"));
+  check_empty(p);
+  REQUIRE(p.reset(part, b.view()) == Status::kOk);
+  p.set_split_count(n / 4);
+  const std::vector<uint32_t> indices = b.indices;
+  const auto unchanged = [&] {  // the level, the buffers
+    CHECK(p.ready());
+    CHECK(p.split_count() == n / 4);
+    CHECK(b.indices == indices);
+  };
+  // Fewer splits, another storage's arrays (a copy: same values, other addresses), other counts.
+  REQUIRE(p.extend(data.view(n / 2 - 1)) == Status::kInvalidArgument);
+  CHECK(says(p.message(), "fewer splits"));
+  unchanged();
+  const ProgressiveMeshStorage copy = data;
+  REQUIRE(p.extend(copy.view()) == Status::kInvalidArgument);
+  CHECK(says(p.message(), "base arrays"));
+  unchanged();
+  ProgressiveMeshView other_counts = all;
+  other_counts.float_stride += 1;
+  REQUIRE(p.extend(other_counts) == Status::kInvalidArgument);
+  CHECK(says(p.message(), "counts"));
+  unchanged();
+  ProgressiveMeshView moved_splits = all;  // the base shared, the split arrays elsewhere
+  moved_splits.vertex_parent = copy.view().vertex_parent;
+  REQUIRE(p.extend(moved_splits) == Status::kInvalidArgument);
+  CHECK(says(p.message(), "split arrays"));
+  unchanged();
+  // New splits that do not validate: a corner index past the index buffer in the second half.
+  ProgressiveMeshStorage bad = data;
+  const uint32_t c = bad.split_corner_offsets[n / 2];
+  REQUIRE(c < bad.corner_index.size());
+  bad.corner_index[c] = 0xFFFFFFF0u;
+  ProgressivePlayback q;
+  Buffers bb(bad.view(n / 2));
+  REQUIRE(q.reset(bad.view(n / 2), bb.view()) == Status::kOk);
+  REQUIRE(q.extend(bad.view()) == Status::kInvalidArgument);
+  CHECK(says(q.message(), "new splits do not validate"));
+  q.set_split_count(n);
+  CHECK(q.split_count() == n / 2);
+  p.set_split_count(n);  // still the view it had
+  CHECK(p.split_count() == n / 2);
+  // The real extension works, and an extension by nothing is fine too.
+  REQUIRE(p.extend(all) == Status::kOk);
+  CHECK(std::string(p.message()).empty());
+  REQUIRE(p.extend(all) == Status::kOk);
+  p.set_split_count(n);
+  CHECK(p.split_count() == n);
+}

@@ -194,6 +194,117 @@ TEST_CASE("plod: every prefix is a valid partial stream that refines chunk by ch
   CHECK(refinements >= 10);  // small chunks: the meshes refined many times as bytes arrived
 }
 
+TEST_CASE("plod: a playback follows the stream as it arrives, extended without a reset", "[plod]") {
+  const Stream& s = stream();
+  const ProgressiveMeshData* full[2] = {&s.figure.data, &s.leg.data};
+  for (uint32_t seed : {1u, 2u, 3u}) {
+    PlodDecoder d;
+    ProgressivePlayback p[2];
+    std::vector<uint32_t> indices[2];
+    std::vector<float> floats[2];
+    std::mt19937 rng(seed);
+    size_t at = 0;
+    uint32_t extensions = 0;
+    while (at < s.bytes.size()) {
+      const size_t piece = std::min<size_t>(s.bytes.size() - at, 1 + rng() % 1500);
+      REQUIRE(d.feed(s.bytes.data() + at, piece) == Status::kOk);
+      at += piece;
+      for (uint32_t m = 0; m < 2; ++m) {
+        if (!d.mesh_ready(m)) continue;
+        const uint32_t got = d.splits_received(m);
+        if (!p[m].ready()) {
+          const ProgressiveMeshView v = d.view(m);
+          indices[m].assign(v.index_buffer_size(), 0);
+          floats[m].assign(v.float_buffer_size(), 0.0f);
+          REQUIRE(p[m].reset(v, {indices[m], floats[m], {}, {}}) == Status::kOk);
+        } else {
+          REQUIRE(p[m].extend(d.view(m)) == Status::kOk);
+          ++extensions;
+        }
+        // Selection over the levels that arrived never asks for more splits than that.
+        const span<const LevelError> levels = d.available_levels(m);
+        if (d.mesh_info(m).levels.empty()) continue;
+        REQUIRE(!levels.empty());
+        CHECK(levels[levels.size() - 1].splits == std::min(got, d.mesh_info(m).levels.back().splits));
+        CHECK(valid_level_table(levels, got, d.mesh_info(m).triangle_count));
+        CHECK(select_splits(levels, 0.0f, p[m].split_count()) <= got);
+        // The playback moves to the newest split and draws what a fresh one on the whole mesh draws.
+        p[m].set_split_count(select_splits(levels, 0.0f, p[m].split_count(), 0.0f));
+        REQUIRE(p[m].split_count() <= got);
+        p[m].set_split_count(got);
+        REQUIRE(p[m].split_count() == got);
+        const ProgressiveMeshView whole = full[m]->view();
+        std::vector<uint32_t> ref_i(whole.index_buffer_size(), 0);
+        std::vector<float> ref_f(whole.float_buffer_size(), 0.0f);
+        ProgressivePlayback ref;
+        REQUIRE(ref.reset(whole, {ref_i, ref_f, {}, {}}) == Status::kOk);
+        ref.set_split_count(got);
+        REQUIRE(p[m].triangle_count() == ref.triangle_count());
+        REQUIRE(p[m].vertex_count() == ref.vertex_count());
+        REQUIRE(std::equal(indices[m].begin(), indices[m].end(), ref_i.begin()));
+        REQUIRE(std::equal(floats[m].begin(), floats[m].begin() + ptrdiff_t(size_t(ref.vertex_count()) * whole.float_stride),
+                           ref_f.begin()));
+      }
+    }
+    REQUIRE(d.complete());
+    REQUIRE(d.finish() == Status::kOk);
+    CHECK(extensions >= 10);
+    for (uint32_t m = 0; m < 2; ++m) {  // complete: the whole table
+      const span<const LevelError> levels = d.available_levels(m);
+      const std::vector<LevelError>& table = d.mesh_info(m).levels;
+      REQUIRE(levels.size() == table.size());
+      for (size_t k = 0; k < table.size(); ++k)
+        CHECK((levels[k].splits == table[k].splits && levels[k].triangles == table[k].triangles &&
+               levels[k].error == table[k].error));
+    }
+  }
+}
+
+TEST_CASE("plod: finish() names what a truncated stream is missing", "[plod]") {
+  const Stream& s = stream();
+  {
+    PlodDecoder d;
+    REQUIRE(d.feed(s.bytes.data(), 20) == Status::kOk);
+    REQUIRE(d.finish() == Status::kCorruptData);
+    CHECK(d.message().find("before its header (20 of 48 bytes)") != std::string::npos);
+    CHECK(d.feed(s.bytes.data() + 20, 4) == Status::kCorruptData);  // the error stays
+  }
+  {
+    PlodDecoder d;
+    REQUIRE(d.finish() == Status::kCorruptData);  // no byte at all
+    CHECK(d.message().find("0 of 48") != std::string::npos);
+  }
+  // Half the stream: cut inside a chunk's payload, the meshes short of their splits.
+  for (size_t cut : {s.bytes.size() / 2, s.bytes.size() - 1, size_t(kPlodHeaderBytes + 3)}) {
+    PlodDecoder d;
+    REQUIRE(d.feed(s.bytes.data(), cut) == Status::kOk);
+    const uint32_t got = d.splits_received(0), declared = d.mesh_info(0).split_count;
+    REQUIRE(d.finish() == Status::kCorruptData);
+    const std::string& m = d.message();
+    INFO(m);
+    CHECK(m.find("the stream ended early: " + std::to_string(cut) + " of " + std::to_string(s.bytes.size()) + " bytes") !=
+          std::string::npos);
+    if (cut == size_t(kPlodHeaderBytes + 3)) {
+      CHECK(m.find("a chunk header cut after 3 of 16 bytes") != std::string::npos);
+      CHECK(m.find("mesh 0: not declared") != std::string::npos);
+    } else if (cut == s.bytes.size() - 1) {
+      CHECK(m.find("(END) cut after") == std::string::npos);  // END is empty: its header was cut
+      CHECK(m.find("the END chunk did not") != std::string::npos);
+    } else {
+      CHECK(m.find("payload bytes") != std::string::npos);
+      CHECK(m.find("mesh 'figure': " + std::to_string(got) + " of " + std::to_string(declared) + " splits") !=
+            std::string::npos);
+    }
+    CHECK(d.status() == Status::kCorruptData);
+    CHECK(d.finish() == Status::kCorruptData);  // asked again: the same
+    // The meshes stay at the last good level.
+    if (d.mesh_ready(0)) {
+      CHECK(d.splits_received(0) == got);
+      CHECK(d.view(0).validate() == Status::kOk);
+    }
+  }
+}
+
 TEST_CASE("plod: every single corrupted byte is detected", "[plod]") {
   const Stream& s = stream();
   std::vector<uint8_t> bad = s.bytes;

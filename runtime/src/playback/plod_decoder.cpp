@@ -214,6 +214,8 @@ Status PlodDecoder::chunk() {
       if (r.pos != n) return fail(Status::kCorruptData, "LEVELS chunk longer than its table");
       m.info.levels = std::move(levels);
       m.levels = true;
+      m.available.reserve(m.info.levels.size() + 1);
+      refresh_available(m);
       return Status::kOk;
     }
     case PlodChunk::kBase: return base_chunk(meshes_[chunk_mesh_], p, n);
@@ -340,6 +342,7 @@ Status PlodDecoder::base_chunk(Mesh& m, const uint8_t* p, size_t n) {
     src += size_t(m.data.base_triangle_counts[k]) * 3;
   }
   m.base = true;
+  refresh_available(m);
   return Status::kOk;
 }
 
@@ -416,7 +419,82 @@ Status PlodDecoder::splits_chunk(Mesh& m, const uint8_t* p, size_t n) {
                                           " of mesh '" + i.name + "' do not validate");
   std::memcpy(m.counts, counts, sizeof(counts));
   m.splits = first + count;
+  refresh_available(m);
   return Status::kOk;
+}
+
+void PlodDecoder::refresh_available(Mesh& m) {
+  // Within the capacity reserved with the table: no allocation here.
+  m.available.clear();
+  if (!m.base || !m.levels) return;
+  const std::vector<LevelError>& all = m.info.levels;
+  if (all.empty() || m.splits >= all.back().splits) {
+    m.available.assign(all.begin(), all.end());
+    return;
+  }
+  for (const LevelError& e : all)
+    if (e.splits < m.splits) m.available.push_back(e);
+  LevelError last;
+  last.splits = m.splits;
+  last.triangles = m.data.view(m.splits).triangles_at(m.splits);
+  last.error = error_for_splits(all, m.splits);
+  m.available.push_back(last);
+}
+
+span<const LevelError> PlodDecoder::available_levels(uint32_t mesh) const {
+  if (mesh >= meshes_.size()) return {};
+  return span<const LevelError>(meshes_[mesh].available.data(), meshes_[mesh].available.size());
+}
+
+namespace {
+
+const char* chunk_name(uint32_t type) {
+  switch (type) {
+    case uint32_t(PlodChunk::kSkins): return "SKINS";
+    case uint32_t(PlodChunk::kMesh): return "MESH";
+    case uint32_t(PlodChunk::kLevels): return "LEVELS";
+    case uint32_t(PlodChunk::kBase): return "BASE";
+    case uint32_t(PlodChunk::kSplits): return "SPLITS";
+    case uint32_t(PlodChunk::kEnd): return "END";
+    default: return "unknown";
+  }
+}
+
+}  // namespace
+
+Status PlodDecoder::finish() {
+  if (phase_ == kDone || phase_ == kFailed) return status_;
+  std::string what;
+  if (!header_) {
+    what = "the stream ended before its header (" + std::to_string(consumed_) + " of " +
+           std::to_string(kPlodHeaderBytes) + " bytes)";
+    return fail(Status::kCorruptData, what);
+  }
+  what = "the stream ended early: " + std::to_string(consumed_) + " of " + std::to_string(total_) + " bytes, " +
+         std::to_string(chunks_) + " of " + std::to_string(chunk_count_) + " chunks";
+  if (phase_ == kPayload) {
+    what += "; chunk " + std::to_string(chunks_ + 1) + " (" + chunk_name(chunk_type_);
+    if (chunk_mesh_ < meshes_.size() && meshes_[chunk_mesh_].declared)
+      what += " of mesh '" + meshes_[chunk_mesh_].info.name + "'";
+    what += ") cut after " + std::to_string(have_) + " of " + std::to_string(chunk_bytes_) + " payload bytes";
+  } else if (have_ > 0) {
+    what += "; a chunk header cut after " + std::to_string(have_) + " of " + std::to_string(kPlodChunkHeaderBytes) + " bytes";
+  }
+  size_t listed = 0, short_meshes = 0;
+  for (size_t k = 0; k < meshes_.size(); ++k) {
+    const Mesh& m = meshes_[k];
+    const bool whole = m.declared && m.base && m.levels && m.splits == m.info.split_count;
+    if (whole) continue;
+    ++short_meshes;
+    if (listed++ >= 8) continue;
+    if (!m.declared) what += "; mesh " + std::to_string(k) + ": not declared (no MESH chunk)";
+    else if (!m.base) what += "; mesh '" + m.info.name + "': no base";
+    else what += "; mesh '" + m.info.name + "': " + std::to_string(m.splits) + " of " + std::to_string(m.info.split_count) +
+                 " splits" + (m.levels ? "" : ", no level table");
+  }
+  if (short_meshes > 8) what += "; and " + std::to_string(short_meshes - 8) + " more meshes";
+  if (short_meshes == 0) what += "; every mesh arrived whole, the END chunk did not";
+  return fail(Status::kCorruptData, what);
 }
 
 ProgressiveMeshView PlodDecoder::view(uint32_t mesh) const {

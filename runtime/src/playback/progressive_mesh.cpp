@@ -226,7 +226,14 @@ const char* buffers_problem(const ProgressiveMeshView& view, const PlaybackBuffe
 
 Status ProgressivePlayback::reset(const ProgressiveMeshView& view, const PlaybackBuffers& buffers) {
   *this = ProgressivePlayback();  // empty unless everything checks out
-  if (view.validate() != Status::kOk) {
+  // validate(), keeping the per-material triangle counts at the view's end for extend().
+  bool valid = view.validate_base() == Status::kOk;
+  if (valid) {
+    for (uint32_t m = 0; m < view.material_count; ++m) view_counts_[m] = view.base_triangle_counts[m];
+    valid = view.validate_splits(0, view.split_count, view_counts_) == Status::kOk;
+  }
+  if (!valid) {
+    *this = ProgressivePlayback();
     message_ = "the view does not validate";
     return Status::kInvalidArgument;
   }
@@ -252,6 +259,68 @@ Status ProgressivePlayback::reset(const ProgressiveMeshView& view, const Playbac
     write_vertex(v, &view.vertex_floats[size_t(v) * view.float_stride],
                  view.influence_count ? &view.vertex_joints[size_t(v) * view.influence_count] : nullptr,
                  view.influence_count ? &view.vertex_weights[size_t(v) * view.influence_count] : nullptr);
+  return Status::kOk;
+}
+
+namespace {
+
+template <class T>
+bool same_array(span<const T> a, span<const T> b) {
+  return a.data() == b.data() && a.size() == b.size();
+}
+template <class T>
+bool starts_with(span<const T> longer, span<const T> a) {
+  return longer.size() >= a.size() && (a.empty() || longer.data() == a.data());
+}
+
+// Why `v` does not extend `w` (progressive_mesh.h, extend), or null if it does.
+const char* extension_problem(const ProgressiveMeshView& w, const ProgressiveMeshView& v) {
+  if (v.vertex_count != w.vertex_count || v.base_vertex_count != w.base_vertex_count ||
+      v.material_count != w.material_count || v.float_stride != w.float_stride ||
+      v.influence_count != w.influence_count || v.joint_count != w.joint_count)
+    return "the view's counts differ from the view being played";
+  if (v.split_count < w.split_count) return "the view has fewer splits than the view being played";
+  if (!same_array(v.material_offsets, w.material_offsets) || !same_array(v.base_triangle_counts, w.base_triangle_counts) ||
+      !same_array(v.base_indices, w.base_indices) || !same_array(v.vertex_floats, w.vertex_floats) ||
+      !same_array(v.vertex_joints, w.vertex_joints) || !same_array(v.vertex_weights, w.vertex_weights))
+    return "the view's base arrays are not those of the view being played";
+  if (!starts_with(v.split_vertex_offsets, w.split_vertex_offsets) || !starts_with(v.vertex_parent, w.vertex_parent) ||
+      !starts_with(v.split_triangle_offsets, w.split_triangle_offsets) ||
+      !starts_with(v.added_triangle_slots, w.added_triangle_slots) ||
+      !starts_with(v.added_triangle_indices, w.added_triangle_indices) ||
+      !starts_with(v.split_corner_offsets, w.split_corner_offsets) || !starts_with(v.corner_index, w.corner_index) ||
+      !starts_with(v.corner_coarse, w.corner_coarse) || !starts_with(v.corner_fine, w.corner_fine) ||
+      !starts_with(v.split_update_offsets, w.split_update_offsets) || !starts_with(v.update_vertex, w.update_vertex) ||
+      !starts_with(v.update_coarse_floats, w.update_coarse_floats) ||
+      !starts_with(v.update_fine_floats, w.update_fine_floats) ||
+      !starts_with(v.update_coarse_joints, w.update_coarse_joints) ||
+      !starts_with(v.update_fine_joints, w.update_fine_joints) ||
+      !starts_with(v.update_coarse_weights, w.update_coarse_weights) ||
+      !starts_with(v.update_fine_weights, w.update_fine_weights) || !starts_with(v.split_error, w.split_error))
+    return "the view's split arrays do not start with those of the view being played";
+  return nullptr;
+}
+
+}  // namespace
+
+Status ProgressivePlayback::extend(const ProgressiveMeshView& view) {
+  if (!ready_) {
+    message_ = "extend() on an empty playback (no successful reset())";
+    return Status::kInvalidArgument;
+  }
+  if (const char* problem = extension_problem(view_, view)) {
+    message_ = problem;
+    return Status::kInvalidArgument;
+  }
+  uint32_t counts[kMaxMaterials];
+  std::memcpy(counts, view_counts_, sizeof(uint32_t) * view.material_count);
+  if (view.validate_splits(view_.split_count, view.split_count, counts) != Status::kOk) {
+    message_ = "the view's new splits do not validate";
+    return Status::kInvalidArgument;
+  }
+  std::memcpy(view_counts_, counts, sizeof(uint32_t) * view.material_count);
+  view_ = view;
+  message_ = "";
   return Status::kOk;
 }
 

@@ -8,8 +8,12 @@
 // Nothing is used before it is checked: the header and every chunk's CRC, every count against
 // the payload length and fixed limits, and every split (indices, slots, offsets) before it
 // becomes visible. Memory is allocated only when the header arrives (a staging buffer of the
-// declared largest chunk) and when a mesh's MESH chunk arrives (its arrays, from the declared
-// counts), never per feed otherwise, and never beyond `memory_limit_bytes`. A corrupt, truncated
+// declared largest chunk), when a mesh's MESH chunk arrives (its arrays, from the declared
+// counts) and with its LEVELS chunk (its table), never per feed otherwise, and never beyond
+// `memory_limit_bytes`. A mesh's arrays never move and an accepted split never changes, so a
+// view() stays valid, with the same data, across later feed() and finish() calls, for as long as
+// the decoder (or one it is moved to) lives: a playback reset on an earlier view takes a later
+// one with ProgressivePlayback::extend, at the cost of the new splits only. A corrupt, truncated
 // or unsupported chunk stops the decoder with an error (status(), message()); the meshes stay at
 // the last good level. Not thread-safe; one decoder per stream.
 //
@@ -92,6 +96,21 @@ class PlodDecoder {
   // The mesh with the splits received so far, which validates. A default-constructed view (which
   // does not validate: ProgressivePlayback::reset refuses it) until mesh_ready(), and out of range.
   ProgressiveMeshView view(uint32_t mesh) const;
+  // The mesh's level table (mesh_info().levels) cut at the splits received: the entries below
+  // splits_received(), then one at splits_received() with the table's interpolated error there
+  // (the whole table once every split its last entry names has arrived). What LOD selection is
+  // to be given while the stream arrives: select_splits over it never asks for a split that has
+  // not arrived. Empty until both the base and the table have arrived, and out of range. The
+  // span stays valid until the next feed() or finish().
+  span<const LevelError> available_levels(uint32_t mesh) const;
+
+  // The end of the input. kOk if the stream is complete. Otherwise the decoder fails with
+  // kCorruptData (status() and message() keep it; later feeds are refused) and the message names
+  // what is missing: the bytes and chunks received of the header's totals, the chunk that was cut
+  // (its type, mesh and the payload bytes received) and each mesh that did not arrive whole (no
+  // MESH chunk, no base, or its splits received of those declared). An earlier error is returned
+  // as it was. The meshes stay usable at the last good level, as after any error.
+  Status finish();
 
  private:
   enum Phase { kHeader, kChunkHeader, kPayload, kDone, kFailed };
@@ -105,9 +124,11 @@ class PlodDecoder {
     // and vertex updates is rebuilt: its index buffer, and per vertex the last update that set
     // its data (kEntry: the data it entered with).
     std::vector<uint32_t> state_indices, last_update;
+    std::vector<LevelError> available;  // the level table cut at the splits received (capacity from LEVELS)
   };
 
   Status fail(Status s, std::string message);
+  void refresh_available(Mesh& m);
   Status header();
   Status chunk();
   Status mesh_chunk(Mesh& m, const uint8_t* p, size_t n);

@@ -142,9 +142,20 @@ class ProgressivePlayback {
   // size but no data. On failure nothing is written and the playback is empty.
   Status reset(const ProgressiveMeshView& view, const PlaybackBuffers& buffers);
 
+  // Takes the splits that arrived since (a stream being decoded: PlodDecoder::view after more
+  // feed() calls) without replaying anything. `view` must extend the view being played: the same
+  // counts but split_count, the same base arrays (same data and sizes), and split arrays that
+  // start at the same data and are at least as long, which a decoder's later view of the same
+  // mesh is (plod_decoder.h). Only the new splits are checked (validate_splits), so the cost is
+  // proportional to them; the level and the buffers stay as they are. Fails with
+  // kInvalidArgument (message() says why), changing nothing, on an empty playback, if `view` is
+  // not such an extension (fewer splits, another mesh's or another storage's arrays) or if its
+  // new splits do not validate.
+  Status extend(const ProgressiveMeshView& view);
+
   // False before the first successful reset() and after a failed one.
   bool ready() const { return ready_; }
-  // Why the last reset() failed: a static string, empty before any reset() and after a
+  // Why the last reset() or extend() failed: a static string, empty before any and after a
   // successful one.
   const char* message() const { return message_; }
 
@@ -206,6 +217,7 @@ class ProgressivePlayback {
   uint32_t triangles_ = 0;
   static constexpr uint32_t kMaxMaterials = 256;
   uint32_t material_counts_[kMaxMaterials] = {};
+  uint32_t view_counts_[kMaxMaterials] = {};  // per material, the triangles with all the view's splits
 };
 
 }  // namespace poselod
