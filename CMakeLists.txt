@@ -25,6 +25,7 @@ find_package(TBB REQUIRED)
 find_package(glm REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(zstd REQUIRED)  # the .plod stream's chunk codec (runtime/docs/plod_format.md)
 # The command-line parser of `poselod` (header-only; Debian: libcli11-dev, in scripts/install-deps).
 find_package(CLI11 2.1 CONFIG QUIET)
 if(NOT CLI11_FOUND)

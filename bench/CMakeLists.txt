@@ -21,7 +21,6 @@ target_compile_definitions(bench_scale PRIVATE POSELOD_BUILD_TYPE="${CMAKE_BUILD
 
 # What the stream's bytes go to and what quantizing and entropy coding would save
 # (bench/RESULTS.md, "Stream size"): zstd and meshoptimizer's codecs on the same arrays.
-find_package(zstd REQUIRED)
 add_executable(bench_stream_size bench_stream_size.cpp quality_cases.cpp meshopt_baseline.cpp)
 target_include_directories(bench_stream_size PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bench_stream_size PRIVATE poselod_commands meshoptimizer::meshoptimizer zstd::libzstd_shared

@@ -13,6 +13,9 @@
 //     24-entry level table taken from the baked mesh at log-uniform triangle counts (1 pixel
 //     threshold, 0.1 hysteresis), next to select_splits called per instance, with random current
 //     levels and with steady ones (last frame's selection at the same distances).
+//  3. Decoding: each bake written as a `.plod` (write_plod, the bake's defaults) and decoded whole by
+//     PlodDecoder in 64 KiB feeds on one thread: full-detail triangles and stream bytes per second
+//     (decompression, checks and the rebuilt coarse side of every split included).
 // Warm-up run, then the median (and min, max) of N runs. A checksum of the results is printed.
 //
 //   bench_playback [resolution=150] [runs=7] [instances=1000000]
@@ -30,9 +33,11 @@
 #include <vector>
 
 #include "bench_common.h"
+#include "poselod/offline/plod_writer.h"
 #include "poselod/offline/progressive_mesh_data.h"
 #include "poselod/offline/simplify_job.h"
 #include "poselod/playback/lod_select.h"
+#include "poselod/playback/plod_decoder.h"
 #include "poselod/playback/progressive_mesh.h"
 #include "procedural/procedural_rig.h"
 
@@ -329,6 +334,38 @@ void bench_select(const std::vector<LevelError>& table, size_t count, int runs, 
 
 }  // namespace
 
+// Section 3: decoding the bake's stream whole, in 64 KiB pieces, one thread.
+void bench_decode(const ProgressiveMeshData& data, const char* name, int runs, uint64_t& checksum) {
+  PlodMeshSource mesh;
+  mesh.name = name;
+  mesh.node = name;
+  mesh.data = &data;
+  std::vector<uint8_t> bytes;
+  std::string message;
+  if (write_plod({}, {mesh}, PlodWriteOptions{}, &bytes, &message) != Status::kOk) {
+    std::printf("write_plod failed: %s\n", message.c_str());
+    return;
+  }
+  std::vector<double> times;
+  for (int r = 0; r <= runs; ++r) {
+    const auto t0 = Clock::now();
+    PlodDecoder d;
+    for (size_t at = 0; at < bytes.size(); at += 65536)
+      if (d.feed(bytes.data() + at, std::min<size_t>(65536, bytes.size() - at)) != Status::kOk) break;
+    const double t = seconds(t0, Clock::now());
+    if (!d.complete()) {
+      std::printf("decode failed: %s\n", d.message().c_str());
+      return;
+    }
+    checksum = mix(checksum, d.splits_received(0));
+    if (r > 0) times.push_back(t);
+  }
+  const Timing t = bench::summarize(times);
+  const double tris = double(data.view().triangle_count());
+  std::printf("decode %s: %zu bytes, %.0f triangles, %.4f s (%.4f-%.4f): %.1f M triangles/s, %.0f MB/s\n", name,
+              bytes.size(), tris, t.median, t.min, t.max, tris / t.median * 1e-6, double(bytes.size()) / t.median * 1e-6);
+}
+
 int main(int argc, char** argv) {
   const size_t resolution = argc > 1 ? size_t(std::atoi(argv[1])) : 150;
   const int runs = std::max(1, argc > 2 ? std::atoi(argv[2]) : 7);
@@ -364,6 +401,7 @@ int main(int argc, char** argv) {
     std::printf("\nbake %s %s to a progressive mesh: %.1f s\n", to_string(job.options.method),
                 to_string(config.placement), seconds(t0, Clock::now()));
     bench_playback(data, config, runs, checksum);
+    bench_decode(data, to_string(config.placement), runs, checksum);
     if (table.empty()) table = level_table(data);
   }
 

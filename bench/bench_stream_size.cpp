@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: MIT
-// What a `.plod` stream spends its bytes on, and what it would weigh with its attributes
+// What a `.plod` stream's arrays spend their bytes on (each chunk decompressed), and what they
+// would weigh with their attributes
 // quantized, each split predicted from the vertex it splits from, and the arrays entropy-coded
 // with zstd or with meshoptimizer's vertex and index codecs: the measurements behind stream
 // format version 2. Each character is baked as a user would (`poselod bake IN -o OUT --stream
@@ -450,6 +451,30 @@ void analyse_mesh(const PlodDecoder& dec, uint32_t m, const Bits& bits, Breakdow
   (void)added_vertices;
 }
 
+// The stream as version 1 laid it out: the header, then each chunk header with its payload
+// decompressed (its arrays, uncompressed).
+std::vector<uint8_t> uncompressed(const std::vector<uint8_t>& f) {
+  std::vector<uint8_t> out(f.begin(), f.begin() + std::min<ptrdiff_t>(48, ptrdiff_t(f.size())));
+  size_t at = 48;
+  while (at + 16 <= f.size()) {
+    uint32_t n;
+    std::memcpy(&n, &f[at + 8], 4);
+    if (at + 16 + n > f.size()) break;
+    out.insert(out.end(), f.begin() + ptrdiff_t(at), f.begin() + ptrdiff_t(at + 16));
+    if (n >= 4) {
+      uint32_t raw;
+      std::memcpy(&raw, &f[at + 16], 4);
+      const size_t start = out.size();
+      out.resize(start + raw);
+      const size_t got = ZSTD_decompress(out.data() + start, raw, &f[at + 20], n - 4);
+      if (ZSTD_isError(got)) out.resize(start);
+      while (out.size() % 4) out.push_back(0);
+    }
+    at += 16 + ((size_t(n) + 3) & ~size_t(3));
+  }
+  return out;
+}
+
 // The bytes of a .glb's buffer views that its meshes (attributes, indices, morph targets) and
 // skins (inverse bind matrices) use, each counted once, compressed size where the view is
 // EXT_meshopt_compression's: what a stream without images or clips is to be compared with.
@@ -552,6 +577,7 @@ int main(int argc, char** argv) {
       return 1;
     }
     const std::vector<uint8_t> file = read_file(o.stream), source = read_file(c.path);
+    const std::vector<uint8_t> arrays = uncompressed(file);
     PlodDecoder dec;
     if (dec.feed(file.data(), file.size()) != Status::kOk || !dec.complete()) {
       std::fprintf(stderr, "%s: %s\n", c.name.c_str(), dec.message().c_str());
@@ -561,22 +587,22 @@ int main(int argc, char** argv) {
     for (uint32_t m = 0; m < dec.mesh_count(); ++m) analyse_mesh(dec, m, bits, &b);
     size_t v1_parts = 0;
     for (const auto& [k, n] : b.v1) v1_parts += n;
-    b.v1["tables and chunk headers"] = file.size() - v1_parts;
+    b.v1["tables and chunk headers"] = arrays.size() - v1_parts;
     size_t packed = 0, packed_file = 0;
     if (!gltfpack.empty()) {
       const std::string out = dir + "/" + c.name + "_gltfpack_cc.glb";
       const std::string cmd = gltfpack + " -i '" + c.path + "' -o '" + out + "' -cc > /dev/null 2>&1";
       if (std::system(cmd.c_str()) == 0) packed = mesh_bytes(read_file(out), &packed_file);
     }
-    std::printf("\n### %s\n\nsource %s KB; `.plod` version 1 %s KB, with zstd -19 %s KB", c.name.c_str(),
-                kb(double(source.size())).c_str(), kb(double(file.size())).c_str(),
-                kb(double(zstd_size(file.data(), file.size()))).c_str());
+    std::printf("\n### %s\n\nsource %s KB; `.plod` %s KB; its arrays uncompressed (version 1) %s KB, with zstd -19 "
+                "over the whole file %s KB", c.name.c_str(), kb(double(source.size())).c_str(), kb(double(file.size())).c_str(),
+                kb(double(arrays.size())).c_str(), kb(double(zstd_size(arrays.data(), arrays.size()))).c_str());
     if (packed)
       std::printf("; gltfpack -cc %s KB, of which its meshes and skins (compressed buffer views) %s KB", kb(double(packed_file)).c_str(),
                   kb(double(packed)).c_str());
     std::printf("; position grid step %.3g = %.3g of the base level's error\n\n", b.position_step,
                 b.base_error > 0 ? b.position_step / b.base_error : 0.0);
-    std::printf("| part | version 1 KB |\n|---|---|\n");
+    std::printf("| part | uncompressed KB |\n|---|---|\n");
     for (const auto& [k, n] : b.v1) std::printf("| %s | %s |\n", k.c_str(), kb(double(n)).c_str());
     std::printf("\n| re-encoded stream | raw KB | zstd KB | meshopt KB | meshopt + zstd KB | best KB |\n|---|---|---|---|---|---|\n");
     // Per part, the best coder of each stream; of alternatives (", mirrored"; the base triangles'
@@ -630,7 +656,7 @@ int main(int argc, char** argv) {
       total_e += n, total_o += onering_parts[k];
     }
     std::printf("| total | %s | %s |\n", kb(double(total_e)).c_str(), kb(double(total_o)).c_str());
-    std::printf("\nexplicit %.2fx version 1, one-ring %.2fx", double(total_e) / double(file.size()), double(total_o) / double(file.size()));
+    std::printf("\nexplicit %.2fx the `.plod`, one-ring %.2fx", double(total_e) / double(file.size()), double(total_o) / double(file.size()));
     if (packed) std::printf("; against gltfpack -cc's meshes and skins: %.2fx, %.2fx", double(total_e) / double(packed),
                             double(total_o) / double(packed));
     std::printf("; zstd on every stream (explicit): %s KB\n", kb(double(zstd_only + tables)).c_str());

@@ -19,7 +19,9 @@ add_library(poselod_playback STATIC
   src/playback/plod_decoder.cpp
   src/playback/progressive_mesh.cpp
   src/playback/progressive_mesh_storage.cpp)
-target_link_libraries(poselod_playback PUBLIC poselod_base PRIVATE $<BUILD_INTERFACE:poselod_warnings>)
+# zstd: the stream's chunks are zstd frames (runtime/docs/plod_format.md; the choice measured in
+# bench/RESULTS.md, "Stream size").
+target_link_libraries(poselod_playback PUBLIC poselod_base PRIVATE zstd::libzstd_shared $<BUILD_INTERFACE:poselod_warnings>)
 set_target_properties(poselod_playback PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 add_library(poselod_offline STATIC
@@ -50,7 +52,7 @@ add_library(poselod_offline STATIC
   src/offline/welded_mesh.cpp)
 target_include_directories(poselod_offline PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src/offline)
 target_link_libraries(poselod_offline PUBLIC poselod_base poselod_playback
-  PRIVATE $<BUILD_INTERFACE:poselod_warnings> $<BUILD_INTERFACE:poselod_glm>)
+  PRIVATE zstd::libzstd_shared $<BUILD_INTERFACE:poselod_warnings> $<BUILD_INTERFACE:poselod_glm>)
 if(POSELOD_AVX2_DISPATCH)
   target_compile_definitions(poselod_offline PRIVATE POSELOD_AVX2_DISPATCH=1)
 endif()

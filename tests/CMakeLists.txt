@@ -41,7 +41,7 @@ add_executable(poselod_tests_playback
   playback/test_playback_misuse.cpp
   playback/test_plod.cpp
   playback/test_progressive_mesh.cpp)
-target_link_libraries(poselod_tests_playback PRIVATE poselod_test_support poselod_warnings)
+target_link_libraries(poselod_tests_playback PRIVATE poselod_test_support zstd::libzstd_shared poselod_warnings)
 catch_discover_tests(poselod_tests_playback)
 
 add_executable(poselod_tests_tools

@@ -94,7 +94,7 @@ add_library(poselod_commands STATIC
   view/view_command.cpp)
 find_package(Threads REQUIRED)
 target_link_libraries(poselod_commands PUBLIC poselod_cli poselod_poses poselod_measure poselod_preview poselod_procedural
-  PRIVATE TBB::tbb nlohmann_json::nlohmann_json Threads::Threads poselod_warnings)
+  PRIVATE TBB::tbb nlohmann_json::nlohmann_json Threads::Threads zstd::libzstd_shared poselod_warnings)
 # `poselod view` falls back to the viewer page in the source tree.
 target_compile_definitions(poselod_commands PRIVATE POSELOD_VIEWER_SOURCE_DIR="${PROJECT_SOURCE_DIR}/tools/viewer")
 
@@ -103,8 +103,8 @@ target_compile_definitions(poselod PRIVATE POSELOD_VERSION="${PROJECT_VERSION}")
 target_link_libraries(poselod PRIVATE poselod_commands CLI11::CLI11 poselod_warnings)
 install(TARGETS poselod RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT tools)
 # The viewer page next to the command (component viewer; `poselod view` looks in
-# ../share/poselod/viewer), with three.js's module builds and examples/jsm when `npm ci --prefix
-# tools/viewer` has been run (else the installed `poselod view` says so and names the command).
+# ../share/poselod/viewer), with three.js's module builds and examples/jsm and fzstd's module (the
+# stream's zstd decoder) when `npm ci --prefix tools/viewer` has been run (else the installed `poselod view` says so and names the command).
 set(viewer_dir ${CMAKE_INSTALL_DATADIR}/poselod/viewer)
 install(FILES viewer/index.html viewer/viewer.css viewer/package.json viewer/package-lock.json DESTINATION ${viewer_dir}
   COMPONENT viewer)
@@ -117,4 +117,9 @@ install(CODE "
     file(INSTALL \"\${three}/examples/jsm\" DESTINATION \"\${dest}/examples\")
   else()
     message(STATUS \"viewer: three.js is not installed (npm ci --prefix tools/viewer); the viewer page is installed without it\")
+  endif()
+  set(fzstd \"${CMAKE_CURRENT_SOURCE_DIR}/viewer/node_modules/fzstd\")
+  if(EXISTS \"\${fzstd}/esm/index.mjs\")
+    file(INSTALL \"\${fzstd}/esm\" \"\${fzstd}/package.json\" \"\${fzstd}/LICENSE\"
+         DESTINATION \"\${CMAKE_INSTALL_PREFIX}/${viewer_dir}/node_modules/fzstd\")
   endif()" COMPONENT viewer)

@@ -24,6 +24,7 @@ test -f "$prefix/share/poselod/viewer/index.html"
 test -f "$prefix/share/poselod/viewer/src/plod.js"
 if [ -f "$src/../../tools/viewer/node_modules/three/build/three.module.js" ]; then
   test -f "$prefix/share/poselod/viewer/node_modules/three/build/three.module.js"
+  test -f "$prefix/share/poselod/viewer/node_modules/fzstd/esm/index.mjs"
   test -f "$prefix/share/poselod/viewer/node_modules/three/examples/jsm/loaders/GLTFLoader.js"
   cp "$stream" "$work/any.glb"  # served as bytes, never parsed by the command
   timeout 3 env -u POSELOD_VIEWER_DIR "$prefix/bin/poselod" view "$work/any.glb" --port 0 > "$work/view.out" 2>&1 || true

@@ -10,14 +10,15 @@
 #  POSELOD_FUZZ_SECONDS sets how long each runs in the suite (default 45).
 
 add_executable(make_plod_seeds make_plod_seeds.cpp)
-target_link_libraries(make_plod_seeds PRIVATE poselod_offline poselod_procedural poselod_warnings)
+target_link_libraries(make_plod_seeds PRIVATE poselod_offline poselod_procedural zstd::libzstd_shared poselod_warnings)
 add_executable(make_gltf_seeds make_gltf_seeds.cpp)
 target_link_libraries(make_gltf_seeds PRIVATE poselod_gltf poselod_procedural poselod_warnings)
 
 set(POSELOD_FUZZ_SECONDS 45 CACHE STRING "Seconds each fuzzer runs in the test suite")
 set(fuzz_seeds ${CMAKE_CURRENT_BINARY_DIR}/seeds)
+set(fuzz_raw_seeds ${CMAKE_CURRENT_BINARY_DIR}/seeds_raw)
 set(gltf_seeds ${CMAKE_CURRENT_BINARY_DIR}/gltf_seeds)
-add_test(NAME fuzz_plod_seeds COMMAND make_plod_seeds ${fuzz_seeds})
+add_test(NAME fuzz_plod_seeds COMMAND make_plod_seeds ${fuzz_seeds} ${fuzz_raw_seeds})
 set_tests_properties(fuzz_plod_seeds PROPERTIES FIXTURES_SETUP plod_seeds LABELS fuzz)
 add_test(NAME fuzz_gltf_seeds COMMAND make_gltf_seeds ${gltf_seeds})
 set_tests_properties(fuzz_gltf_seeds PROPERTIES FIXTURES_SETUP gltf_seeds LABELS fuzz)
@@ -87,7 +88,7 @@ else()
     set(obj ${fuzz_object_dir}/${id}.o)
     add_custom_command(OUTPUT ${obj}
       COMMAND ${POSELOD_FUZZ_CLANGXX} ${fuzz_compile_flags} -c ${src} -o ${obj}
-      DEPENDS ${src} ${fuzz_headers} ${CMAKE_CURRENT_LIST_FILE}
+      DEPENDS ${src} ${fuzz_headers} ${CMAKE_CURRENT_SOURCE_DIR}/plod_raw_form.h ${CMAKE_CURRENT_LIST_FILE}
       COMMENT "Compiling ${rel} for the fuzzers"
       VERBATIM)
     if(src IN_LIST plod_sources)
@@ -99,20 +100,20 @@ else()
   endforeach()
   set(plod_fuzzer ${CMAKE_BINARY_DIR}/bin/fuzz_plod_decoder)
   add_custom_command(OUTPUT ${plod_fuzzer}
-    COMMAND ${POSELOD_FUZZ_CLANGXX} ${fuzz_flags} ${plod_objects} -o ${plod_fuzzer}
+    COMMAND ${POSELOD_FUZZ_CLANGXX} ${fuzz_flags} ${plod_objects} -lzstd -o ${plod_fuzzer}
     DEPENDS ${plod_objects}
     COMMENT "Linking the PlodDecoder fuzzer with ${POSELOD_FUZZ_CLANGXX}"
     VERBATIM)
   set(gltf_fuzzer ${CMAKE_BINARY_DIR}/bin/fuzz_gltf_import)
   add_custom_command(OUTPUT ${gltf_fuzzer}
-    COMMAND ${POSELOD_FUZZ_CLANGXX} ${fuzz_flags} ${gltf_objects} -ltbb -o ${gltf_fuzzer}
+    COMMAND ${POSELOD_FUZZ_CLANGXX} ${fuzz_flags} ${gltf_objects} -ltbb -lzstd -o ${gltf_fuzzer}
     DEPENDS ${gltf_objects}
     COMMENT "Linking the glTF import fuzzer with ${POSELOD_FUZZ_CLANGXX}"
     VERBATIM)
   add_custom_target(fuzzers ALL DEPENDS ${plod_fuzzer} ${gltf_fuzzer})
   # Inputs that once crashed a fuzzer go to tests/fuzz/regressions/<fuzzer>/ and stay in its corpus.
   add_test(NAME fuzz_plod_decoder
-    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${plod_fuzzer} ${CMAKE_CURRENT_BINARY_DIR}/work_plod ${fuzz_seeds}
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${plod_fuzzer} ${CMAKE_CURRENT_BINARY_DIR}/work_plod ${fuzz_raw_seeds}
       ${CMAKE_CURRENT_SOURCE_DIR}/regressions ${CMAKE_CURRENT_SOURCE_DIR}/regressions/plod
       -- -max_total_time=${POSELOD_FUZZ_SECONDS} -rss_limit_mb=2048 -timeout=10)
   add_test(NAME fuzz_gltf_import

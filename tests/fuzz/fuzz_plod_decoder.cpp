@@ -1,11 +1,14 @@
 // SPDX-License-Identifier: MIT
 // libFuzzer target over PlodDecoder (runtime/docs/plod_format.md).
 //
-// Every chunk is CRC-protected, so most mutated inputs would stop at a checksum. Each input is
-// therefore decoded three ways:
-//  (a) the raw bytes, in one feed (reaches the checksum, magic and framing checks);
-//  (b) a copy with the header CRC and every chunk's payload CRC recomputed, in one feed, so the
-//      mutations reach the parsers and the per-chunk validation;
+// Every chunk is CRC-protected and compressed, so most mutated inputs would stop at a checksum or
+// at decompression. The corpus is in raw form (plod_raw_form.h: payloads uncompressed), and each
+// input is decoded three ways:
+//  (a) the bytes as they are, in one feed (reaches the checksum, magic, framing and
+//      decompression checks);
+//  (b) the input with every payload compressed and the sizes and checksums fixed
+//      (from_raw_form), in one feed, so the mutations reach the parsers and the per-chunk
+//      validation;
 //  (c) the same copy in pieces whose sizes come from the input (a generator seeded from the
 //      header's reserved words, which the decoder does not interpret), which must end in exactly
 //      the state of (b): a piece boundary never changes what is decoded. Meanwhile a playback per
@@ -21,7 +24,7 @@
 #include <cstring>
 #include <vector>
 
-#include "poselod/playback/impl/crc32.h"
+#include "plod_raw_form.h"
 #include "poselod/playback/plod_decoder.h"
 #include "poselod/playback/lod_select.h"
 #include "poselod/playback/progressive_mesh.h"
@@ -42,24 +45,6 @@ uint32_t load_u32(const uint8_t* p) {
   return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
 }
 
-void store_u32(uint8_t* p, uint32_t v) {
-  for (int k = 0; k < 4; ++k) p[k] = uint8_t(v >> (8 * k));
-}
-
-// Recomputes the header CRC (bytes 0..43 -> 44..47) and the payload CRC of every chunk that fits
-// in the input, walking the 16-byte chunk headers {type, mesh, payload_bytes, payload_crc}.
-void fix_checksums(std::vector<uint8_t>& b) {
-  if (b.size() < 48) return;
-  store_u32(&b[44], crc32(b.data(), 44));
-  size_t at = 48;
-  while (b.size() - at >= 16) {
-    const uint64_t payload = load_u32(&b[at + 8]);
-    if (payload > b.size() - at - 16) break;
-    store_u32(&b[at + 12], crc32(&b[at + 16], size_t(payload)));
-    at += 16 + ((payload + 3) & ~uint64_t(3));
-    if (at > b.size()) break;
-  }
-}
 
 // Plays the view back at a few levels over buffers of exactly its sizes.
 void play(const ProgressiveMeshView& v) {
@@ -124,8 +109,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     check(raw);
   }
 
-  std::vector<uint8_t> fixed(data, data + size);
-  fix_checksums(fixed);
+  const std::vector<uint8_t> fixed = fuzz::from_raw_form(data, size);
   PlodDecoder whole(kMemoryLimit);
   FUZZ_CHECK(whole.feed(fixed.data(), fixed.size()) == whole.status());
   check(whole);

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
 // Writes the seed corpus of the PlodDecoder fuzzer: a few small valid `.plod` streams baked from
-// the procedural rigs, with small SPLITS chunks so every seed has many chunks.
+// the procedural rigs, with small SPLITS chunks so every seed has many chunks; each as a stream
+// (played by other tests) and in raw form, its payloads uncompressed (the fuzz corpus,
+// plod_raw_form.h).
 //
-//   make_plod_seeds <directory>    (created if missing; the seeds in it are overwritten)
+//   make_plod_seeds <directory> <raw-form directory>   (created if missing; seeds overwritten)
 //
 //  - leg_static_subset.plod: a tiny static leg, static method and subset placement (no vertex
 //    updates, flags bit 0 set), a level table;
@@ -17,6 +19,7 @@
 #include <system_error>
 #include <vector>
 
+#include "plod_raw_form.h"
 #include "poselod/offline/plod_writer.h"
 #include "poselod/offline/pose_model.h"
 #include "poselod/offline/pose_model.h"
@@ -72,14 +75,7 @@ std::vector<LevelError> levels_of(const ProgressiveMeshData& d) {
   return {{0, d.view().base_triangle_count(), 0.25f}, {n / 3, 0, 0.1f}, {2 * n / 3, 0, 0.02f}, {n, 0, 0.0f}};
 }
 
-bool write(const std::string& dir, const char* name, const std::vector<PlodSkinSource>& skins,
-           const std::vector<PlodMeshSource>& meshes, uint32_t chunk_bytes) {
-  std::vector<uint8_t> bytes;
-  std::string message;
-  if (write_plod(skins, meshes, PlodWriteOptions{chunk_bytes}, &bytes, &message) != Status::kOk)
-    return fail(std::string("writing ") + name + ": " + message);
-  if (bytes.size() > kMaxSeedBytes) return fail(std::string(name) + " is " + std::to_string(bytes.size()) + " bytes");
-  const std::string path = dir + "/" + name;
+bool write_file(const std::string& path, const std::vector<uint8_t>& bytes) {
   std::FILE* f = std::fopen(path.c_str(), "wb");
   if (!f) return fail("cannot create " + path);
   const bool ok = std::fwrite(bytes.data(), 1, bytes.size(), f) == bytes.size();
@@ -88,19 +84,34 @@ bool write(const std::string& dir, const char* name, const std::vector<PlodSkinS
   return true;
 }
 
+// The stream into `dir` (for the tests that play it) and its raw form into `raw_dir` (the fuzz
+// corpus, plod_raw_form.h).
+bool write(const std::string& dir, const std::string& raw_dir, const char* name, const std::vector<PlodSkinSource>& skins,
+           const std::vector<PlodMeshSource>& meshes, uint32_t chunk_bytes) {
+  std::vector<uint8_t> bytes;
+  std::string message;
+  if (write_plod(skins, meshes, PlodWriteOptions{chunk_bytes}, &bytes, &message) != Status::kOk)
+    return fail(std::string("writing ") + name + ": " + message);
+  const std::vector<uint8_t> raw = fuzz::to_raw_form(bytes);
+  if (raw.size() > kMaxSeedBytes) return fail(std::string(name) + " is " + std::to_string(raw.size()) + " bytes in raw form");
+  return write_file(dir + "/" + name, bytes) && write_file(raw_dir + "/" + name, raw);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 2) {
-    std::fprintf(stderr, "usage: make_plod_seeds <directory>\n");
+  if (argc != 3) {
+    std::fprintf(stderr, "usage: make_plod_seeds <directory> <raw-form directory>\n");
     return 2;
   }
-  const std::string dir = argv[1];
-  std::error_code error;
-  std::filesystem::create_directories(dir, error);
-  if (error) {
-    fail("cannot create " + dir + ": " + error.message());
-    return 1;
+  const std::string dir = argv[1], raw_dir = argv[2];
+  for (const std::string& d : {dir, raw_dir}) {
+    std::error_code error;
+    std::filesystem::create_directories(d, error);
+    if (error) {
+      fail("cannot create " + d + ": " + error.message());
+      return 1;
+    }
   }
 
   LegOptions lo;
@@ -115,7 +126,7 @@ int main(int argc, char** argv) {
   static_leg.node = "Leg";
   static_leg.data = &leg_subset;
   static_leg.levels = levels_of(leg_subset);
-  if (!write(dir, "leg_static_subset.plod", {}, {static_leg}, 96)) return 1;
+  if (!write(dir, raw_dir, "leg_static_subset.plod", {}, {static_leg}, 96)) return 1;
 
   // Knee flexion in [0, 90] degrees, backwards; the thigh stays.
   lo.rings = 8;
@@ -138,10 +149,10 @@ int main(int argc, char** argv) {
   skinned_leg.skin = 0;
   skinned_leg.data = &leg_optimal;
   skinned_leg.levels = levels_of(leg_optimal);
-  if (!write(dir, "leg_pose_optimal.plod", {skin_of(bent_leg)}, {skinned_leg}, 160)) return 1;
+  if (!write(dir, raw_dir, "leg_pose_optimal.plod", {skin_of(bent_leg)}, {skinned_leg}, 160)) return 1;
 
   // Both legs, interleaved; the static one has no skin.
-  if (!write(dir, "two_legs.plod", {skin_of(bent_leg)}, {skinned_leg, static_leg}, 128)) return 1;
+  if (!write(dir, raw_dir, "two_legs.plod", {skin_of(bent_leg)}, {skinned_leg, static_leg}, 128)) return 1;
 
   // Three materials in bands along the leg and an unused one (an empty region) between them.
   ProceduralRig banded = bent_leg;
@@ -160,6 +171,6 @@ int main(int argc, char** argv) {
   banded_leg.name = "banded leg";
   banded_leg.data = &banded_optimal;
   banded_leg.levels = levels_of(banded_optimal);
-  if (!write(dir, "leg_materials.plod", {skin_of(banded)}, {banded_leg}, 160)) return 1;
+  if (!write(dir, raw_dir, "leg_materials.plod", {skin_of(banded)}, {banded_leg}, 160)) return 1;
   return 0;
 }

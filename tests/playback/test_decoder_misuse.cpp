@@ -6,10 +6,14 @@
 
 #include <cstring>
 #include <limits>
+#include <tuple>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include <zstd.h>
+
+#include "fuzz/plod_raw_form.h"
 #include "misuse_support.h"
 #include "poselod/offline/plod_writer.h"
 #include "poselod/playback/impl/crc32.h"
@@ -65,15 +69,16 @@ uint32_t load(const std::vector<uint8_t>& b, size_t at) {
 void store(std::vector<uint8_t>& b, size_t at, uint32_t v) { std::memcpy(&b[at], &v, 4); }
 
 // The stream with chunk `type` of mesh 0 (or the file-level one) changed by `edit(payload
-// offset)`, its CRC fixed so that the decoder reaches the payload's contents.
+// offset)` in its uncompressed payload (the stream in raw form, tests/fuzz/plod_raw_form.h), then
+// compressed again with its sizes and CRC fixed, so that the decoder reaches the payload's
+// contents.
 template <class Edit>
 std::vector<uint8_t> with_chunk_edited(PlodChunk type, Edit edit) {
-  std::vector<uint8_t> b = stream().bytes;
-  for (size_t at : stream().chunks) {
+  std::vector<uint8_t> b = fuzz::to_raw_form(stream().bytes);
+  for (size_t at = 48; at + 16 <= b.size(); at += 16 + ((load(b, at + 8) + 3) & ~size_t(3))) {
     if (load(b, at) != uint32_t(type)) continue;
     edit(b, at + 16);
-    store(b, at + 12, crc32(&b[at + 16], load(b, at + 8)));
-    return b;
+    return fuzz::from_raw_form(b.data(), b.size());
   }
   FAIL("no such chunk");
   return b;
@@ -168,12 +173,12 @@ TEST_CASE("Decoder misuse: a refused header leaves nothing received", "[plod][mi
   }
   {
     std::vector<uint8_t> b = s.bytes;
-    b[4] = 2;  // version 2, checksum fixed up: the version is known, the header not accepted
+    b[4] = 3;  // version 3, checksum fixed up: the version is known, the header not accepted
     store(b, 44, crc32(b.data(), 44));
     PlodDecoder d;
     CHECK(d.feed(b.data(), b.size()) == Status::kUnsupportedVersion);
-    CHECK(says(d.message(), "version 2"));
-    CHECK(d.version() == 2);
+    CHECK(says(d.message(), "version 3"));
+    CHECK(d.version() == 3);
     CHECK(!d.header_received());
     CHECK(d.mesh_count() == 0);
     CHECK(d.chunk_count() == 0);
@@ -309,4 +314,119 @@ TEST_CASE("CRC-32 misuse: null data reads as no bytes", "[plod][misuse]") {
   CHECK(crc32(nullptr, size_t(1) << 40, 0x12345678u) == 0x12345678u);
   const uint8_t bytes[3] = {1, 2, 3};
   CHECK(crc32(bytes, 0, 0xCAFEu) == 0xCAFEu);
+}
+
+namespace {
+
+// The stream with the stored payload (raw size and zstd frame) of its first chunk of `type`
+// replaced by `payload`, CRC, sizes and header checksum fixed: what reaches the decompression.
+std::vector<uint8_t> with_stored_payload(PlodChunk type, const std::vector<uint8_t>& payload) {
+  const std::vector<uint8_t>& in = stream().bytes;
+  std::vector<uint8_t> out(in.begin(), in.begin() + 48);
+  bool done = false;
+  for (size_t at : stream().chunks) {
+    const uint32_t n = load(in, at + 8);
+    std::vector<uint8_t> p(in.begin() + long(at + 16), in.begin() + long(at + 16 + n));
+    if (!done && load(in, at) == uint32_t(type)) p = payload, done = true;
+    const size_t h = out.size();
+    out.insert(out.end(), in.begin() + long(at), in.begin() + long(at + 16));
+    store(out, h + 8, uint32_t(p.size()));
+    store(out, h + 12, crc32(p.data(), p.size()));
+    out.insert(out.end(), p.begin(), p.end());
+    while (out.size() % 4) out.push_back(0);
+  }
+  REQUIRE(done);
+  store(out, 24, std::max<uint32_t>(load(out, 24), uint32_t(payload.size())));
+  store(out, 28, uint32_t(out.size()));
+  store(out, 44, crc32(out.data(), 44));
+  return out;
+}
+
+std::vector<uint8_t> frame_of(const std::vector<uint8_t>& raw, uint32_t declared) {
+  std::vector<uint8_t> p(4 + ZSTD_compressBound(raw.size()));
+  const size_t z = ZSTD_compress(p.data() + 4, p.size() - 4, raw.data(), raw.size(), 3);
+  REQUIRE(!ZSTD_isError(z));
+  p.resize(4 + z);
+  std::memcpy(p.data(), &declared, 4);
+  return p;
+}
+
+Status decode(const std::vector<uint8_t>& b, PlodDecoder& d) { return d.feed(b.data(), b.size()); }
+
+}  // namespace
+
+TEST_CASE("Decoder misuse: compressed payloads that lie, break or explode are refused by name", "[plod][misuse]") {
+  const std::vector<uint8_t> raw = fuzz::to_raw_form(stream().bytes);
+  const uint32_t max_raw = load(stream().bytes, 32);
+  REQUIRE(max_raw > 0);
+  // The LEVELS payload of the stream, uncompressed (the first LEVELS chunk of the raw form).
+  std::vector<uint8_t> levels;
+  for (size_t at = 48; at + 16 <= raw.size(); at += 16 + ((load(raw, at + 8) + 3) & ~size_t(3)))
+    if (load(raw, at) == uint32_t(PlodChunk::kLevels)) {
+      levels.assign(raw.begin() + long(at + 16), raw.begin() + long(at + 16 + load(raw, at + 8)));
+      break;
+    }
+  REQUIRE(!levels.empty());
+  const auto refused = [](const std::vector<uint8_t>& b, const char* words) {
+    PlodDecoder d;
+    CHECK(decode(b, d) == Status::kCorruptData);
+    CHECK(says(d.message(), words));
+    CHECK(d.mesh_info(0).levels.empty());  // nothing of the chunk is kept
+    CHECK(!d.complete());
+  };
+  // A bomb: a payload that claims 4 GiB uncompressed (and a frame that says so too).
+  refused(with_stored_payload(PlodChunk::kLevels, frame_of(levels, 0xFFFFFFFFu)), "declares 4294967295 bytes uncompressed");
+  // Declared size and the frame's disagree; bytes after the frame; a broken frame; no frame.
+  refused(with_stored_payload(PlodChunk::kLevels, frame_of(levels, uint32_t(levels.size() - 4))), "not one zstd frame");
+  std::vector<uint8_t> trailing = frame_of(levels, uint32_t(levels.size()));
+  trailing.push_back(0);
+  refused(with_stored_payload(PlodChunk::kLevels, trailing), "not one zstd frame");
+  std::vector<uint8_t> broken = frame_of(levels, uint32_t(levels.size()));
+  for (size_t k = 10; k < broken.size(); k += 3) broken[k] ^= 0x5A;
+  {
+    PlodDecoder d;
+    CHECK(decode(with_stored_payload(PlodChunk::kLevels, broken), d) == Status::kCorruptData);
+    CHECK((says(d.message(), "does not decompress") || says(d.message(), "not one zstd frame")));
+    CHECK(d.mesh_info(0).levels.empty());
+  }
+  refused(with_stored_payload(PlodChunk::kLevels, {1, 2}), "no compressed payload");
+  refused(with_stored_payload(PlodChunk::kLevels, {1, 2, 3, 4, 5, 6, 7, 8}), "");
+  // A header whose largest raw chunk is smaller than one of its chunks.
+  {
+    std::vector<uint8_t> b = stream().bytes;
+    store(b, 32, 8);
+    store(b, 44, crc32(b.data(), 44));
+    PlodDecoder d;
+    CHECK(decode(b, d) == Status::kCorruptData);
+    CHECK(says(d.message(), "more than the header's largest chunk (8)"));
+  }
+  // A header claiming chunks of 1 GiB uncompressed is refused by a decoder of less memory, before
+  // it allocates; more than 1 GiB is out of range; reserved words must stay 0.
+  for (const auto& [value, status, words] :
+       {std::tuple<uint32_t, Status, const char*>{1u << 30, Status::kOutOfMemory, "memory limit"},
+        {(1u << 30) + 1, Status::kCorruptData, "out of range"},
+        {0xFFFFFFFFu, Status::kCorruptData, "out of range"}}) {
+    std::vector<uint8_t> b = stream().bytes;
+    store(b, 32, value);
+    store(b, 44, crc32(b.data(), 44));
+    PlodDecoder d(size_t(64) << 20);
+    CHECK(decode(b, d) == status);
+    CHECK(says(d.message(), words));
+    CHECK(!d.header_received());
+  }
+  {
+    std::vector<uint8_t> b = stream().bytes;
+    store(b, 40, 1);
+    store(b, 44, crc32(b.data(), 44));
+    PlodDecoder d;
+    CHECK(decode(b, d) == Status::kCorruptData);
+    CHECK(says(d.message(), "reserved header words"));
+  }
+  // END with a payload.
+  {
+    PlodDecoder d;
+    CHECK(decode(with_stored_payload(PlodChunk::kEnd, {0, 0, 0, 0}), d) == Status::kCorruptData);
+    CHECK(says(d.message(), "END chunk has a payload"));
+    CHECK(!d.complete());
+  }
 }

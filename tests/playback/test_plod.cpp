@@ -7,6 +7,7 @@
 #include <cstring>
 #include <random>
 
+#include "fuzz/plod_raw_form.h"
 #include "poselod/offline/plod_writer.h"
 #include "poselod/playback/impl/crc32.h"
 #include "poselod/playback/plod_decoder.h"
@@ -350,12 +351,23 @@ TEST_CASE("plod: header problems are named", "[plod]") {
   }
   {
     std::vector<uint8_t> b = s.bytes;
-    b[4] = 2;  // version 2, checksum fixed up
+    b[4] = 3;  // version 3, checksum fixed up
     const uint32_t c = crc32(b.data(), 44);
     for (int k = 0; k < 4; ++k) b[44 + k] = uint8_t(c >> (8 * k));
     PlodDecoder d;
     CHECK(decode(b, d) == Status::kUnsupportedVersion);
-    CHECK(d.message().find("version 2") != std::string::npos);
+    CHECK(d.message().find("version 3") != std::string::npos);
+  }
+  {
+    std::vector<uint8_t> b = s.bytes;
+    b[4] = 1;  // an old stream: said so, with how to bake it again
+    const uint32_t c = crc32(b.data(), 44);
+    for (int k = 0; k < 4; ++k) b[44 + k] = uint8_t(c >> (8 * k));
+    PlodDecoder d;
+    CHECK(decode(b, d) == Status::kUnsupportedVersion);
+    CHECK(d.message().find("a version 1 .plod stream") != std::string::npos);
+    CHECK(d.message().find("poselod bake IN.glb -o OUT.glb --stream OUT.plod") != std::string::npos);
+    CHECK(!d.header_received());
   }
   {
     PlodDecoder d(4096);  // far too little memory for the meshes
@@ -394,6 +406,13 @@ TEST_CASE("plod: the writer refuses what the format cannot hold", "[plod]") {
   std::vector<PlodSkinSource> skins = s.skins;
   skins[0].inverse_bind.pop_back();
   CHECK(write_plod(skins, s.meshes, {}, &out, &message) == Status::kInvalidArgument);
+  for (int level : {0, 20, -3}) {
+    PlodWriteOptions o;
+    o.compression_level = level;
+    CHECK(write_plod(s.skins, s.meshes, o, &out, &message) == Status::kInvalidArgument);
+    CHECK(message.find("compression level") != std::string::npos);
+    CHECK(out.empty());
+  }
   for (const double scale : {0.0, -1.0, std::nan(""), HUGE_VAL}) {
     meshes = s.meshes;
     meshes[1].error_scale = scale;
@@ -411,8 +430,10 @@ uint32_t read_u32(const std::vector<uint8_t>& b, size_t at) {
   return v;
 }
 
-// The SPLITS chunks in file order, as (mesh, first split).
-std::vector<std::pair<uint32_t, uint32_t>> splits_chunks(const std::vector<uint8_t>& bytes) {
+// The SPLITS chunks in file order, as (mesh, first split), read from the stream in raw form
+// (payloads uncompressed, tests/fuzz/plod_raw_form.h).
+std::vector<std::pair<uint32_t, uint32_t>> splits_chunks(const std::vector<uint8_t>& stream) {
+  const std::vector<uint8_t> bytes = fuzz::to_raw_form(stream);
   std::vector<std::pair<uint32_t, uint32_t>> out;
   for (size_t at = 48; at + 16 <= bytes.size();) {
     const uint32_t type = read_u32(bytes, at), mesh = read_u32(bytes, at + 4), payload = read_u32(bytes, at + 8);

@@ -180,6 +180,13 @@ TEST_CASE("bake --stream writes a .plod that decodes to the bake's progressive m
   CHECK(output.find("stream valid") != std::string::npos);
   CHECK(output.find("levels (pose-aware error") != std::string::npos);
   CHECK(output.find("splits (error)") != std::string::npos);  // SPLITS rows: their splits and error
+  // ... read from the decompressed payloads: the first SPLITS row starts at split 0.
+  const size_t row = output.find(" SPLITS ");
+  REQUIRE(row != std::string::npos);
+  const std::string first_row = output.substr(row, output.find('\n', row) - row);
+  CHECK(first_row.find(" ok ") != std::string::npos);
+  CHECK(first_row.find(" 0..") != std::string::npos);
+  CHECK(output.find("uncompressed)") != std::string::npos);
   CHECK(output.find(a.meshes[0].name) != std::string::npos);
 }
 

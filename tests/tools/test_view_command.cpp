@@ -86,6 +86,10 @@ TEST_CASE("view serves the page, config.json and the named files behind a token,
     r = request(port, base + "/node_modules/three/build/three.module.js");
     CHECK(r.status == 200);
     CHECK(r.body == "export const REVISION = 'test';\n");
+    r = request(port, base + "/node_modules/fzstd/esm/index.mjs");  // the stream's decoder, that file only
+    CHECK(r.status == 200);
+    CHECK(r.header("content-type") == "text/javascript");
+    CHECK(request(port, base + "/node_modules/fzstd/package.json").status == 404);
     r = request(port, base);  // the address without its final slash
     CHECK(r.status == 301);
     CHECK(r.header("location") == base + "/");
@@ -310,7 +314,7 @@ TEST_CASE("view: usage errors, missing files, no viewer page, a port in use", "[
   CHECK(run({"view", dir + "/a.glb", dir + "/a.glb"}, &err) == 2);
 
   CHECK(run({"view", dir + "/a.glb", "--viewer-dir", dir + "/no_three", "--port", "0"}, &err) == 1);
-  CHECK(err == "poselod: error: the viewer page needs three.js: run  npm ci --prefix " + dir + "/no_three\n");
+  CHECK(err == "poselod: error: the viewer page needs three.js and fzstd: run  npm ci --prefix " + dir + "/no_three\n");
   CHECK(run({"view", dir + "/a.glb", "--viewer-dir", dir + "/empty", "--port", "0"}, &err) == 1);
   CHECK(err.find(dir + "/empty") != std::string::npos);
 

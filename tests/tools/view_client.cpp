@@ -203,9 +203,12 @@ void make_viewer(const std::string& dir, bool with_three) {
   ::mkdir((dir + "/sub").c_str(), 0755);
   test::write_file(dir + "/sub/x.js", "sub\n");
   if (with_three) {
-    for (const char* d : {"/node_modules", "/node_modules/three", "/node_modules/three/build", "/node_modules/other"})
+    for (const char* d : {"/node_modules", "/node_modules/three", "/node_modules/three/build", "/node_modules/other",
+                          "/node_modules/fzstd", "/node_modules/fzstd/esm"})
       ::mkdir((dir + d).c_str(), 0755);
     test::write_file(dir + "/node_modules/three/build/three.module.js", "export const REVISION = 'test';\n");
+    test::write_file(dir + "/node_modules/fzstd/esm/index.mjs", "export function decompress() {}\n");
+    test::write_file(dir + "/node_modules/fzstd/package.json", "{\"name\": \"fzstd\"}\n");
     test::write_file(dir + "/node_modules/three/package.json", "{\"name\": \"three\"}\n");
     test::write_file(dir + "/node_modules/other/index.js", "other\n");
   }

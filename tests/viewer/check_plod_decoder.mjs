@@ -6,10 +6,11 @@
 // must give byte-identical packed indices and vertex data. Also: the level table's triangle
 // counts and measured errors (interpolated as error_for_splits does), the stream fed in pieces of
 // 1 byte to 64 KiB (the same meshes, a playback following the refinement), a stream cut at several places (meshes as far as the last complete chunk, never an
-// exception), and a flipped byte (a PlodError). Exit code 0 and "levels match" when all hold.
+// exception), a flipped byte (a PlodError), and headers a version 2 reader refuses by name (version 1, a
+// chunk larger uncompressed than the header allows, reserved words set). Exit code 0 and "levels match" when all hold.
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
-import { parsePlod, PlodPlayback, PlodReader, PlodError } from '../../tools/viewer/src/plod.js';
+import { crc32, parsePlod, PlodPlayback, PlodReader, PlodError } from '../../tools/viewer/src/plod.js';
 
 const [file, dumps] = process.argv.slice(2);
 if (!file || !dumps) {
@@ -151,6 +152,28 @@ try {
   fail('a flipped byte was not detected');
 } catch (e) {
   if (!(e instanceof PlodError)) fail(`a flipped byte gave: ${e.message}`);
+}
+
+// The header edited (checksum fixed): a version 1 stream is named, with how to bake it again; a
+// header whose largest uncompressed chunk is smaller than a chunk's declared size stops there.
+const withHeader = (edit) => {
+  const b = bytes.slice(), v = new DataView(b.buffer);
+  edit(v);
+  v.setUint32(44, crc32(b.subarray(0, 44)), true);
+  return b;
+};
+const refusals = [
+  [withHeader((v) => v.setUint16(4, 1, true)), 'a version 1 .plod stream', 'poselod bake IN.glb -o OUT.glb --stream OUT.plod'],
+  [withHeader((v) => v.setUint32(32, 8, true)), "more than the header's largest chunk (8)", 'declares'],
+  [withHeader((v) => v.setUint32(40, 1, true)), 'reserved header words', 'not 0'],
+];
+for (const [b, a, c] of refusals) {
+  try {
+    parsePlod(b);
+    fail(`accepted: ${a}`);
+  } catch (e) {
+    if (!(e instanceof PlodError) || !e.message.includes(a) || !e.message.includes(c)) fail(`expected "${a}", got: ${e.message}`);
+  }
 }
 
 if (failures > 0 || compared === 0) {

@@ -183,7 +183,7 @@ void declare(CommandLine& cli, BakeOptions* o, std::vector<std::string>* positio
             integer(2, 256, "needs an integer in [2, 256]"));
   cli.value("--level-error-poses", &o->level_error_poses, "N", "sampled poses the error table is measured in",
             integer(1, 256, "needs an integer in [1, 256]"));
-  cli.value("--stream-chunk", &o->stream_chunk_bytes, "BYTES", "target size of a refinement chunk",
+  cli.value("--stream-chunk", &o->stream_chunk_bytes, "BYTES", "target size of a refinement chunk, before compression",
             integer(256, size_t(1) << 28, "needs a size in bytes in [256, 2^28]"));
 
   cli.group("run:");

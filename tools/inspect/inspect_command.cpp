@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "inspect_command.h"
 
+#include <zstd.h>
+
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -78,14 +80,20 @@ struct Row {
 };
 
 // A SPLITS payload's first split and count (its first two words) and its first split's error
-// (split_error, the payload's last `count` floats), when the payload holds them.
-void read_splits_fields(const std::vector<uint8_t>& bytes, Row* r) {
-  if (r->type != 5 || !r->ok || r->payload < 8) return;
-  const size_t p = r->offset + 16;
-  r->first_split = u32(bytes, p);
-  r->split_count = u32(bytes, p + 4);
-  if (r->split_count == 0 || r->split_count > (r->payload - 8) / 4) return;
-  const uint32_t bits = u32(bytes, p + r->payload - 4 * size_t(r->split_count));
+// (split_error, the payload's last `count` floats), when the payload decompresses (its raw size,
+// then one zstd frame of that size, within the header's largest) and holds them.
+void read_splits_fields(const std::vector<uint8_t>& bytes, uint32_t max_raw, std::vector<uint8_t>* scratch, Row* r) {
+  if (r->type != 5 || !r->ok || r->payload < 4) return;
+  const uint8_t* stored = bytes.data() + r->offset + 16;
+  const uint32_t raw = u32(bytes, r->offset + 16);
+  if (raw < 8 || raw > max_raw || ZSTD_getFrameContentSize(stored + 4, r->payload - 4) != raw) return;
+  scratch->resize(raw);
+  const size_t got = ZSTD_decompress(scratch->data(), raw, stored + 4, r->payload - 4);
+  if (ZSTD_isError(got) || got != raw) return;
+  r->first_split = u32(*scratch, 0);
+  r->split_count = u32(*scratch, 4);
+  if (r->split_count == 0 || r->split_count > (raw - 8) / 4) return;
+  const uint32_t bits = u32(*scratch, raw - 4 * size_t(r->split_count));
   std::memcpy(&r->error, &bits, 4);
   r->splits = true;
 }
@@ -94,8 +102,9 @@ void read_splits_fields(const std::vector<uint8_t>& bytes, Row* r) {
 bool print_header(const std::string& path, const std::vector<uint8_t>& bytes, const Printer& out) {
   const uint32_t version = uint32_t(bytes[4] | bytes[5] << 8), flags = uint32_t(bytes[6] | bytes[7] << 8);
   const bool header_ok = crc32(bytes.data(), 44) == u32(bytes, 44);
-  out("%s: .plod version %u, %zu bytes (header says %u), %u meshes, %u skins, %u chunks, largest chunk %u bytes\n",
-      path.c_str(), version, bytes.size(), u32(bytes, 28), u32(bytes, 12), u32(bytes, 16), u32(bytes, 20), u32(bytes, 24));
+  out("%s: .plod version %u, %zu bytes (header says %u), %u meshes, %u skins, %u chunks, largest chunk %u bytes "
+      "(%u uncompressed)\n", path.c_str(), version, bytes.size(), u32(bytes, 28), u32(bytes, 12), u32(bytes, 16),
+      u32(bytes, 20), u32(bytes, 24), u32(bytes, 32));
   out("  flags: %s; header checksum %s\n", flags & 1 ? "subset placement (one vertex buffer for all levels)" : "vertex updates",
       header_ok ? "ok" : "MISMATCH");
   return header_ok;
@@ -103,6 +112,7 @@ bool print_header(const std::string& path, const std::vector<uint8_t>& bytes, co
 
 // Every chunk header and checksum; false when the stream ends inside a chunk.
 bool read_chunk_rows(const std::vector<uint8_t>& bytes, std::vector<Row>* rows, size_t* bad_crc) {
+  std::vector<uint8_t> scratch;
   for (size_t at = 48; at < bytes.size();) {
     if (bytes.size() - at < 16) return false;
     Row r{at, u32(bytes, at), u32(bytes, at + 4), u32(bytes, at + 8), u32(bytes, at + 12), false};
@@ -110,7 +120,7 @@ bool read_chunk_rows(const std::vector<uint8_t>& bytes, std::vector<Row>* rows, 
     if (padded > bytes.size() - at - 16) return false;
     r.ok = crc32(bytes.data() + at + 16, r.payload) == r.crc;
     *bad_crc += r.ok ? 0 : 1;
-    read_splits_fields(bytes, &r);
+    read_splits_fields(bytes, std::min<uint32_t>(u32(bytes, 32), 1u << 30), &scratch, &r);
     rows->push_back(r);
     at += 16 + padded;
   }

@@ -256,20 +256,22 @@ std::string find_viewer_page(const std::string& viewer_dir, std::string* error) 
     *error = "no viewer page found (no index.html in " + looked + "; give its folder with --viewer-dir)";
     return std::string();
   }
-  if (!is_file(page + "/node_modules/three/build/three.module.js")) {
-    *error = "the viewer page needs three.js: run  npm ci --prefix " + page;
+  if (!is_file(page + "/node_modules/three/build/three.module.js") || !is_file(page + "/node_modules/fzstd/esm/index.mjs")) {
+    *error = "the viewer page needs three.js and fzstd: run  npm ci --prefix " + page;
     return std::string();
   }
   return page;
 }
 
-// The page's own files: the page, its style and scripts, and three.js's modules; its config.
+// The page's own files: the page, its style and scripts, three.js's modules and fzstd's (the
+// stream's zstd decoder); its config.
 bool add_page_files(const std::string& page, const ViewOptions& o, HttpServer* server, std::string* error) {
   const nlohmann::json config = {{"baked", role_json(o.baked, "baked")},
                                  {"original", role_json(o.original, "original")},
                                  {"stream", role_json(o.stream, "stream")}};
   if (!server->add_file("/", page + "/index.html", error) || !server->add_file("/index.html", page + "/index.html", error) ||
-      !server->add_directory("/node_modules/three/build/", page + "/node_modules/three/build", error))
+      !server->add_directory("/node_modules/three/build/", page + "/node_modules/three/build", error) ||
+      !server->add_file("/node_modules/fzstd/esm/index.mjs", page + "/node_modules/fzstd/esm/index.mjs", error))
     return false;
   if (is_file(page + "/viewer.css") && !server->add_file("/viewer.css", page + "/viewer.css", error)) return false;
   for (const char* folder : {"/src/", "/node_modules/three/examples/jsm/"})

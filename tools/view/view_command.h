@@ -10,7 +10,7 @@
 // carries no node hierarchy or animation). The viewer page directory is the first that holds an
 // index.html of: --viewer-dir (when given, the only one looked at), $POSELOD_VIEWER_DIR,
 // <executable's folder>/../share/poselod/viewer, and the source tree's tools/viewer; it must also
-// hold node_modules/three/build/three.module.js (`npm ci --prefix DIR`).
+// hold node_modules/three/build/three.module.js and node_modules/fzstd/esm/index.mjs (`npm ci --prefix DIR`).
 //
 // Only the named files and the page's own files are served, all under a random token that the
 // printed address carries (http_server.h: requests without it are 403), so other local users,

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <zstd.h>
+
 #include "poselod/playback/impl/crc32.h"
 #include "poselod/playback/plod_decoder.h"
 
@@ -187,6 +189,8 @@ Status write_plod(const std::vector<PlodSkinSource>& skins, const std::vector<Pl
                   const PlodWriteOptions& options, std::vector<uint8_t>* out, std::string* out_message) {
   out->clear();
   if (meshes.size() > 1024 || skins.size() > 1024) return invalid(out_message, "more than 1024 meshes or skins");
+  if (options.compression_level < 1 || options.compression_level > 19)
+    return invalid(out_message, "compression level " + std::to_string(options.compression_level) + " is not in 1..19");
   for (size_t i = 0; i < skins.size(); ++i) {
     if (skins[i].inverse_bind.size() != skins[i].joints.size() * 16 || skins[i].joints.size() > 65536)
       return invalid(out_message, "skin " + std::to_string(i) + ": inverse bind matrices do not match the joints");
@@ -255,12 +259,37 @@ Status write_plod(const std::vector<PlodSkinSource>& skins, const std::vector<Pl
   }
   chunks.push_back({uint32_t(PlodChunk::kEnd), kNoMesh, {}});
 
+  // Every payload but END's becomes its size and one zstd frame (plod_format.md); the same input
+  // and level give the same frame.
+  uint64_t max_raw = 0;
+  {
+    ZSTD_CCtx* cctx = ZSTD_createCCtx();
+    if (!cctx) return invalid(out_message, "cannot create the compression context");
+    std::vector<uint8_t> frame;
+    for (Chunk& c : chunks) {
+      if (c.type == uint32_t(PlodChunk::kEnd)) continue;
+      max_raw = std::max<uint64_t>(max_raw, c.payload.size());
+      frame.resize(4 + ZSTD_compressBound(c.payload.size()));
+      const size_t z = ZSTD_compressCCtx(cctx, frame.data() + 4, frame.size() - 4, c.payload.data(), c.payload.size(),
+                                         options.compression_level);
+      if (ZSTD_isError(z)) {
+        ZSTD_freeCCtx(cctx);
+        return invalid(out_message, std::string("zstd: ") + ZSTD_getErrorName(z));
+      }
+      put_u32(frame.data(), uint32_t(c.payload.size()));
+      frame.resize(4 + z);
+      c.payload.swap(frame);
+    }
+    ZSTD_freeCCtx(cctx);
+  }
+
   uint64_t total = kPlodHeaderBytes, max_chunk = 0;
   for (const Chunk& c : chunks) {
     total += kPlodChunkHeaderBytes + ((c.payload.size() + 3) & ~size_t(3));
     max_chunk = std::max<uint64_t>(max_chunk, c.payload.size());
   }
-  if (total > 0xFFFFFFFFull || max_chunk > (1u << 30)) return invalid(out_message, "stream larger than 4 GiB");
+  if (total > 0xFFFFFFFFull || max_chunk > (1u << 30) || max_raw > (1u << 30))
+    return invalid(out_message, "stream larger than 4 GiB");
 
   std::vector<uint8_t>& o = *out;
   o.assign(kPlodHeaderBytes, 0);
@@ -276,6 +305,7 @@ Status write_plod(const std::vector<PlodSkinSource>& skins, const std::vector<Pl
   put_u32(&o[20], uint32_t(chunks.size()));
   put_u32(&o[24], uint32_t(max_chunk));
   put_u32(&o[28], uint32_t(total));
+  put_u32(&o[32], uint32_t(max_raw));
   put_u32(&o[kPlodHeaderBytes - 4], crc32(o.data(), kPlodHeaderBytes - 4));
   o.reserve(size_t(total));
   for (const Chunk& c : chunks) {

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <zstd.h>
+
 #include "poselod/playback/impl/crc32.h"
 
 namespace poselod {
@@ -69,6 +71,19 @@ struct Reader {
   }
 };
 
+const char* chunk_name(uint32_t type) {
+  switch (type) {
+    case uint32_t(PlodChunk::kSkins): return "SKINS";
+    case uint32_t(PlodChunk::kMesh): return "MESH";
+    case uint32_t(PlodChunk::kLevels): return "LEVELS";
+    case uint32_t(PlodChunk::kBase): return "BASE";
+    case uint32_t(PlodChunk::kSplits): return "SPLITS";
+    case uint32_t(PlodChunk::kEnd): return "END";
+    default: return "unknown";
+  }
+}
+
+
 bool finite_all(const float* f, size_t n) {
   for (size_t i = 0; i < n; ++i)
     if (!std::isfinite(f[i])) return false;
@@ -76,6 +91,8 @@ bool finite_all(const float* f, size_t n) {
 }
 
 }  // namespace
+
+void PlodDecoder::FreeDctx::operator()(ZSTD_DCtx_s* d) const { ZSTD_freeDCtx(d); }
 
 Status PlodDecoder::fail(Status s, std::string message) {
   if (status_ == Status::kOk) {
@@ -136,17 +153,31 @@ Status PlodDecoder::header() {
   // Known from here on (also for an unsupported version); the counts only once they are accepted.
   version_ = uint32_t(h[4] | h[5] << 8);
   flags_ = uint32_t(h[6] | h[7] << 8);
+  if (version_ == 1)
+    return fail(Status::kUnsupportedVersion, "a version 1 .plod stream, which this reader no longer reads (version " +
+                                                 std::to_string(kPlodVersion) + " compresses its chunks): bake it again "
+                                                 "with this poselod (poselod bake IN.glb -o OUT.glb --stream OUT.plod)");
   if (version_ != kPlodVersion) return fail(Status::kUnsupportedVersion, "unsupported .plod version " + std::to_string(version_));
   if (load_u32(h + 8) != kPlodHeaderBytes) return fail(Status::kCorruptData, "bad header size");
   const uint32_t meshes = load_u32(h + 12), skins = load_u32(h + 16), max_chunk = load_u32(h + 24);
-  if (meshes > kMaxMeshes || skins > kMaxSkins || max_chunk > kMaxChunk)
+  const uint32_t max_raw = load_u32(h + 32);
+  if (meshes > kMaxMeshes || skins > kMaxSkins || max_chunk > kMaxChunk || max_raw > kMaxChunk)
     return fail(Status::kCorruptData, "header counts out of range");
-  if (size_t(align4(max_chunk)) + 64 > limit_) return fail(Status::kOutOfMemory, "stream chunks exceed the memory limit");
+  if (load_u32(h + 36) != 0 || load_u32(h + 40) != 0) return fail(Status::kCorruptData, "reserved header words are not 0");
+  // The staging buffer of a stored chunk, the buffer it decompresses into, zstd's context.
+  size_t buffers = size_t(align4(max_chunk)) + size_t(max_raw) + 64;
+  if (buffers > limit_) return fail(Status::kOutOfMemory, "stream chunks exceed the memory limit");
+  dctx_.reset(ZSTD_createDCtx());
+  if (!dctx_) return fail(Status::kOutOfMemory, "cannot create the decompression context");
+  buffers += ZSTD_sizeof_DCtx(dctx_.get());
+  if (buffers > limit_) return fail(Status::kOutOfMemory, "stream chunks exceed the memory limit");
   chunk_count_ = load_u32(h + 20);
   max_chunk_ = max_chunk;
   total_ = load_u32(h + 28);
+  max_raw_ = max_raw;
   staging_.assign(std::max<size_t>(align4(max_chunk_), kPlodHeaderBytes), 0);
-  used_ += staging_.size();
+  raw_.assign(max_raw_, 0);
+  used_ += buffers;
   meshes_.assign(meshes, Mesh());
   skins_.resize(skins);
   header_ = true;
@@ -158,7 +189,7 @@ Status PlodDecoder::header() {
 
 Status PlodDecoder::chunk() {
   const uint8_t* p = staging_.data();
-  const size_t n = chunk_bytes_;
+  size_t n = chunk_bytes_;
   phase_ = kChunkHeader;
   have_ = 0;
   need_ = kPlodChunkHeaderBytes;
@@ -168,6 +199,25 @@ Status PlodDecoder::chunk() {
     if (p[k] != 0) return fail(Status::kCorruptData, "chunk " + std::to_string(chunks_) + ": nonzero padding");
   if (chunk_type_ < uint32_t(PlodChunk::kSkins) || chunk_type_ > uint32_t(PlodChunk::kEnd))
     return fail(Status::kCorruptData, "chunk " + std::to_string(chunks_) + ": unknown type " + std::to_string(chunk_type_));
+  // Every payload but END's (empty) is its raw size and one zstd frame of exactly that size.
+  size_t n_raw = 0;
+  if (chunk_type_ != uint32_t(PlodChunk::kEnd)) {
+    const auto what = [&] { return "chunk " + std::to_string(chunks_) + " (" + chunk_name(chunk_type_) + ")"; };
+    if (n < 4) return fail(Status::kCorruptData, what() + ": no compressed payload");
+    n_raw = load_u32(p);
+    if (n_raw > max_raw_)
+      return fail(Status::kCorruptData, what() + ": declares " + std::to_string(n_raw) + " bytes uncompressed, more than the "
+                                            "header's largest chunk (" + std::to_string(max_raw_) + ")");
+    const unsigned long long content = ZSTD_getFrameContentSize(p + 4, n - 4);
+    if (content != n_raw || ZSTD_findFrameCompressedSize(p + 4, n - 4) != n - 4)
+      return fail(Status::kCorruptData, what() + ": the compressed payload is not one zstd frame of its declared size");
+    const size_t got = ZSTD_decompressDCtx(dctx_.get(), raw_.data(), n_raw, p + 4, n - 4);
+    if (ZSTD_isError(got) || got != n_raw) return fail(Status::kCorruptData, what() + ": the compressed payload does not decompress");
+    p = raw_.data();
+  } else if (n != 0) {
+    return fail(Status::kCorruptData, "chunk " + std::to_string(chunks_) + ": the END chunk has a payload");
+  }
+  n = n_raw;
   const bool file_level = chunk_type_ == uint32_t(PlodChunk::kSkins) || chunk_type_ == uint32_t(PlodChunk::kEnd);
   if (file_level ? chunk_mesh_ != 0xFFFFFFFFu : chunk_mesh_ >= meshes_.size())
     return fail(Status::kCorruptData, "chunk " + std::to_string(chunks_) + ": bad mesh index");
@@ -446,21 +496,6 @@ span<const LevelError> PlodDecoder::available_levels(uint32_t mesh) const {
   return span<const LevelError>(meshes_[mesh].available.data(), meshes_[mesh].available.size());
 }
 
-namespace {
-
-const char* chunk_name(uint32_t type) {
-  switch (type) {
-    case uint32_t(PlodChunk::kSkins): return "SKINS";
-    case uint32_t(PlodChunk::kMesh): return "MESH";
-    case uint32_t(PlodChunk::kLevels): return "LEVELS";
-    case uint32_t(PlodChunk::kBase): return "BASE";
-    case uint32_t(PlodChunk::kSplits): return "SPLITS";
-    case uint32_t(PlodChunk::kEnd): return "END";
-    default: return "unknown";
-  }
-}
-
-}  // namespace
 
 Status PlodDecoder::finish() {
   if (phase_ == kDone || phase_ == kFailed) return status_;

@@ -4,8 +4,11 @@
 //
 // PlodReader takes a stream's bytes as they arrive, in pieces of any size; parsePlod(bytes) reads a
 // whole or a truncated stream (ArrayBuffer or Uint8Array) at once. Both check the header and every
-// chunk's CRC-32, size and counts the way PlodDecoder does, and every split's indices and slots
-// before the split is kept, so a PlodPlayback never reads or writes outside its arrays. A
+// chunk's CRC-32, size and counts the way PlodDecoder does, decompress each payload (a zstd frame,
+// with fzstd) only after checking that its size is declared and within the header's largest, and
+// check every split's indices and slots before the split is kept, so a PlodPlayback never reads or
+// writes outside its arrays. (One difference: a frame followed by a skippable zstd frame is read
+// here and refused by PlodDecoder; neither is ever written.) A
 // truncated stream gives the meshes as far as the last complete chunk (`complete: false`);
 // anything corrupt throws PlodError naming the chunk and the problem.
 //
@@ -14,6 +17,8 @@
 // there split by split, forwards by applying the splits' edits and backwards by undoing them with
 // the coarse values recorded when they were applied (the same reconstruction the C++ decoder
 // makes). Work is proportional to the splits crossed. Not thread-safe; one playback per mesh.
+
+import { decompress } from 'fzstd';
 
 export class PlodError extends Error {
   constructor(message) {
@@ -355,7 +360,24 @@ export class PlodReader {
       const fileLevel = type === ChunkType.SKINS || type === ChunkType.END;
       if (fileLevel ? mesh !== kAllMeshes : mesh >= meshCount) throw new PlodError(`${what}: bad mesh index`);
       if ((result.chunks === 1) !== (type === ChunkType.SKINS)) throw new PlodError('the SKINS chunk must come first, and only once');
-      const r = new Reader(payload, what);
+      let body = payload;  // every payload but END's: its size, then one zstd frame of that size
+      if (type !== ChunkType.END) {
+        if (size < 4) throw new PlodError(`${what}: no compressed payload`);
+        const raw = view.getUint32(pos + 16, true);
+        if (raw > this.header.maxRaw)
+          throw new PlodError(`${what}: declares ${raw} bytes uncompressed, more than the header's largest chunk (${this.header.maxRaw})`);
+        if (frameContentSize(payload.subarray(4)) !== raw)
+          throw new PlodError(`${what}: the compressed payload is not one zstd frame of its declared size`);
+        try {
+          body = decompress(payload.subarray(4));
+        } catch (e) {
+          throw new PlodError(`${what}: the compressed payload does not decompress`);
+        }
+        if (body.length !== raw) throw new PlodError(`${what}: the compressed payload is not one zstd frame of its declared size`);
+      } else if (size !== 0) {
+        throw new PlodError(`${what}: the END chunk has a payload`);
+      }
+      const r = new Reader(body, what);
       const m = fileLevel ? null : result.meshes[mesh];
       switch (type) {
         case ChunkType.SKINS:
@@ -406,18 +428,35 @@ export class PlodReader {
     const view = new DataView(h.buffer, h.byteOffset, 48);
     if (crc32(h.subarray(0, 44)) !== view.getUint32(44, true)) throw new PlodError('header checksum mismatch');
     const version = view.getUint16(4, true), flags = view.getUint16(6, true);
-    if (version !== 1) throw new PlodError(`unsupported .plod version ${version}`);
+    if (version === 1)
+      throw new PlodError('a version 1 .plod stream, which this reader no longer reads (version 2 compresses its chunks): ' +
+                          'bake it again with this poselod (poselod bake IN.glb -o OUT.glb --stream OUT.plod)');
+    if (version !== 2) throw new PlodError(`unsupported .plod version ${version}`);
     if (view.getUint32(8, true) !== 48) throw new PlodError('bad header size');
     const header = {
       meshCount: view.getUint32(12, true), skinCount: view.getUint32(16, true), chunkCount: view.getUint32(20, true),
-      maxChunk: view.getUint32(24, true), total: view.getUint32(28, true),
+      maxChunk: view.getUint32(24, true), total: view.getUint32(28, true), maxRaw: view.getUint32(32, true),
     };
-    if (header.meshCount > kMaxMeshes || header.skinCount > kMaxSkins || header.maxChunk > 2 ** 30)
+    if (header.meshCount > kMaxMeshes || header.skinCount > kMaxSkins || header.maxChunk > 2 ** 30 || header.maxRaw > 2 ** 30)
       throw new PlodError('header counts out of range');
+    if (view.getUint32(36, true) !== 0 || view.getUint32(40, true) !== 0) throw new PlodError('reserved header words are not 0');
     this.header = header;
     Object.assign(this.result, { version, flags, meshes: new Array(header.meshCount).fill(null), totalBytes: header.total,
                                  chunkCount: header.chunkCount });
   }
+}
+
+// The content size a zstd frame's header declares (RFC 8878, 3.1.1.1), or -1 if the frame has none
+// or is not a zstd frame.
+function frameContentSize(f) {
+  if (f.length < 6 || f[0] !== 0x28 || f[1] !== 0xb5 || f[2] !== 0x2f || f[3] !== 0xfd) return -1;
+  const d = f[4], fcsFlag = d >> 6, single = (d >> 5) & 1, dictFlag = d & 3;
+  let at = 5 + (single ? 0 : 1) + [0, 1, 2, 4][dictFlag];
+  const n = fcsFlag === 0 ? (single ? 1 : 0) : [0, 2, 4, 8][fcsFlag];
+  if (n === 0 || at + n > f.length) return -1;
+  let v = 0;
+  for (let k = n - 1; k >= 0; --k) v = v * 256 + f[at + k];
+  return n === 2 ? v + 256 : v;
 }
 
 // Reads a whole or a cut stream at once (see PlodReader).

@@ -5,7 +5,8 @@
 // the format PlodDecoder reads incrementally.
 //
 // Inputs are borrowed for the call. The splits of each mesh are cut into SPLITS chunks of about
-// `first_chunk_bytes`, doubling up to `chunk_bytes` payload bytes (at least one split each). The
+// `first_chunk_bytes`, doubling up to `chunk_bytes` payload bytes before compression (at least one
+// split each); every payload is then one zstd frame (`compression_level`). The
 // chunks of all meshes are interleaved largest error first, so that any prefix of the stream has
 // refined where the error is largest: a chunk's key is the largest split error (world units: the
 // mesh's split_error times its error_scale) from its first split to the mesh's end, which never
@@ -43,6 +44,8 @@ struct PlodWriteOptions {
   uint32_t chunk_bytes = 64 * 1024;       // target payload of a SPLITS chunk
   uint32_t first_chunk_bytes = 4 * 1024;  // a mesh's first SPLITS chunks double from this up to chunk_bytes,
                                           // so the first refinements arrive soon after the base
+                                          // (both before compression)
+  int compression_level = 9;              // zstd's level for every chunk (1..19; 9 measured: 0.1 s per 5 MB)
 };
 
 Status write_plod(const std::vector<PlodSkinSource>& skins, const std::vector<PlodMeshSource>& meshes,

@@ -24,6 +24,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -33,9 +34,11 @@
 #include "poselod/playback/impl/plod_format.h"
 #include "poselod/playback/impl/progressive_mesh_storage.h"
 
+struct ZSTD_DCtx_s;  // zstd's decompression context (zstd.h)
+
 namespace poselod {
 
-constexpr uint32_t kPlodVersion = 1;
+constexpr uint32_t kPlodVersion = 2;
 
 struct PlodSkin {
   std::vector<std::string> joints;
@@ -140,7 +143,12 @@ class PlodDecoder {
   bool header_ = false;
   Status status_ = Status::kOk;
   std::string message_;
-  std::vector<uint8_t> staging_;
+  struct FreeDctx {
+    void operator()(ZSTD_DCtx_s* d) const;
+  };
+  std::vector<uint8_t> staging_, raw_;  // a stored chunk as it arrives; its payload decompressed
+  std::unique_ptr<ZSTD_DCtx_s, FreeDctx> dctx_;
+  uint32_t max_raw_ = 0;
   size_t have_ = 0, need_ = kPlodHeaderBytes;
   uint64_t consumed_ = 0, total_ = 0;
   uint32_t version_ = 0, flags_ = 0, chunk_count_ = 0, max_chunk_ = 0, chunks_ = 0;
