@@ -83,7 +83,6 @@ const char* chunk_name(uint32_t type) {
   }
 }
 
-
 bool finite_all(const float* f, size_t n) {
   for (size_t i = 0; i < n; ++i)
     if (!std::isfinite(f[i])) return false;
