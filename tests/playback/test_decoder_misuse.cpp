@@ -239,6 +239,30 @@ TEST_CASE("Decoder misuse: a refused chunk leaves nothing of itself behind", "[p
     CHECK(!d.mesh_ready(0));
     CHECK(d.view(0).validate() != Status::kOk);
   }
+  for (const float bad : {0.0f, -1.0f, std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    // MESH: a world scale that is not positive and finite (its last 5 floats: scale, centre, radius).
+    std::vector<uint8_t> b = with_chunk_edited(PlodChunk::kMesh, [&](std::vector<uint8_t>& bytes, size_t payload) {
+      uint32_t u;
+      std::memcpy(&u, &bad, 4);
+      store(bytes, payload + load(bytes, payload - 8) - 20, u);
+    });
+    PlodDecoder d;
+    CHECK(d.feed(b.data(), b.size()) == Status::kCorruptData);
+    CHECK(says(d.message(), "bad world scale or bounding sphere"));
+    CHECK(d.mesh_info(0).name.empty());
+  }
+  {
+    // MESH: a negative radius.
+    std::vector<uint8_t> b = with_chunk_edited(PlodChunk::kMesh, [&](std::vector<uint8_t>& bytes, size_t payload) {
+      const float r = -0.5f;
+      uint32_t u;
+      std::memcpy(&u, &r, 4);
+      store(bytes, payload + load(bytes, payload - 8) - 4, u);
+    });
+    PlodDecoder d;
+    CHECK(d.feed(b.data(), b.size()) == Status::kCorruptData);
+    CHECK(says(d.message(), "bounding sphere"));
+  }
   {
     // LEVELS: the middle entry's error above the first's.
     std::vector<uint8_t> b = with_chunk_edited(PlodChunk::kLevels, [](std::vector<uint8_t>& bytes, size_t payload) {

@@ -195,6 +195,34 @@ TEST_CASE("plod: every prefix is a valid partial stream that refines chunk by ch
   CHECK(refinements >= 10);  // small chunks: the meshes refined many times as bytes arrived
 }
 
+TEST_CASE("plod: each mesh carries its world scale and a bounding sphere", "[plod]") {
+  const Stream& s = stream();
+  std::vector<PlodMeshSource> meshes = s.meshes;
+  meshes[0].error_scale = 0.01;                 // centimetres
+  meshes[0].bounds = {1.5f, -2.0f, 0.25f, 7.0f};  // given: stored as it is
+  std::vector<uint8_t> bytes;
+  std::string message;
+  REQUIRE(write_plod(s.skins, meshes, {}, &bytes, &message) == Status::kOk);
+  PlodDecoder d;
+  REQUIRE(d.feed(bytes.data(), bytes.size()) == Status::kOk);
+  const PlodMeshInfo& a = d.mesh_info(0);
+  CHECK(a.world_scale == 0.01f);
+  CHECK((a.bounds[0] == 1.5f && a.bounds[1] == -2.0f && a.bounds[2] == 0.25f && a.bounds[3] == 7.0f));
+  // Not given: the sphere around every position the data holds, entry data and updates.
+  const PlodMeshInfo& b = d.mesh_info(1);
+  CHECK(b.world_scale == 1.0f);
+  const ProgressiveMeshData& leg = s.leg.data;
+  REQUIRE(b.bounds[3] > 0);
+  float farthest = 0;
+  for (const std::vector<float>* f : {&leg.vertex_floats, &leg.update_fine_floats})
+    for (size_t v = 0; v + 3 <= f->size(); v += leg.float_stride) {
+      const float dx = (*f)[v] - b.bounds[0], dy = (*f)[v + 1] - b.bounds[1], dz = (*f)[v + 2] - b.bounds[2];
+      farthest = std::max(farthest, std::sqrt(dx * dx + dy * dy + dz * dz));
+    }
+  CHECK(farthest <= b.bounds[3]);
+  CHECK(farthest >= b.bounds[3] * 0.999f);  // and no larger than that needs
+}
+
 TEST_CASE("plod: a playback follows the stream as it arrives, extended without a reset", "[plod]") {
   const Stream& s = stream();
   const ProgressiveMeshData* full[2] = {&s.figure.data, &s.leg.data};
@@ -406,6 +434,12 @@ TEST_CASE("plod: the writer refuses what the format cannot hold", "[plod]") {
   std::vector<PlodSkinSource> skins = s.skins;
   skins[0].inverse_bind.pop_back();
   CHECK(write_plod(skins, s.meshes, {}, &out, &message) == Status::kInvalidArgument);
+  meshes = s.meshes;
+  meshes[0].bounds = {0, std::nanf(""), 0, 1};
+  CHECK(write_plod(s.skins, meshes, {}, &out, &message) == Status::kInvalidArgument);
+  CHECK(message.find("bounding sphere is not finite") != std::string::npos);
+  meshes[0].bounds = {0, 0, 0, HUGE_VALF};
+  CHECK(write_plod(s.skins, meshes, {}, &out, &message) == Status::kInvalidArgument);
   for (int level : {0, 20, -3}) {
     PlodWriteOptions o;
     o.compression_level = level;

@@ -12,7 +12,10 @@
 #include "gltf/gltf_io.h"
 #include "poselod/playback/lod_select.h"
 #include "poselod/playback/plod_decoder.h"
+#include "poselod/offline/plod_writer.h"
 #include "procedural/procedural_gltf.h"
+#include "procedural/procedural_rig.h"
+#include "support/progressive_support.h"
 #include "support/gltf_edit.h"
 #include "support/test_support.h"
 
@@ -187,6 +190,7 @@ TEST_CASE("bake --stream writes a .plod that decodes to the bake's progressive m
   CHECK(first_row.find(" ok ") != std::string::npos);
   CHECK(first_row.find(" 0..") != std::string::npos);
   CHECK(output.find("uncompressed)") != std::string::npos);
+  CHECK(output.find("bounding sphere over the sampled poses: centre (") != std::string::npos);
   CHECK(output.find(a.meshes[0].name) != std::string::npos);
 }
 
@@ -229,4 +233,34 @@ TEST_CASE("bake --lods and --stream reject bad usage and write nothing on failur
   CHECK(output.find("s.plod") != std::string::npos);
   CHECK(!test::file_exists(dir + "/o.glb"));
   for (const std::string& f : test::list_dir(dir)) CHECK(f.find(".tmp-") == std::string::npos);
+}
+
+TEST_CASE("The stream's bounding sphere holds the mesh in every sampled pose, and no more", "[tools][stream]") {
+  const ProceduralRig figure = make_figure(FigureOptions{12, 1});
+  const SkinningPoses poses = test::table_poses(figure, 8);
+  const test::Baked b = test::bake(figure.mesh, poses, Method::kPose, Placement::kOptimal, 0);
+  const std::array<float, 4> sphere = plod_bounds(b.data, &poses);
+  const ProgressiveMeshData& d = b.data;
+  const uint32_t stride = d.float_stride, slots = d.influence_count;
+  REQUIRE(slots > 0);
+  double farthest = 0;
+  for (size_t v = 0; v < d.vertex_count; ++v) {
+    const float* p = &d.vertex_floats[v * stride];
+    for (size_t k = 0; k < poses.pose_count; ++k) {
+      double m[12];  // skinned as glTF does: the weighted sum of the joints' matrices
+      for (double& x : m) x = 0;
+      for (uint32_t s = 0; s < slots; ++s)
+        for (int e = 0; e < 12; ++e)
+          m[e] += double(d.vertex_weights[v * slots + s]) * double(poses.matrix(k, d.vertex_joints[v * slots + s])[e]);
+      double q[3];
+      for (int r = 0; r < 3; ++r) q[r] = m[r * 4] * p[0] + m[r * 4 + 1] * p[1] + m[r * 4 + 2] * p[2] + m[r * 4 + 3] - sphere[r];
+      farthest = std::max(farthest, std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2]));
+    }
+  }
+  CHECK(farthest <= double(sphere[3]) * (1 + 1e-6));
+  CHECK(farthest >= double(sphere[3]) * 0.9);  // updates may reach a little further than the vertices
+  // Static (no poses): around the positions as stored.
+  const std::array<float, 4> still = plod_bounds(d, nullptr);
+  CHECK(still[3] > 0);
+  CHECK(still[3] != sphere[3]);  // the poses move the figure: another sphere
 }

@@ -378,8 +378,11 @@ bool stage_outputs(const BakeOptions& options, BakeInput* in, BakeResults* r, St
     std::vector<uint8_t> stream;
     std::vector<std::string> names;
     std::vector<double> scales;
+    std::vector<const SkinningPoses*> poses;
     for (const MeshReport& rep : r->reports) names.push_back(rep.name), scales.push_back(rep.error_scale);
-    if (!encode_stream(in->model, in->scene, names, scales, r->chains, r->tables, options.stream_chunk_bytes, &stream, error)) {
+    for (const MeshSource& src : in->scene.meshes) poses.push_back(src.skin >= 0 ? skin_poses_of(*in, src) : nullptr);
+    if (!encode_stream(in->model, in->scene, names, scales, poses, r->chains, r->tables, options.stream_chunk_bytes, &stream,
+                       error)) {
       *error = options.input + ": " + *error;
       return false;
     }

@@ -6,11 +6,11 @@
 namespace poselod {
 
 bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, const std::vector<std::string>& names,
-                   const std::vector<double>& error_scales, const std::vector<ProgressiveMeshData>& progressive,
-                   const std::vector<std::vector<LevelError>>& levels, uint32_t chunk_bytes, std::vector<uint8_t>* out,
-                   std::string* error) {
-  if (names.size() != scene.meshes.size() || error_scales.size() != scene.meshes.size()) {
-    *error = "internal error: one name and error scale per mesh expected";
+                   const std::vector<double>& error_scales, const std::vector<const SkinningPoses*>& poses,
+                   const std::vector<ProgressiveMeshData>& progressive, const std::vector<std::vector<LevelError>>& levels,
+                   uint32_t chunk_bytes, std::vector<uint8_t>* out, std::string* error) {
+  if (names.size() != scene.meshes.size() || error_scales.size() != scene.meshes.size() || poses.size() != scene.meshes.size()) {
+    *error = "internal error: one name, error scale and pose set per mesh expected";
     return false;
   }
   std::vector<PlodSkinSource> skins;
@@ -34,6 +34,7 @@ bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, con
     m.data = &progressive[i];
     m.levels = levels[i];
     m.error_scale = error_scales[i];
+    m.bounds = plod_bounds(progressive[i], poses[i]);
     meshes.push_back(std::move(m));
   }
   PlodWriteOptions options;

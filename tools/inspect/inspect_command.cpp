@@ -152,6 +152,9 @@ void print_meshes(const PlodDecoder& decoder, const Printer& out) {
     out("  vertex: %u floats (position", i.float_stride);
     for (const PlodAttribute& a : i.attributes) out(", %s %u", a.name.c_str(), unsigned(a.component_count));
     out("), %u influences\n", i.influence_count);
+    out("  bounding sphere over the sampled poses: centre (%.6g, %.6g, %.6g), radius %.6g (model units); %.6g world "
+        "units per model unit\n", double(i.bounds[0]), double(i.bounds[1]), double(i.bounds[2]), double(i.bounds[3]),
+        double(i.world_scale));
     if (!i.levels.empty()) {
       out("  levels (pose-aware error measured at bake, model units):\n    %8s %10s %12s\n", "splits", "triangles", "error");
       for (const LevelError& e : i.levels) out("    %8u %10u %12.6g\n", e.splits, e.triangles, double(e.error));

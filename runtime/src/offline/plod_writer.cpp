@@ -2,6 +2,7 @@
 #include "poselod/offline/plod_writer.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 
@@ -85,6 +86,9 @@ std::vector<uint8_t> mesh_payload(const PlodMeshSource& m) {
   w.u32(uint32_t(d.added_triangle_slots.size()));
   w.u32(uint32_t(d.corner_index.size()));
   w.u32(uint32_t(d.update_vertex.size()));
+  w.f32(float(m.error_scale));
+  const std::array<float, 4> b = m.bounds[3] >= 0 ? m.bounds : plod_bounds(d, nullptr);
+  for (float x : b) w.f32(x);
   return w.b;
 }
 
@@ -159,8 +163,11 @@ Status check_mesh(const PlodMeshSource& m, size_t mesh, size_t skin_count, std::
   const ProgressiveMeshData& d = *m.data;
   if (m.name.size() > kMaxString || m.node.size() > kMaxString) return invalid(out_message, what + "name too long");
   if (m.skin < -1 || (m.skin >= 0 && size_t(m.skin) >= skin_count)) return invalid(out_message, what + "skin out of range");
-  if (!(m.error_scale > 0) || !std::isfinite(m.error_scale))
+  if (!(m.error_scale > 0) || !std::isfinite(m.error_scale) || !std::isfinite(float(m.error_scale)) || float(m.error_scale) <= 0)
     return invalid(out_message, what + "error scale is not positive and finite");
+  if (!std::isfinite(m.bounds[0]) || !std::isfinite(m.bounds[1]) || !std::isfinite(m.bounds[2]) || std::isnan(m.bounds[3]) ||
+      std::isinf(m.bounds[3]))
+    return invalid(out_message, what + "bounding sphere is not finite");
   if (d.layout.size() > 64) return invalid(out_message, what + "more than 64 attributes");
   uint32_t stride = 3;
   for (const VertexAttribute& a : d.layout) {
@@ -184,6 +191,48 @@ void put_u32(uint8_t* p, uint32_t v) {
 }
 
 }  // namespace
+
+std::array<float, 4> plod_bounds(const ProgressiveMeshData& d, const SkinningPoses* poses) {
+  const uint32_t stride = d.float_stride, slots = d.influence_count;
+  // Every position the data holds (as vertices enter, and every update), with its influences.
+  struct Source {
+    const std::vector<float>& floats;
+    const std::vector<uint16_t>& joints;
+    const std::vector<float>& weights;
+  };
+  const Source sources[2] = {{d.vertex_floats, d.vertex_joints, d.vertex_weights},
+                             {d.update_fine_floats, d.update_fine_joints, d.update_fine_weights}};
+  const bool skinned = poses && poses->pose_count > 0 && slots > 0;
+  const size_t pose_count = skinned ? poses->pose_count : 1;
+  const auto visit = [&](const auto& f) {
+    for (const Source& src : sources)
+      for (size_t v = 0; (v + 1) * stride <= src.floats.size(); ++v) {
+        const float* p = &src.floats[v * stride];
+        for (size_t k = 0; k < pose_count; ++k) {
+          if (!skinned) {
+            f(double(p[0]), double(p[1]), double(p[2]));
+            continue;
+          }
+          double m[12];
+          poses->blend(k, &src.joints[v * slots], &src.weights[v * slots], slots, m);
+          f(m[0] * p[0] + m[1] * p[1] + m[2] * p[2] + m[3], m[4] * p[0] + m[5] * p[1] + m[6] * p[2] + m[7],
+            m[8] * p[0] + m[9] * p[1] + m[10] * p[2] + m[11]);
+        }
+      }
+  };
+  double lo[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, hi[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  visit([&](double x, double y, double z) {
+    const double q[3] = {x, y, z};
+    for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], q[k]), hi[k] = std::max(hi[k], q[k]);
+  });
+  if (!(lo[0] <= hi[0])) return {0, 0, 0, 0};
+  const double c[3] = {(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2};
+  double r2 = 0;
+  visit([&](double x, double y, double z) {
+    r2 = std::max(r2, (x - c[0]) * (x - c[0]) + (y - c[1]) * (y - c[1]) + (z - c[2]) * (z - c[2]));
+  });
+  return {float(c[0]), float(c[1]), float(c[2]), std::nextafter(float(std::sqrt(r2) * (1 + 1e-6)), HUGE_VALF)};
+}
 
 Status write_plod(const std::vector<PlodSkinSource>& skins, const std::vector<PlodMeshSource>& meshes,
                   const PlodWriteOptions& options, std::vector<uint8_t>* out, std::string* out_message) {

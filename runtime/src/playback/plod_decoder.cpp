@@ -323,6 +323,10 @@ Status PlodDecoder::mesh_chunk(Mesh& m, const uint8_t* p, size_t n) {
   i.updates = r.u32();
   if (!r.ok || i.added_triangles > i.triangle_count || i.corners > kMaxCount || i.updates > kMaxCount)
     return fail(Status::kCorruptData, "bad split totals");
+  i.world_scale = r.f32();
+  for (float& b : i.bounds) b = r.f32();
+  if (!r.ok || !(i.world_scale > 0) || !std::isfinite(i.world_scale) || !finite_all(i.bounds, 4) || !(i.bounds[3] >= 0))
+    return fail(Status::kCorruptData, "bad world scale or bounding sphere");
   if (r.pos != n) return fail(Status::kCorruptData, "MESH chunk longer than its fields");
   // Memory: every array at its full size, checked against the limit before allocating.
   const uint64_t added_vertices = i.vertex_count - i.base_vertex_count;

@@ -156,6 +156,13 @@ function readMesh(r, skins) {
   m.updates = r.u32();
   if (m.addedTriangles > m.triangleCount || m.corners > kMaxCount || m.updates > kMaxCount)
     throw new PlodError(`${r.what}: bad split totals`);
+  // World units per model unit, and the bounding sphere over the sampled poses (centre, radius).
+  const extra = new Float32Array(5);
+  r.words(extra, 0, 5);
+  if (!(extra[0] > 0) || !allFinite(extra) || !(extra[4] >= 0)) throw new PlodError(`${r.what}: bad world scale or bounding sphere`);
+  m.worldScale = extra[0];
+  m.boundsCenter = [extra[1], extra[2], extra[3]];
+  m.boundsRadius = extra[4];
   r.end();
   const n = m.declaredSplitCount, slots = m.influenceCount, added = m.vertexCount - m.baseVertexCount;
   Object.assign(m, {

@@ -14,15 +14,18 @@
 // Output is deterministic: the same inputs give the same bytes. Fails with kInvalidArgument,
 // naming the problem in `out_message`, if a mesh does not validate, refers to a skin that is not
 // given, has a level table that is not ordered (splits increasing, error non-increasing, finite),
-// an error_scale that is not positive and finite, or counts the format cannot hold; `out` is then
+// an error_scale that is not positive and finite, a bounding sphere that is not finite, or counts
+// the format cannot hold; `out` is then
 // left empty. Thread-safe for distinct outputs.
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "poselod/base/status.h"
 #include "poselod/offline/progressive_mesh_data.h"
+#include "poselod/offline/skinning_poses.h"
 #include "poselod/playback/lod_select.h"
 
 namespace poselod {
@@ -37,7 +40,11 @@ struct PlodMeshSource {
   int32_t skin = -1;       // index into the skins, -1 for a static mesh
   const ProgressiveMeshData* data = nullptr;
   std::vector<LevelError> levels;  // measured error table (may be empty)
-  double error_scale = 1.0;        // world units per model unit: orders the meshes' chunks
+  double error_scale = 1.0;        // world units per model unit: orders the meshes' chunks; stored
+  // Bounding sphere (centre xyz, radius; model units, in the space the mesh is drawn in: skinned
+  // meshes after skinning) over the poses the mesh is expected in, which LOD selection measures
+  // distances to (plod_bounds). A negative radius (the default): plod_bounds without poses.
+  std::array<float, 4> bounds = {0, 0, 0, -1};
 };
 
 struct PlodWriteOptions {
@@ -47,6 +54,12 @@ struct PlodWriteOptions {
                                           // (both before compression)
   int compression_level = 9;              // zstd's level for every chunk (1..19; 9 measured: 0.1 s per 5 MB)
 };
+
+// The sphere (centre xyz, radius; model units) around every position `d` holds (vertices as they
+// enter and every update), skinned into each of `poses` with its influences (as stored when
+// `poses` is null or the mesh has no influences): the centre of their box and the largest distance
+// from it, rounded up so that the float sphere holds them all. What PlodMeshSource::bounds is for.
+std::array<float, 4> plod_bounds(const ProgressiveMeshData& d, const SkinningPoses* poses);
 
 Status write_plod(const std::vector<PlodSkinSource>& skins, const std::vector<PlodMeshSource>& meshes,
                   const PlodWriteOptions& options, std::vector<uint8_t>* out, std::string* out_message);

@@ -58,6 +58,12 @@ struct PlodMeshInfo {
   uint32_t vertex_count = 0, base_vertex_count = 0, triangle_count = 0, material_count = 0, split_count = 0;
   uint32_t float_stride = 3, influence_count = 0;
   uint32_t added_triangles = 0, corners = 0, updates = 0;
+  // World units (metres in glTF) per model unit: allowed_error's distance is in world units, the
+  // errors in model units. And the bounding sphere (centre xyz, radius; model units, in the space
+  // the mesh is drawn in, skinned meshes after skinning) over the poses the bake sampled: where to
+  // measure the camera's distance from (transform it with the instance).
+  float world_scale = 1.0f;
+  float bounds[4] = {0, 0, 0, 0};
   std::vector<PlodAttribute> attributes;
   std::vector<LevelError> levels;
 };
