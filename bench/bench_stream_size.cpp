@@ -227,7 +227,6 @@ void analyse_mesh(const PlodDecoder& dec, uint32_t m, const Bits& bits, Breakdow
   const uint32_t stride = v.float_stride, inf = v.influence_count;
   const uint32_t attr_floats = stride - 3;
   // Version 1 sizes by part.
-  const size_t added_vertices = v.vertex_count - v.base_vertex_count;
   const size_t updates = v.update_vertex.size();
   const size_t all_vertices = v.vertex_count + updates;
   b->v1["positions"] += all_vertices * 3 * 4;
@@ -448,7 +447,6 @@ void analyse_mesh(const PlodDecoder& dec, uint32_t m, const Bits& bits, Breakdow
       }
     }
   }
-  (void)added_vertices;
 }
 
 // The stream as version 1 laid it out: the header, then each chunk header with its payload

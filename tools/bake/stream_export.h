@@ -27,5 +27,4 @@ bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, con
                    const std::vector<ProgressiveMeshData>& progressive, const std::vector<std::vector<LevelError>>& levels,
                    uint32_t chunk_bytes, std::vector<uint8_t>* out, std::string* error);
 
-
 }  // namespace poselod

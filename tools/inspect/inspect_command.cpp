@@ -3,6 +3,7 @@
 
 #include <zstd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -113,6 +114,7 @@ bool print_header(const std::string& path, const std::vector<uint8_t>& bytes, co
 // Every chunk header and checksum; false when the stream ends inside a chunk.
 bool read_chunk_rows(const std::vector<uint8_t>& bytes, std::vector<Row>* rows, size_t* bad_crc) {
   std::vector<uint8_t> scratch;
+  const uint32_t max_raw = std::min<uint32_t>(u32(bytes, 32), 1u << 30);  // the header's, as the decoder bounds it
   for (size_t at = 48; at < bytes.size();) {
     if (bytes.size() - at < 16) return false;
     Row r{at, u32(bytes, at), u32(bytes, at + 4), u32(bytes, at + 8), u32(bytes, at + 12), false};
@@ -120,7 +122,7 @@ bool read_chunk_rows(const std::vector<uint8_t>& bytes, std::vector<Row>* rows, 
     if (padded > bytes.size() - at - 16) return false;
     r.ok = crc32(bytes.data() + at + 16, r.payload) == r.crc;
     *bad_crc += r.ok ? 0 : 1;
-    read_splits_fields(bytes, std::min<uint32_t>(u32(bytes, 32), 1u << 30), &scratch, &r);
+    read_splits_fields(bytes, max_raw, &scratch, &r);
     rows->push_back(r);
     at += 16 + padded;
   }

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <memory>
 
 #include <zstd.h>
 
@@ -163,11 +164,11 @@ Status check_mesh(const PlodMeshSource& m, size_t mesh, size_t skin_count, std::
   const ProgressiveMeshData& d = *m.data;
   if (m.name.size() > kMaxString || m.node.size() > kMaxString) return invalid(out_message, what + "name too long");
   if (m.skin < -1 || (m.skin >= 0 && size_t(m.skin) >= skin_count)) return invalid(out_message, what + "skin out of range");
-  if (!(m.error_scale > 0) || !std::isfinite(m.error_scale) || !std::isfinite(float(m.error_scale)) || float(m.error_scale) <= 0)
+  const float stored_scale = float(m.error_scale);  // as the MESH chunk holds it (NaN fails the first test)
+  if (!(stored_scale > 0) || !std::isfinite(stored_scale))
     return invalid(out_message, what + "error scale is not positive and finite");
-  if (!std::isfinite(m.bounds[0]) || !std::isfinite(m.bounds[1]) || !std::isfinite(m.bounds[2]) || std::isnan(m.bounds[3]) ||
-      std::isinf(m.bounds[3]))
-    return invalid(out_message, what + "bounding sphere is not finite");
+  for (float b : m.bounds)
+    if (!std::isfinite(b)) return invalid(out_message, what + "bounding sphere is not finite");
   if (d.layout.size() > 64) return invalid(out_message, what + "more than 64 attributes");
   uint32_t stride = 3;
   for (const VertexAttribute& a : d.layout) {
@@ -312,24 +313,20 @@ Status write_plod(const std::vector<PlodSkinSource>& skins, const std::vector<Pl
   // and level give the same frame.
   uint64_t max_raw = 0;
   {
-    ZSTD_CCtx* cctx = ZSTD_createCCtx();
+    const std::unique_ptr<ZSTD_CCtx, size_t (*)(ZSTD_CCtx*)> cctx(ZSTD_createCCtx(), ZSTD_freeCCtx);
     if (!cctx) return invalid(out_message, "cannot create the compression context");
     std::vector<uint8_t> frame;
     for (Chunk& c : chunks) {
       if (c.type == uint32_t(PlodChunk::kEnd)) continue;
       max_raw = std::max<uint64_t>(max_raw, c.payload.size());
       frame.resize(4 + ZSTD_compressBound(c.payload.size()));
-      const size_t z = ZSTD_compressCCtx(cctx, frame.data() + 4, frame.size() - 4, c.payload.data(), c.payload.size(),
+      const size_t z = ZSTD_compressCCtx(cctx.get(), frame.data() + 4, frame.size() - 4, c.payload.data(), c.payload.size(),
                                          options.compression_level);
-      if (ZSTD_isError(z)) {
-        ZSTD_freeCCtx(cctx);
-        return invalid(out_message, std::string("zstd: ") + ZSTD_getErrorName(z));
-      }
+      if (ZSTD_isError(z)) return invalid(out_message, std::string("zstd: ") + ZSTD_getErrorName(z));
       put_u32(frame.data(), uint32_t(c.payload.size()));
       frame.resize(4 + z);
       c.payload.swap(frame);
     }
-    ZSTD_freeCCtx(cctx);
   }
 
   uint64_t total = kPlodHeaderBytes, max_chunk = 0;

@@ -499,7 +499,6 @@ span<const LevelError> PlodDecoder::available_levels(uint32_t mesh) const {
   return span<const LevelError>(meshes_[mesh].available.data(), meshes_[mesh].available.size());
 }
 
-
 Status PlodDecoder::finish() {
   if (phase_ == kDone || phase_ == kFailed) return status_;
   std::string what;
@@ -518,13 +517,12 @@ Status PlodDecoder::finish() {
   } else if (have_ > 0) {
     what += "; a chunk header cut after " + std::to_string(have_) + " of " + std::to_string(kPlodChunkHeaderBytes) + " bytes";
   }
-  size_t listed = 0, short_meshes = 0;
+  size_t short_meshes = 0;
   for (size_t k = 0; k < meshes_.size(); ++k) {
     const Mesh& m = meshes_[k];
     const bool whole = m.declared && m.base && m.levels && m.splits == m.info.split_count;
     if (whole) continue;
-    ++short_meshes;
-    if (listed++ >= 8) continue;
+    if (++short_meshes > 8) continue;  // named up to 8, counted after
     if (!m.declared) what += "; mesh " + std::to_string(k) + ": not declared (no MESH chunk)";
     else if (!m.base) what += "; mesh '" + m.info.name + "': no base";
     else what += "; mesh '" + m.info.name + "': " + std::to_string(m.splits) + " of " + std::to_string(m.info.split_count) +

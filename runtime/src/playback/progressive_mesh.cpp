@@ -232,8 +232,7 @@ Status ProgressivePlayback::reset(const ProgressiveMeshView& view, const Playbac
     for (uint32_t m = 0; m < view.material_count; ++m) view_counts_[m] = view.base_triangle_counts[m];
     valid = view.validate_splits(0, view.split_count, view_counts_) == Status::kOk;
   }
-  if (!valid) {
-    *this = ProgressivePlayback();
+  if (!valid) {  // still empty: view_counts_ is read only by extend(), which needs ready()
     message_ = "the view does not validate";
     return Status::kInvalidArgument;
   }
