@@ -3,7 +3,8 @@
 // would weigh with their attributes
 // quantized, each split predicted from the vertex it splits from, and the arrays entropy-coded
 // with zstd or with meshoptimizer's vertex and index codecs: the measurements behind stream
-// format version 2. Each character is baked as a user would (`poselod bake IN -o OUT --stream
+// format versions 2 and 3; then what version 3 writes, by part against gltfpack's meshes and
+// skins, and how soon a reader can draw (written_breakdown). Each character is baked as a user would (`poselod bake IN -o OUT --stream
 // OUT.plod`, defaults), the stream decoded with PlodDecoder, and its arrays re-encoded here:
 //
 //  - positions on a grid over the mesh's box, one step for the three axes (--position-bits, 16;
@@ -475,8 +476,11 @@ std::vector<uint8_t> uncompressed(const std::vector<uint8_t>& f) {
 
 // The bytes of a .glb's buffer views that its meshes (attributes, indices, morph targets) and
 // skins (inverse bind matrices) use, each counted once, compressed size where the view is
-// EXT_meshopt_compression's: what a stream without images or clips is to be compared with.
-size_t mesh_bytes(const std::vector<uint8_t>& glb, size_t* file_bytes) {
+// EXT_meshopt_compression's: what a stream without images or clips is to be compared with. By
+// part, each view counted where its first user puts it: positions (POSITION), skin (JOINTS_n,
+// WEIGHTS_n, inverse bind matrices), connectivity (indices), other attributes (the rest, morph
+// targets included).
+size_t mesh_bytes(const std::vector<uint8_t>& glb, size_t* file_bytes, std::map<std::string, size_t>* by_part) {
   *file_bytes = glb.size();
   if (glb.size() < 20) return 0;
   uint32_t json_len;
@@ -484,41 +488,141 @@ size_t mesh_bytes(const std::vector<uint8_t>& glb, size_t* file_bytes) {
   if (20 + size_t(json_len) > glb.size()) return 0;
   const nlohmann::json j = nlohmann::json::parse(glb.begin() + 20, glb.begin() + 20 + json_len, nullptr, false);
   if (j.is_discarded()) return 0;
-  std::vector<size_t> accessors;
+  std::vector<std::pair<size_t, std::string>> accessors;  // accessor, part
   const auto list = [&](const nlohmann::json& o, const char* key) -> const nlohmann::json& {
     static const nlohmann::json none;
     return o.is_object() && o.contains(key) ? o[key] : none;
   };
-  const auto add_all = [&](const nlohmann::json& o) {  // every value of an object of accessor indices
-    if (o.is_object())
-      for (auto it = o.begin(); it != o.end(); ++it) accessors.push_back(it->get<size_t>());
+  const auto add_all = [&](const nlohmann::json& o, bool target) {  // every value of an object of accessor indices
+    if (!o.is_object()) return;
+    for (auto it = o.begin(); it != o.end(); ++it) {
+      const std::string& k = it.key();
+      const std::string part = target ? "other attributes"
+                               : k == "POSITION" ? "positions"
+                               : k.rfind("JOINTS_", 0) == 0 || k.rfind("WEIGHTS_", 0) == 0 ? "skin"
+                                                                                        : "other attributes";
+      accessors.push_back({it->get<size_t>(), part});
+    }
   };
   const nlohmann::json& meshes = list(j, "meshes");
   for (size_t m = 0; m < meshes.size(); ++m) {
     const nlohmann::json& prims = list(meshes[m], "primitives");
     for (size_t p = 0; p < prims.size(); ++p) {
-      add_all(list(prims[p], "attributes"));
-      if (prims[p].contains("indices")) accessors.push_back(prims[p]["indices"].get<size_t>());
+      add_all(list(prims[p], "attributes"), false);
+      if (prims[p].contains("indices")) accessors.push_back({prims[p]["indices"].get<size_t>(), "connectivity"});
       const nlohmann::json& targets = list(prims[p], "targets");
-      for (size_t t = 0; t < targets.size(); ++t) add_all(targets[t]);
+      for (size_t t = 0; t < targets.size(); ++t) add_all(targets[t], true);
     }
   }
   const nlohmann::json& skins = list(j, "skins");
   for (size_t k = 0; k < skins.size(); ++k)
-    if (skins[k].contains("inverseBindMatrices")) accessors.push_back(skins[k]["inverseBindMatrices"].get<size_t>());
-  std::vector<size_t> views;
-  for (size_t a : accessors)
-    if (a < j["accessors"].size() && j["accessors"][a].contains("bufferView")) views.push_back(j["accessors"][a]["bufferView"].get<size_t>());
-  std::sort(views.begin(), views.end());
-  views.erase(std::unique(views.begin(), views.end()), views.end());
+    if (skins[k].contains("inverseBindMatrices")) accessors.push_back({skins[k]["inverseBindMatrices"].get<size_t>(), "skin"});
+  std::map<size_t, std::string> views;  // view -> part of its first user
+  for (const auto& [a, part] : accessors)
+    if (a < j["accessors"].size() && j["accessors"][a].contains("bufferView"))
+      views.insert({j["accessors"][a]["bufferView"].get<size_t>(), part});
   size_t n = 0;
-  for (size_t v : views) {
+  for (const auto& [v, part] : views) {
     const auto& bv = j["bufferViews"][v];
     const nlohmann::json& ext = list(bv, "extensions");
-    n += ext.contains("EXT_meshopt_compression") ? ext["EXT_meshopt_compression"]["byteLength"].get<size_t>()
-                                                 : bv["byteLength"].get<size_t>();
+    const size_t bytes = ext.contains("EXT_meshopt_compression") ? ext["EXT_meshopt_compression"]["byteLength"].get<size_t>()
+                                                                 : bv["byteLength"].get<size_t>();
+    n += bytes;
+    if (by_part) (*by_part)[part] += bytes;
   }
   return n;
+}
+
+// ---- the stream as version 3 writes it ----
+
+uint32_t le32(const std::vector<uint8_t>& b, size_t at) {
+  uint32_t v;
+  std::memcpy(&v, &b[at], 4);
+  return v;
+}
+
+// What the stream's stored bytes go to: each BASE and SPLITS chunk decompressed, its sections
+// grouped into parts (record lanes split into positions and the other attributes) and each part
+// zstd-coded alone per chunk; the chunk's stored bytes are then shared out in proportion. MESH,
+// LEVELS, SKINS and END chunks, chunk headers and the header are "tables and chunk headers".
+// Also when the bases and the 10% levels become drawable: the bytes received when every mesh has
+// its base, and when every mesh has the splits of its level with 10% of its triangles.
+struct Written {
+  std::map<std::string, double> parts;  // stored bytes by part
+  size_t base_bytes = 0, ten_percent_bytes = 0, meshes = 0;
+};
+
+Written written_breakdown(const std::vector<uint8_t>& f, const PlodDecoder& whole) {
+  Written w;
+  w.meshes = whole.mesh_count();
+  static const char* kSplitParts[14] = {"split records", "connectivity", "records", "skin", "skin", "connectivity", "connectivity",
+                                        "connectivity", "connectivity", "connectivity", "records", "skin", "skin", "split records"};
+  std::vector<uint32_t> ten(whole.mesh_count(), 0);  // splits of each mesh's 10% level
+  for (uint32_t m = 0; m < whole.mesh_count(); ++m) {
+    const ProgressiveMeshView v = whole.view(m);
+    const uint32_t target = uint32_t(std::ceil(0.1 * v.triangle_count()));
+    uint32_t s = 0;
+    while (s < v.split_count && v.triangles_at(s) < target) ++s;
+    ten[m] = s;
+  }
+  PlodDecoder d;
+  (void)d.feed(f.data(), 48);
+  size_t at = 48;
+  bool bases = false, tens = false;
+  while (at + 16 <= f.size()) {
+    const uint32_t type = le32(f, at), mesh = le32(f, at + 4), n = le32(f, at + 8);
+    const size_t stored = 16 + ((size_t(n) + 3) & ~size_t(3));
+    (void)d.feed(&f[at], stored);
+    if (!bases) {
+      bool all = true;
+      for (uint32_t m = 0; m < d.mesh_count(); ++m) all = all && d.mesh_ready(m);
+      if (all) bases = true, w.base_bytes = at + stored;
+    }
+    if (!tens) {
+      bool all = true;
+      for (uint32_t m = 0; m < d.mesh_count(); ++m) all = all && d.mesh_ready(m) && d.splits_received(m) >= ten[m];
+      if (all) tens = true, w.ten_percent_bytes = at + stored;
+    }
+    std::map<std::string, std::vector<uint8_t>> groups;
+    if ((type == 4 || type == 5) && n >= 4) {
+      std::vector<uint8_t> raw(le32(f, at + 16));
+      if (!ZSTD_isError(ZSTD_decompress(raw.data(), raw.size(), &f[at + 20], n - 4))) {
+        const uint32_t lanes = whole.mesh_info(mesh).vertex_code.lanes;
+        size_t pos = type == 5 ? 8 : size_t(whole.mesh_info(mesh).material_count) * 4;
+        groups[type == 5 ? "split records" : "connectivity"].insert(groups[type == 5 ? "split records" : "connectivity"].end(),
+                                                                   raw.begin(), raw.begin() + ptrdiff_t(pos));
+        const int sections = type == 5 ? 14 : 4;
+        for (int k = 0; k < sections && pos + 4 <= raw.size(); ++k) {
+          const uint32_t len = le32(raw, pos);
+          pos += 4;
+          const std::string part = type == 5 ? kSplitParts[k] : k == 0 ? "connectivity" : k == 1 ? "records" : "skin";
+          if (part == "records") {  // planar 16-bit lanes: positions are lanes 0..2 of each record
+            const size_t values = len / 2;
+            for (size_t i = 0; i < values; ++i) {
+              std::vector<uint8_t>& g = groups[i % lanes < 3 ? "positions" : "other attributes"];
+              g.push_back(raw[pos + i]);
+              g.push_back(raw[pos + values + i]);
+            }
+          } else {
+            groups[part].insert(groups[part].end(), raw.begin() + ptrdiff_t(pos), raw.begin() + ptrdiff_t(pos + len));
+          }
+          pos += len;
+        }
+      }
+    }
+    double alone = 0;
+    std::map<std::string, double> sizes;
+    for (const auto& [k, g] : groups) alone += sizes[k] = double(zstd_size(g.data(), g.size()));
+    if (alone > 0) {
+      for (const auto& [k, z] : sizes) w.parts[k] += double(n - 4) * z / alone;
+      w.parts["tables and chunk headers"] += double(stored - (n - 4));
+    } else {
+      w.parts["tables and chunk headers"] += double(stored);
+    }
+    at += stored;
+  }
+  w.parts["tables and chunk headers"] += 48;
+  return w;
 }
 
 std::string kb(double bytes) {
@@ -563,6 +667,7 @@ int main(int argc, char** argv) {
   }
   std::printf("machine: %s; meshoptimizer %d; zstd %s\n\n%s", bench::cpu_model().c_str(), MESHOPTIMIZER_VERSION,
               ZSTD_versionString(), notes.c_str());
+  std::string summary;  // one row per character: the stream as written
   for (const quality::ModelCase& c : cases) {
     BakeOptions o;
     o.input = c.path;
@@ -587,10 +692,11 @@ int main(int argc, char** argv) {
     for (const auto& [k, n] : b.v1) v1_parts += n;
     b.v1["tables and chunk headers"] = arrays.size() - v1_parts;
     size_t packed = 0, packed_file = 0;
+    std::map<std::string, size_t> packed_parts;
     if (!gltfpack.empty()) {
       const std::string out = dir + "/" + c.name + "_gltfpack_cc.glb";
       const std::string cmd = gltfpack + " -i '" + c.path + "' -o '" + out + "' -cc > /dev/null 2>&1";
-      if (std::system(cmd.c_str()) == 0) packed = mesh_bytes(read_file(out), &packed_file);
+      if (std::system(cmd.c_str()) == 0) packed = mesh_bytes(read_file(out), &packed_file, &packed_parts);
     }
     std::printf("\n### %s\n\nsource %s KB; `.plod` %s KB; its arrays uncompressed (version 1) %s KB, with zstd -19 "
                 "over the whole file %s KB", c.name.c_str(), kb(double(source.size())).c_str(), kb(double(file.size())).c_str(),
@@ -658,7 +764,36 @@ int main(int argc, char** argv) {
     if (packed) std::printf("; against gltfpack -cc's meshes and skins: %.2fx, %.2fx", double(total_e) / double(packed),
                             double(total_o) / double(packed));
     std::printf("; zstd on every stream (explicit): %s KB\n", kb(double(zstd_only + tables)).c_str());
+    // The stream as written (version 3).
+    const Written wr = written_breakdown(file, dec);
+    std::printf("\nas written (version 3): %s KB", kb(double(file.size())).c_str());
+    for (const auto& [k, n] : wr.parts) std::printf("; %s %s", k.c_str(), kb(n).c_str());
+    std::printf(" (stored bytes shared out by each part's size coded alone per chunk); every base drawable after %s KB "
+                "(%s KB per mesh), every mesh's 10%% level after %s KB (%.1f%% of the stream)\n",
+                kb(double(wr.base_bytes)).c_str(), kb(double(wr.base_bytes) / double(std::max<size_t>(wr.meshes, 1))).c_str(),
+                kb(double(wr.ten_percent_bytes)).c_str(), 100.0 * double(wr.ten_percent_bytes) / double(file.size()));
+    char row[512];
+    const auto part = [&](const char* k) {
+      std::string v = kb(wr.parts.count(k) ? wr.parts.at(k) : 0.0);
+      if (packed && std::string(k) != "split records" && std::string(k) != "tables and chunk headers")
+        v += " (" + kb(double(packed_parts.count(k) ? packed_parts.at(k) : 0)) + ")";
+      return v;
+    };
+    std::snprintf(row, sizeof(row), "| %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.1f%% |\n", c.name.c_str(),
+                  kb(double(source.size())).c_str(), kb(double(file.size())).c_str(),
+                  packed ? (kb(double(packed_file)) + " (" + kb(double(packed)) + ")").c_str() : "-",
+                  packed ? (std::to_string(double(file.size()) / double(packed)).substr(0, 4) + "x").c_str() : "-",
+                  part("positions").c_str(), part("other attributes").c_str(), part("skin").c_str(), part("connectivity").c_str(),
+                  part("split records").c_str(), part("tables and chunk headers").c_str(),
+                  kb(double(wr.base_bytes) / double(std::max<size_t>(wr.meshes, 1))).c_str(),
+                  100.0 * double(wr.ten_percent_bytes) / double(file.size()));
+    summary += row;
     std::fflush(stdout);
   }
+  std::printf("\n### Version 3 as written\n\n| character | source glb KB | `.plod` KB | gltfpack -cc KB (meshes and skins) | x gltfpack "
+              "meshes and skins | positions (gltfpack's) | other attributes (gltfpack's) | skin (gltfpack's) | connectivity (gltfpack's) | "
+              "split records | tables and chunk headers | "
+              "base KB per mesh | 10%% level after |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n%s",
+              summary.c_str());
   return 0;
 }

@@ -16,6 +16,7 @@ set_target_properties(poselod_base PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(poselod_playback STATIC
   src/playback/crc32.cpp
   src/playback/lod_select.cpp
+  src/playback/plod_codec.cpp
   src/playback/plod_decoder.cpp
   src/playback/progressive_mesh.cpp
   src/playback/progressive_mesh_storage.cpp)
@@ -23,6 +24,8 @@ add_library(poselod_playback STATIC
 # bench/RESULTS.md, "Stream size").
 target_link_libraries(poselod_playback PUBLIC poselod_base PRIVATE zstd::libzstd_shared $<BUILD_INTERFACE:poselod_warnings>)
 set_target_properties(poselod_playback PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The stream's dequantization rounds exactly as the JavaScript reader does: no fused multiply-add.
+set_source_files_properties(src/playback/plod_codec.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 add_library(poselod_offline STATIC
   src/offline/animation_clip.cpp
@@ -36,6 +39,7 @@ add_library(poselod_offline STATIC
   src/offline/collapse_validity.cpp
   src/offline/dsd_lanes.cpp
   src/offline/influences.cpp
+  src/offline/plod_quantize.cpp
   src/offline/plod_writer.cpp
   src/offline/point_class.cpp
   src/offline/pose_model.cpp

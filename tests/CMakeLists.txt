@@ -99,9 +99,9 @@ set_tests_properties(example_play_stream PROPERTIES FIXTURES_REQUIRED plod_seeds
   PASS_REGULAR_EXPRESSION "[0-9]+ of [0-9]+ splits in, drawing [0-9]+.*distance +1.0: [0-9]+ splits")
 # ... and says what is missing from a stream cut short (plays what came, then exits 1).
 add_test(NAME example_play_stream_truncated
-  COMMAND sh -c "head -c 9000 '${CMAKE_CURRENT_BINARY_DIR}/fuzz/seeds/two_legs.plod' > '${CMAKE_CURRENT_BINARY_DIR}/two_legs_cut.plod' && exec '$<TARGET_FILE:play_stream>' '${CMAKE_CURRENT_BINARY_DIR}/two_legs_cut.plod' 4096; echo exit $?")
+  COMMAND sh -c "head -c 5000 '${CMAKE_CURRENT_BINARY_DIR}/fuzz/seeds/two_legs.plod' > '${CMAKE_CURRENT_BINARY_DIR}/two_legs_cut.plod' && exec '$<TARGET_FILE:play_stream>' '${CMAKE_CURRENT_BINARY_DIR}/two_legs_cut.plod' 4096; echo exit $?")
 set_tests_properties(example_play_stream_truncated PROPERTIES FIXTURES_REQUIRED plod_seeds
-  PASS_REGULAR_EXPRESSION "drawing [0-9]+.*the stream ended early: 9000 of [0-9]+ bytes.*splits")
+  PASS_REGULAR_EXPRESSION "drawing [0-9]+.*the stream ended early: 5000 of [0-9]+ bytes.*splits")
 
 # An engine-side project built against the installed package (cmake --install, find_package);
 # not in sanitizer builds, whose libraries need the sanitizer runtime in the consumer too.

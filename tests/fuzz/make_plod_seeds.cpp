@@ -90,7 +90,9 @@ bool write(const std::string& dir, const std::string& raw_dir, const char* name,
            const std::vector<PlodMeshSource>& meshes, uint32_t chunk_bytes) {
   std::vector<uint8_t> bytes;
   std::string message;
-  if (write_plod(skins, meshes, PlodWriteOptions{chunk_bytes}, &bytes, &message) != Status::kOk)
+  PlodWriteOptions options;
+  options.chunk_bytes = chunk_bytes;
+  if (write_plod(skins, meshes, options, &bytes, &message) != Status::kOk)
     return fail(std::string("writing ") + name + ": " + message);
   const std::vector<uint8_t> raw = fuzz::to_raw_form(bytes);
   if (raw.size() > kMaxSeedBytes) return fail(std::string(name) + " is " + std::to_string(raw.size()) + " bytes in raw form");

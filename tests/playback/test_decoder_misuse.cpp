@@ -173,12 +173,12 @@ TEST_CASE("Decoder misuse: a refused header leaves nothing received", "[plod][mi
   }
   {
     std::vector<uint8_t> b = s.bytes;
-    b[4] = 3;  // version 3, checksum fixed up: the version is known, the header not accepted
+    b[4] = 4;  // version 4, checksum fixed up: the version is known, the header not accepted
     store(b, 44, crc32(b.data(), 44));
     PlodDecoder d;
     CHECK(d.feed(b.data(), b.size()) == Status::kUnsupportedVersion);
-    CHECK(says(d.message(), "version 3"));
-    CHECK(d.version() == 3);
+    CHECK(says(d.message(), "version 4"));
+    CHECK(d.version() == 4);
     CHECK(!d.header_received());
     CHECK(d.mesh_count() == 0);
     CHECK(d.chunk_count() == 0);
@@ -205,6 +205,24 @@ TEST_CASE("Decoder misuse: a refused header leaves nothing received", "[plod][mi
   PlodDecoder d(std::numeric_limits<size_t>::max());
   CHECK(d.feed(s.bytes.data(), s.bytes.size()) == Status::kOk);
   CHECK(d.complete());
+}
+
+// Where the world scale sits in a MESH payload (raw form): after the names, nine counts, the
+// attribute table, the material offsets and the three split totals.
+size_t world_scale_at(const std::vector<uint8_t>& bytes, size_t payload) {
+  size_t at = payload;
+  const auto skip_string = [&] { at += 4 + ((load(bytes, at) + 3) & ~3u); };
+  skip_string();
+  skip_string();
+  const uint32_t materials = load(bytes, at + 16);
+  at += 9 * 4;
+  const uint32_t attributes = load(bytes, at);
+  at += 4;
+  for (uint32_t a = 0; a < attributes; ++a) {
+    skip_string();
+    at += 4;
+  }
+  return at + (materials + 1) * 4 + 3 * 4;
 }
 
 TEST_CASE("Decoder misuse: a refused chunk leaves nothing of itself behind", "[plod][misuse]") {
@@ -240,11 +258,11 @@ TEST_CASE("Decoder misuse: a refused chunk leaves nothing of itself behind", "[p
     CHECK(d.view(0).validate() != Status::kOk);
   }
   for (const float bad : {0.0f, -1.0f, std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
-    // MESH: a world scale that is not positive and finite (its last 5 floats: scale, centre, radius).
+    // MESH: a world scale that is not positive and finite (then the sphere's centre and radius).
     std::vector<uint8_t> b = with_chunk_edited(PlodChunk::kMesh, [&](std::vector<uint8_t>& bytes, size_t payload) {
       uint32_t u;
       std::memcpy(&u, &bad, 4);
-      store(bytes, payload + load(bytes, payload - 8) - 20, u);
+      store(bytes, world_scale_at(bytes, payload), u);
     });
     PlodDecoder d;
     CHECK(d.feed(b.data(), b.size()) == Status::kCorruptData);
@@ -257,7 +275,7 @@ TEST_CASE("Decoder misuse: a refused chunk leaves nothing of itself behind", "[p
       const float r = -0.5f;
       uint32_t u;
       std::memcpy(&u, &r, 4);
-      store(bytes, payload + load(bytes, payload - 8) - 4, u);
+      store(bytes, world_scale_at(bytes, payload) + 16, u);
     });
     PlodDecoder d;
     CHECK(d.feed(b.data(), b.size()) == Status::kCorruptData);

@@ -66,6 +66,21 @@ const Stream& stream() {
   return built;
 }
 
+// The code the writer chooses for mesh m of `meshes` (one position grid over all of them).
+PlodVertexCode code_for(const std::vector<PlodMeshSource>& meshes, size_t m) {
+  std::array<float, 6> box = {HUGE_VALF, HUGE_VALF, HUGE_VALF, -HUGE_VALF, -HUGE_VALF, -HUGE_VALF};
+  for (const PlodMeshSource& x : meshes) {
+    const std::array<float, 6> b = plod_position_box(*x.data);
+    for (size_t k = 0; k < 3; ++k) box[k] = std::min(box[k], b[k]), box[k + 3] = std::max(box[k + 3], b[k + 3]);
+  }
+  return plod_vertex_code(*meshes[m].data, PlodQuantization(), box);
+}
+
+// What a reader decodes of mesh m: its data quantized with that code.
+ProgressiveMeshData as_decoded(const std::vector<PlodMeshSource>& meshes, size_t m) {
+  return plod_quantized(*meshes[m].data, code_for(meshes, m));
+}
+
 template <class T>
 bool same(span<const T> a, const std::vector<T>& b) {
   return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin());
@@ -117,7 +132,7 @@ void feed_in_pieces(PlodDecoder& d, const std::vector<uint8_t>& bytes, uint32_t 
 
 }  // namespace
 
-TEST_CASE("plod: encoding then decoding gives the same progressive meshes, skins and levels", "[plod]") {
+TEST_CASE("plod: encoding then decoding gives the quantized progressive meshes, skins and levels", "[plod]") {
   const Stream& s = stream();
   REQUIRE(s.figure.data.update_vertex.size() > 0);
   REQUIRE(s.leg.data.update_vertex.empty());
@@ -146,21 +161,32 @@ TEST_CASE("plod: encoding then decoding gives the same progressive meshes, skins
         CHECK(info.attributes[a].kind == uint8_t(s.meshes[m].data->layout[a].kind));
         CHECK(info.attributes[a].component_count == s.meshes[m].data->layout[a].component_count);
       }
+      // Every level error includes the quantization's, rounded up.
+      CHECK(info.quantization_error > 0);
       REQUIRE(info.levels.size() == s.meshes[m].levels.size());
       for (size_t l = 0; l < info.levels.size(); ++l) {
         CHECK(info.levels[l].splits == s.meshes[m].levels[l].splits);
-        CHECK(info.levels[l].error == s.meshes[m].levels[l].error);
+        const double sum = double(s.meshes[m].levels[l].error) + double(info.quantization_error);
+        CHECK(double(info.levels[l].error) >= sum);
+        CHECK(double(info.levels[l].error) <= sum * (1 + 1e-6));
       }
       REQUIRE(d.mesh_ready(m));
       CHECK(d.splits_received(m) == s.meshes[m].data->split_count);
       const ProgressiveMeshView v = d.view(m);
       CHECK(v.validate() == Status::kOk);
-      check_equal(v, *s.meshes[m].data);
+      // Exactly the data quantized with the code the writer chooses for it: both meshes on one grid.
+      CHECK(info.vertex_code.step == d.mesh_info(1 - m).vertex_code.step);
+      const PlodVertexCode code = code_for(s.meshes, m);
+      check_equal(v, plod_quantized(*s.meshes[m].data, code));
+      CHECK(info.vertex_code.step == code.step);
+      CHECK(info.vertex_code.lanes == code.lanes);
     }
   }
   // Deterministic.
   std::vector<uint8_t> again;
-  REQUIRE(write_plod(s.skins, s.meshes, PlodWriteOptions{2048}, &again, nullptr) == Status::kOk);
+  PlodWriteOptions options;
+  options.chunk_bytes = 2048;
+  REQUIRE(write_plod(s.skins, s.meshes, options, &again, nullptr) == Status::kOk);
   CHECK(again == s.bytes);
 }
 
@@ -225,7 +251,9 @@ TEST_CASE("plod: each mesh carries its world scale and a bounding sphere", "[plo
 
 TEST_CASE("plod: a playback follows the stream as it arrives, extended without a reset", "[plod]") {
   const Stream& s = stream();
-  const ProgressiveMeshData* full[2] = {&s.figure.data, &s.leg.data};
+  // What the stream carries: the data quantized.
+  const ProgressiveMeshData quantized[2] = {as_decoded(s.meshes, 0), as_decoded(s.meshes, 1)};
+  const ProgressiveMeshData* full[2] = {&quantized[0], &quantized[1]};
   for (uint32_t seed : {1u, 2u, 3u}) {
     PlodDecoder d;
     ProgressivePlayback p[2];
@@ -379,21 +407,21 @@ TEST_CASE("plod: header problems are named", "[plod]") {
   }
   {
     std::vector<uint8_t> b = s.bytes;
-    b[4] = 3;  // version 3, checksum fixed up
+    b[4] = 4;  // version 4, checksum fixed up
     const uint32_t c = crc32(b.data(), 44);
     for (int k = 0; k < 4; ++k) b[44 + k] = uint8_t(c >> (8 * k));
     PlodDecoder d;
     CHECK(decode(b, d) == Status::kUnsupportedVersion);
-    CHECK(d.message().find("version 3") != std::string::npos);
+    CHECK(d.message().find("version 4") != std::string::npos);
   }
-  {
+  for (uint8_t old : {uint8_t(1), uint8_t(2)}) {
     std::vector<uint8_t> b = s.bytes;
-    b[4] = 1;  // an old stream: said so, with how to bake it again
+    b[4] = old;  // an old stream: said so, with how to bake it again
     const uint32_t c = crc32(b.data(), 44);
     for (int k = 0; k < 4; ++k) b[44 + k] = uint8_t(c >> (8 * k));
     PlodDecoder d;
     CHECK(decode(b, d) == Status::kUnsupportedVersion);
-    CHECK(d.message().find("a version 1 .plod stream") != std::string::npos);
+    CHECK(d.message().find("a version " + std::to_string(old) + " .plod stream") != std::string::npos);
     CHECK(d.message().find("poselod bake IN.glb -o OUT.glb --stream OUT.plod") != std::string::npos);
     CHECK(!d.header_received());
   }
@@ -548,4 +576,78 @@ TEST_CASE("crc32 matches the zlib/PNG check values", "[plod]") {
     for (int k = 0; k < 8; ++k) c = c & 1 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
   }
   CHECK(~c == whole);
+}
+
+TEST_CASE("plod: the decoded mesh is within the stated quantization of the baked one", "[plod]") {
+  const Stream& s = stream();
+  PlodDecoder d;
+  REQUIRE(d.feed(s.bytes.data(), s.bytes.size()) == Status::kOk);
+  double worst_angle = 0;
+  for (uint32_t m = 0; m < 2; ++m) {
+    CAPTURE(m);
+    const ProgressiveMeshData& a = *s.meshes[m].data;
+    const ProgressiveMeshView v = d.view(m);
+    const PlodMeshInfo& info = d.mesh_info(m);
+    const PlodVertexCode& code = info.vertex_code;
+    const uint32_t stride = a.float_stride, slots = a.influence_count;
+    REQUIRE(code.position_bits == 14);
+    REQUIRE(code.weight_bits == 12);
+    REQUIRE(code.step > 0);
+    const auto check = [&](span<const float> got, const std::vector<float>& want) {
+      REQUIRE(got.size() == want.size());
+      for (size_t r = 0; r * stride < want.size(); ++r) {
+        const float* g = &got[r * stride];
+        const float* w = &want[r * stride];
+        for (int k = 0; k < 3; ++k) REQUIRE(std::fabs(double(g[k]) - double(w[k])) <= 0.5 * double(code.step) * (1 + 1e-4));
+        uint32_t c = 3;
+        for (size_t at = 0; at < a.layout.size(); ++at) {
+          const VertexAttribute& attr = a.layout[at];
+          const PlodAttributeCode& ac = code.attributes[at];
+          if (ac.encoding == PlodEncoding::kOctahedral) {
+            const double len = std::sqrt(double(w[c]) * w[c] + double(w[c + 1]) * w[c + 1] + double(w[c + 2]) * w[c + 2]);
+            const double dot = (double(g[c]) * w[c] + double(g[c + 1]) * w[c + 1] + double(g[c + 2]) * w[c + 2]) / len;
+            worst_angle = std::max(worst_angle, std::acos(std::min(1.0, dot)));
+          } else if (ac.encoding == PlodEncoding::kGrid) {
+            for (uint32_t k = 0; k < attr.component_count; ++k)
+              REQUIRE(std::fabs(double(g[c + k]) - double(w[c + k])) <= 0.5 * double(ac.step[k]) * (1 + 1e-4) + 1e-7);
+          }
+          c += attr.component_count;
+        }
+      }
+    };
+    check(v.vertex_floats, a.vertex_floats);
+    check(v.update_fine_floats, a.update_fine_floats);
+    // Weights: within one step of 12 bits of the normalized weight.
+    for (size_t r = 0; slots && r * slots < a.vertex_weights.size(); ++r) {
+      double sum = 0;
+      for (uint32_t k = 0; k < slots; ++k) sum += a.vertex_weights[r * slots + k];
+      for (uint32_t k = 0; k < slots; ++k)
+        REQUIRE(std::fabs(double(v.vertex_weights[r * slots + k]) - a.vertex_weights[r * slots + k] / sum) <= 1.0 / 4095);
+    }
+    // The static leg: the error is the position grid's alone, at most half the cell's diagonal.
+    if (slots == 0) {
+      CHECK(info.quantization_error <= 0.5 * std::sqrt(3.0) * double(code.step) * (1 + 1e-5));
+      CHECK(info.quantization_error >= 0.1 * double(code.step));
+    }
+  }
+  // 10-bit octahedral normals: the grid's cells are 1/511 of the octahedron's half side, which
+  // maps to at most about 0.2 degrees.
+  CHECK(worst_angle > 0);
+  CHECK(worst_angle * 180 / 3.14159265358979 < 0.2);
+}
+
+TEST_CASE("plod: corners and triangles given whole decode as those named in rings", "[plod]") {
+  const Stream& s = stream();
+  PlodWriteOptions options;
+  options.chunk_bytes = 2048;
+  options.ring_connectivity = false;
+  std::vector<uint8_t> bytes;
+  REQUIRE(write_plod(s.skins, s.meshes, options, &bytes, nullptr) == Status::kOk);
+  CHECK(bytes.size() > s.bytes.size());  // naming them in rings is what saves those bytes
+  PlodDecoder d;
+  REQUIRE(d.feed(bytes.data(), bytes.size()) == Status::kOk);
+  REQUIRE(d.complete());
+  for (uint32_t m = 0; m < 2; ++m) {
+    check_equal(d.view(m), as_decoded(s.meshes, m));
+  }
 }

@@ -152,22 +152,29 @@ TEST_CASE("bake --stream writes a .plod that decodes to the bake's progressive m
   const ProgressiveMeshView v = d.view(0);
   REQUIRE(v.validate() == Status::kOk);
   CHECK(v.base_triangle_count() < 100);
-  // The level table is the report's, measured, monotone, ending at the full mesh.
+  // The level table is the report's, measured, monotone, ending at the full mesh, each error with
+  // the quantization's added (small: the 14-bit grid and 8-bit weights, over the sampled poses).
   const nlohmann::json r = nlohmann::json::parse(test::read_file(dir + "/r.json"));
   const nlohmann::json& levels = r["meshes"][0]["levels"];
+  CHECK(info.quantization_error > 0);
+  CHECK(info.quantization_error < 1e-3f * info.bounds[3]);
   REQUIRE(info.levels.size() == levels.size());
   for (size_t l = 0; l < info.levels.size(); ++l) {
     CHECK(info.levels[l].splits == levels[l]["splits"]);
-    CHECK(info.levels[l].error == float(levels[l]["error"]));
+    const double sum = float(levels[l]["error"]) + double(info.quantization_error);
+    CHECK(info.levels[l].error >= sum);
+    CHECK(info.levels[l].error <= sum * (1 + 1e-6));
   }
   CHECK(info.levels.back().splits == v.split_count);
-  CHECK(info.levels.back().error == 0.0f);
+  CHECK(info.levels.back().error == info.quantization_error);
   CHECK(info.levels.size() >= 15);
   // The LOD levels are measured levels of the same table.
   for (const auto& lod : r["meshes"][0]["lods"]) {
     if (lod["level"] == 0) continue;
-    CHECK(std::any_of(info.levels.begin(), info.levels.end(),
-                      [&](const LevelError& e) { return e.triangles == lod["triangles"] && e.error == float(lod["error"]); }));
+    CHECK(std::any_of(info.levels.begin(), info.levels.end(), [&](const LevelError& e) {
+      return e.triangles == lod["triangles"] && e.error >= float(lod["error"]) + info.quantization_error &&
+             e.error <= (float(lod["error"]) + info.quantization_error) * (1 + 1e-6);
+    }));
   }
   // Playback reaches every level the table names.
   std::vector<uint32_t> indices(size_t(v.triangle_count()) * 3);

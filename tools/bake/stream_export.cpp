@@ -35,6 +35,7 @@ bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, con
     m.levels = levels[i];
     m.error_scale = error_scales[i];
     m.bounds = plod_bounds(progressive[i], poses[i]);
+    m.poses = poses[i];
     meshes.push_back(std::move(m));
   }
   PlodWriteOptions options;

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cli/command_line.h"
+#include "poselod/playback/impl/plod_codec.h"
 #include "poselod/playback/impl/crc32.h"
 #include "poselod/playback/plod_decoder.h"
 
@@ -81,8 +82,9 @@ struct Row {
 };
 
 // A SPLITS payload's first split and count (its first two words) and its first split's error
-// (split_error, the payload's last `count` floats), when the payload decompresses (its raw size,
-// then one zstd frame of that size, within the header's largest) and holds them.
+// (the first value of its last section, the errors, coded against kPlodErrorStart), when the
+// payload decompresses (its raw size, then one zstd frame of that size, within the header's
+// largest) and holds them.
 void read_splits_fields(const std::vector<uint8_t>& bytes, uint32_t max_raw, std::vector<uint8_t>* scratch, Row* r) {
   if (r->type != 5 || !r->ok || r->payload < 4) return;
   const uint8_t* stored = bytes.data() + r->offset + 16;
@@ -93,9 +95,23 @@ void read_splits_fields(const std::vector<uint8_t>& bytes, uint32_t max_raw, std
   if (ZSTD_isError(got) || got != raw) return;
   r->first_split = u32(*scratch, 0);
   r->split_count = u32(*scratch, 4);
-  if (r->split_count == 0 || r->split_count > (raw - 8) / 4) return;
-  const uint32_t bits = u32(*scratch, raw - 4 * size_t(r->split_count));
-  std::memcpy(&r->error, &bits, 4);
+  if (r->split_count == 0) return;
+  constexpr int kSections = 14;  // plod_format.md, SPLITS
+  size_t at = 8;
+  for (int k = 0; k + 1 < kSections; ++k) {
+    if (raw - at < 4 || u32(*scratch, at) > raw - at - 4) return;
+    at += 4 + u32(*scratch, at);
+  }
+  if (raw - at < 4) return;
+  const size_t end = at + 4 + std::min<size_t>(u32(*scratch, at), raw - at - 4);
+  uint32_t value = 0;
+  bool last = false;
+  for (size_t k = at + 4, shift = 0; k < end && shift < 21 && !last; ++k, shift += 7) {
+    value |= uint32_t((*scratch)[k] & 0x7F) << shift;
+    last = !((*scratch)[k] & 0x80);
+  }
+  if (!last || value > kPlodErrorStart) return;
+  r->error = plod_decode_error(uint16_t(kPlodErrorStart - value));
   r->splits = true;
 }
 
@@ -154,6 +170,8 @@ void print_meshes(const PlodDecoder& decoder, const Printer& out) {
     out("  vertex: %u floats (position", i.float_stride);
     for (const PlodAttribute& a : i.attributes) out(", %s %u", a.name.c_str(), unsigned(a.component_count));
     out("), %u influences\n", i.influence_count);
+    out("  quantized: positions %u bits (step %.3g), largest error it adds %.3g (model units, over the sampled poses; "
+        "in every level error)\n", i.vertex_code.position_bits, double(i.vertex_code.step), double(i.quantization_error));
     out("  bounding sphere over the sampled poses: centre (%.6g, %.6g, %.6g), radius %.6g (model units); %.6g world "
         "units per model unit\n", double(i.bounds[0]), double(i.bounds[1]), double(i.bounds[2]), double(i.bounds[3]),
         double(i.world_scale));

@@ -38,6 +38,39 @@ struct Reader {
     return v;
   }
   int32_t i32() { return int32_t(u32()); }
+  uint8_t u8() {
+    if (!need(1)) return 0;
+    return p[pos++];
+  }
+  uint16_t u16() {
+    if (!need(2)) return 0;
+    const uint16_t v = uint16_t(p[pos] | p[pos + 1] << 8);
+    pos += 2;
+    return v;
+  }
+  // LEB128, at most 5 bytes and 32 bits.
+  uint32_t varint() {
+    uint32_t v = 0;
+    for (int shift = 0; shift < 35; shift += 7) {
+      if (!need(1)) return 0;
+      const uint8_t b = p[pos++];
+      if (shift == 28 && b > 0x0F) break;
+      v |= uint32_t(b & 0x7F) << shift;
+      if (!(b & 0x80)) return v;
+    }
+    ok = false;
+    return 0;
+  }
+  // The next section: its u32 byte length, then a reader over exactly its bytes.
+  Reader section() {
+    const uint32_t len = u32();
+    if (!need(len)) return Reader{p, 0, 0, false};
+    Reader r{p + pos, len};
+    pos += len;
+    return r;
+  }
+  bool done() const { return ok && pos == n; }
+
   float f32() {
     const uint32_t u = u32();
     float f;
@@ -71,6 +104,25 @@ struct Reader {
   }
 };
 
+// A section of 16-bit values stored as two byte planes (low bytes, then high bytes), read in order.
+struct Planes {
+  const uint8_t* p = nullptr;
+  size_t n = 0, pos = 0;  // values, values read
+  bool ok = true;
+
+  explicit Planes(const Reader& r) : p(r.p), n(r.n / 2), ok(r.ok && r.n % 2 == 0) {}
+  uint16_t u16() {
+    if (!ok || pos >= n) {
+      ok = false;
+      return 0;
+    }
+    const uint16_t v = uint16_t(p[pos] | p[n + pos] << 8);
+    ++pos;
+    return v;
+  }
+  bool done() const { return ok && pos == n; }
+};
+
 const char* chunk_name(uint32_t type) {
   switch (type) {
     case uint32_t(PlodChunk::kSkins): return "SKINS";
@@ -87,6 +139,40 @@ bool finite_all(const float* f, size_t n) {
   for (size_t i = 0; i < n; ++i)
     if (!std::isfinite(f[i])) return false;
   return true;
+}
+
+// Vertex v's lanes, as residuals against those of `pred` (kEntry: against 0), checked and decoded
+// into out[float_stride]. v may be pred (an update).
+bool read_vertex(Planes& r, const PlodVertexCode& code, std::vector<uint16_t>& lanes, uint32_t v, uint32_t pred, float* out) {
+  const uint32_t n = code.lanes;
+  uint16_t* q = &lanes[size_t(v) * n];
+  const uint16_t* pq = pred == kEntry ? nullptr : &lanes[size_t(pred) * n];
+  for (uint32_t k = 0; k < n; ++k) q[k] = plod_unzigzag16(r.u16(), pq ? pq[k] : 0);
+  if (!r.ok || !code.valid(q)) return false;
+  code.decode(q, out);
+  return true;
+}
+
+// Vertex v's influences as differences from `pred`'s (kEntry: from 0), modulo the width: joints
+// below joint_count, weights summing to 255.
+bool read_influences(Reader& jr, Reader& wr, bool wide, uint32_t slots, uint32_t joint_count, uint32_t weight_bits,
+                     std::vector<uint16_t>& joints, std::vector<uint16_t>& weights, uint32_t v, uint32_t pred, uint16_t* out_joints,
+                     float* out_weights) {
+  const uint32_t total = (1u << weight_bits) - 1;
+  uint32_t sum = 0;
+  for (uint32_t k = 0; k < slots; ++k) {
+    const uint16_t pj = pred == kEntry ? 0 : joints[size_t(pred) * slots + k];
+    const uint16_t pw = pred == kEntry ? 0 : weights[size_t(pred) * slots + k];
+    const uint16_t j = wide ? uint16_t(jr.u16() + pj) : uint16_t(uint8_t(jr.u8() + pj));
+    const uint16_t w = weight_bits > 8 ? uint16_t(wr.u16() + pw) : uint16_t(uint8_t(wr.u8() + pw));
+    if (j >= joint_count) return false;
+    joints[size_t(v) * slots + k] = j;
+    weights[size_t(v) * slots + k] = w;
+    out_joints[k] = j;
+    out_weights[k] = plod_decode_weight(w, total);
+    sum += w;
+  }
+  return jr.ok && wr.ok && sum == total;
 }
 
 }  // namespace
@@ -152,9 +238,9 @@ Status PlodDecoder::header() {
   // Known from here on (also for an unsupported version); the counts only once they are accepted.
   version_ = uint32_t(h[4] | h[5] << 8);
   flags_ = uint32_t(h[6] | h[7] << 8);
-  if (version_ == 1)
-    return fail(Status::kUnsupportedVersion, "a version 1 .plod stream, which this reader no longer reads (version " +
-                                                 std::to_string(kPlodVersion) + " compresses its chunks): bake it again "
+  if (version_ >= 1 && version_ < kPlodVersion)
+    return fail(Status::kUnsupportedVersion, "a version " + std::to_string(version_) + " .plod stream, which this reader no longer reads (version " +
+                                                 std::to_string(kPlodVersion) + " quantizes and compresses its chunks): bake it again "
                                                  "with this poselod (poselod bake IN.glb -o OUT.glb --stream OUT.plod)");
   if (version_ != kPlodVersion) return fail(Status::kUnsupportedVersion, "unsupported .plod version " + std::to_string(version_));
   if (load_u32(h + 8) != kPlodHeaderBytes) return fail(Status::kCorruptData, "bad header size");
@@ -327,14 +413,40 @@ Status PlodDecoder::mesh_chunk(Mesh& m, const uint8_t* p, size_t n) {
   for (float& b : i.bounds) b = r.f32();
   if (!r.ok || !(i.world_scale > 0) || !std::isfinite(i.world_scale) || !finite_all(i.bounds, 4) || !(i.bounds[3] >= 0))
     return fail(Status::kCorruptData, "bad world scale or bounding sphere");
+  // Version 3: the quantization error and the vertex code.
+  i.quantization_error = r.f32();
+  PlodVertexCode& code = i.vertex_code;
+  code.position_bits = r.u32();
+  code.weight_bits = r.u32();
+  for (float& o : code.origin) o = r.f32();
+  code.step = r.f32();
+  for (const PlodAttribute& a : i.attributes) {
+    PlodAttributeCode c;
+    const uint32_t packed = r.u32();
+    if ((packed & 0xff) > 3 || (packed >> 16) != 0) return fail(Status::kCorruptData, "bad attribute code");
+    c.encoding = PlodEncoding(packed & 0xff);
+    c.bits = uint8_t(packed >> 8);
+    c.components = a.component_count;
+    if (c.encoding == PlodEncoding::kGrid)
+      for (uint32_t k = 0; k < c.components; ++k) {
+        c.lo[k] = r.f32();
+        c.step[k] = r.f32();
+      }
+    code.attributes.push_back(c);
+  }
+  if (!r.ok || !(i.quantization_error >= 0) || !std::isfinite(i.quantization_error) || !code.finish() ||
+      code.float_stride != i.float_stride)
+    return fail(Status::kCorruptData, "bad vertex code");
   if (r.pos != n) return fail(Status::kCorruptData, "MESH chunk longer than its fields");
   // Memory: every array at its full size, checked against the limit before allocating.
   const uint64_t added_vertices = i.vertex_count - i.base_vertex_count;
   const uint64_t vertex_bytes = uint64_t(i.float_stride) * 4 + uint64_t(i.influence_count) * 6;
+  const uint64_t state_bytes = uint64_t(i.vertex_count) * (uint64_t(code.lanes) * 2 + uint64_t(i.influence_count) * 4 + 4) +
+                               uint64_t(i.triangle_count) * 3 * 8;
   const uint64_t bytes = uint64_t(i.vertex_count) * vertex_bytes + (uint64_t(i.split_count) + 1) * 16 + added_vertices * 4 +
                          uint64_t(i.added_triangles) * 16 + uint64_t(i.corners) * 12 +
                          uint64_t(i.updates) * (4 + 2 * vertex_bytes) + uint64_t(i.split_count) * 4 +
-                         uint64_t(i.triangle_count) * 24 + uint64_t(i.vertex_count) * 4;
+                         uint64_t(i.triangle_count) * 24 + uint64_t(i.vertex_count) * 4 + state_bytes;
   if (bytes > limit_ || used_ + bytes > limit_) return fail(Status::kOutOfMemory, "mesh '" + i.name + "' exceeds the memory limit");
   used_ += size_t(bytes);
   const size_t slots = i.influence_count;
@@ -355,6 +467,10 @@ Status PlodDecoder::mesh_chunk(Mesh& m, const uint8_t* p, size_t n) {
   m.data.base_triangle_counts.assign(i.material_count, 0);
   m.state_indices.assign(size_t(i.triangle_count) * 3, 0);
   m.last_update.assign(i.vertex_count, kEntry);
+  m.lanes.assign(size_t(i.vertex_count) * code.lanes, 0);
+  m.joints.assign(size_t(i.vertex_count) * slots, 0);
+  m.weights.assign(size_t(i.vertex_count) * slots, 0);
+  m.rings.reset(i.vertex_count, size_t(i.triangle_count) * 3);
   ProgressiveMeshStorage& d = m.data;
   d.vertex_count = i.vertex_count;
   d.base_vertex_count = i.base_vertex_count;
@@ -380,19 +496,35 @@ Status PlodDecoder::base_chunk(Mesh& m, const uint8_t* p, size_t n) {
     triangles += m.data.base_triangle_counts[k];
   }
   if (triangles + i.added_triangles != i.triangle_count) return fail(Status::kCorruptData, "triangle totals disagree");
-  m.data.base_indices.assign(size_t(triangles) * 3, 0);
-  const size_t slots = i.influence_count, bv = i.base_vertex_count;
-  if (!r.words(m.data.base_indices.data(), m.data.base_indices.size()) || !r.words(m.data.vertex_floats.data(), uint64_t(bv) * i.float_stride) ||
-      !r.halves(m.data.vertex_joints.data(), uint64_t(bv) * slots) || !r.words(m.data.vertex_weights.data(), uint64_t(bv) * slots))
-    return fail(Status::kCorruptData, "base chunk too short");
+  Reader indices = r.section(), records_bytes = r.section(), joints = r.section(), weights = r.section();
+  Planes records(records_bytes);
+  if (!r.ok) return fail(Status::kCorruptData, "base chunk too short");
   if (r.pos != n) return fail(Status::kCorruptData, "BASE chunk longer than its base mesh");
+  m.data.base_indices.assign(size_t(triangles) * 3, 0);
+  uint32_t last = 0;
+  for (uint32_t& index : m.data.base_indices) index = last = last + uint32_t(plod_unzigzag32(indices.varint()));
+  const size_t slots = i.influence_count, bv = i.base_vertex_count, stride = i.float_stride;
+  const bool wide = i.joint_count > 256;
+  const PlodVertexCode& code = i.vertex_code;
+  for (uint32_t v = 0; v < bv; ++v) {
+    if (!read_vertex(records, i.vertex_code, m.lanes, v, v > 0 ? v - 1 : kEntry, &m.data.vertex_floats[v * stride]))
+      return fail(Status::kCorruptData, "bad base vertex " + std::to_string(v));
+    if (slots && !read_influences(joints, weights, wide, uint32_t(slots), i.joint_count, code.weight_bits, m.joints, m.weights, v, kEntry,
+                                  &m.data.vertex_joints[v * slots], &m.data.vertex_weights[v * slots]))
+      return fail(Status::kCorruptData, "bad base influences of vertex " + std::to_string(v));
+  }
+  if (!indices.done() || !records.done() || !joints.done() || !weights.done())
+    return fail(Status::kCorruptData, "base sections do not match the base mesh");
   if (m.data.view(0).validate_base() != Status::kOk) return fail(Status::kCorruptData, "base mesh does not validate");
-  size_t src = 0;
+  size_t t = 0;
   for (uint32_t k = 0; k < i.material_count; ++k) {
     m.counts[k] = m.data.base_triangle_counts[k];
-    std::memcpy(m.state_indices.data() + size_t(m.data.material_offsets[k]) * 3, m.data.base_indices.data() + src,
-                size_t(m.data.base_triangle_counts[k]) * 12);
-    src += size_t(m.data.base_triangle_counts[k]) * 3;
+    for (uint32_t j = 0; j < m.data.base_triangle_counts[k]; ++j, ++t)
+      for (uint32_t c = 0; c < 3; ++c) {
+        const uint32_t corner = (m.data.material_offsets[k] + j) * 3 + c;
+        m.state_indices[corner] = m.data.base_indices[t * 3 + c];
+        m.rings.add(m.data.base_indices[t * 3 + c], corner);
+      }
   }
   m.base = true;
   refresh_available(m);
@@ -406,54 +538,119 @@ Status PlodDecoder::splits_chunk(Mesh& m, const uint8_t* p, size_t n) {
   const uint32_t first = r.u32(), count = r.u32();
   if (!r.ok || first != m.splits || count == 0 || count > i.split_count - first)
     return fail(Status::kCorruptData, "SPLITS chunk out of order");
-  if (!r.need(size_t(count) * 16)) return fail(Status::kCorruptData, "SPLITS chunk too short");
+  Reader counts_s = r.section(), parents_s = r.section(), records_bytes = r.section(), joints_s = r.section(),
+         weights_s = r.section(), materials_s = r.section(), triangles_s = r.section(), triangle_refs_s = r.section(),
+         corners_s = r.section(),
+         update_vertices_s = r.section(), update_records_bytes = r.section(), update_joints_s = r.section(),
+         update_weights_s = r.section(), errors_s = r.section();
+  Planes records_s(records_bytes), update_records_s(update_records_bytes);
+  if (!r.ok) return fail(Status::kCorruptData, "SPLITS chunk too short");
+  if (r.pos != n) return fail(Status::kCorruptData, "SPLITS chunk longer than its splits");
   // Per-split counts become the CSR offsets (checked against the declared totals).
   uint64_t v = m.data.split_vertex_offsets[first], t = m.data.split_triangle_offsets[first], c = m.data.split_corner_offsets[first],
            u = m.data.split_update_offsets[first];
-  const uint64_t v0 = v, t0 = t, c0 = c, u0 = u;
   for (uint32_t s = 0; s < count; ++s) {
-    v += r.u32();
-    t += r.u32();
-    c += r.u32();
-    u += r.u32();
-    if (v > m.data.vertex_parent.size() || t > i.added_triangles || c > i.corners || u > i.updates)
+    v += counts_s.varint();
+    t += counts_s.varint();
+    c += counts_s.varint();
+    u += counts_s.varint();
+    if (!counts_s.ok || v > m.data.vertex_parent.size() || t > i.added_triangles || c > i.corners || u > i.updates)
       return fail(Status::kCorruptData, "SPLITS chunk adds more than the mesh declares");
     m.data.split_vertex_offsets[first + s + 1] = uint32_t(v);
     m.data.split_triangle_offsets[first + s + 1] = uint32_t(t);
     m.data.split_corner_offsets[first + s + 1] = uint32_t(c);
     m.data.split_update_offsets[first + s + 1] = uint32_t(u);
   }
-  const size_t stride = i.float_stride, slots = i.influence_count, bv = i.base_vertex_count;
-  const uint64_t nv = v - v0, nt = t - t0, nc = c - c0, nu = u - u0;
-  bool ok = r.words(m.data.vertex_parent.data() + v0, nv) && r.words(m.data.vertex_floats.data() + (bv + v0) * stride, nv * stride) &&
-            r.halves(m.data.vertex_joints.data() + (bv + v0) * slots, nv * slots) &&
-            r.words(m.data.vertex_weights.data() + (bv + v0) * slots, nv * slots) &&
-            r.words(m.data.added_triangle_slots.data() + t0, nt) && r.words(m.data.added_triangle_indices.data() + t0 * 3, nt * 3) &&
-            r.words(m.data.corner_index.data() + c0, nc) && r.words(m.data.corner_fine.data() + c0, nc) &&
-            r.words(m.data.update_vertex.data() + u0, nu) && r.words(m.data.update_fine_floats.data() + u0 * stride, nu * stride) &&
-            r.halves(m.data.update_fine_joints.data() + u0 * slots, nu * slots) &&
-            r.words(m.data.update_fine_weights.data() + u0 * slots, nu * slots) && r.words(m.data.split_error.data() + first, count);
-  if (!ok) return fail(Status::kCorruptData, "SPLITS chunk too short");
-  if (r.pos != n) return fail(Status::kCorruptData, "SPLITS chunk longer than its splits");
-  // Rebuild the coarse side of corners and updates by applying the splits, in playback's order,
-  // to the finest level so far (indices bounds-checked here; validate_splits checks the rest).
-  for (uint64_t k = t0; k < t; ++k)
-    if (m.data.added_triangle_slots[k] >= i.triangle_count) return fail(Status::kCorruptData, "triangle slot out of range");
-  for (uint64_t k = c0; k < c; ++k)
-    if (m.data.corner_index[k] >= uint64_t(i.triangle_count) * 3) return fail(Status::kCorruptData, "corner out of range");
-  for (uint64_t k = u0; k < u; ++k)
-    if (m.data.update_vertex[k] >= i.vertex_count) return fail(Status::kCorruptData, "updated vertex out of range");
+  const size_t stride = i.float_stride, slots = i.influence_count;
+  const uint32_t bv = i.base_vertex_count, triangle_corners = i.triangle_count * 3;
+  const bool wide = i.joint_count > 256;
+  const PlodVertexCode& code = i.vertex_code;
+  uint32_t live[256];  // triangles per material after each split, for the slots and corners
+  std::memcpy(live, m.counts, sizeof(live));
+  const auto bad = [&](uint32_t s, const char* what) {
+    return fail(Status::kCorruptData, "split " + std::to_string(s) + " of mesh '" + i.name + "': " + what);
+  };
+  uint16_t error = kPlodErrorStart;  // the split errors' upper bits, non-increasing
+  // Each split applied, in playback's order, to the finest level so far: that rebuilds the coarse
+  // side of its corners and updates and is the state the next split is predicted from.
   for (uint32_t s = first; s < first + count; ++s) {
-    for (uint32_t k = m.data.split_triangle_offsets[s]; k < m.data.split_triangle_offsets[s + 1]; ++k)
-      std::memcpy(m.state_indices.data() + size_t(m.data.added_triangle_slots[k]) * 3, m.data.added_triangle_indices.data() + size_t(k) * 3,
-                  12);
-    for (uint32_t k = m.data.split_corner_offsets[s]; k < m.data.split_corner_offsets[s + 1]; ++k) {
-      uint32_t& index = m.state_indices[m.data.corner_index[k]];
-      m.data.corner_coarse[k] = index;
-      index = m.data.corner_fine[k];
+    const uint32_t v0 = m.data.split_vertex_offsets[s], v1 = m.data.split_vertex_offsets[s + 1];
+    const uint32_t first_new = bv + v0, end_vertex = bv + v1;
+    for (uint32_t k = v0; k < v1; ++k) {
+      const uint32_t vert = bv + k, back = parents_s.varint();
+      if (!parents_s.ok || back == 0 || back > vert || vert - back >= first_new) return bad(s, "bad vertex parent");
+      const uint32_t parent = vert - back;
+      m.data.vertex_parent[k] = parent;
+      if (!read_vertex(records_s, code, m.lanes, vert, parent, &m.data.vertex_floats[size_t(vert) * stride]))
+        return bad(s, "bad vertex data");
+      if (slots && !read_influences(joints_s, weights_s, wide, uint32_t(slots), i.joint_count, code.weight_bits, m.joints, m.weights, vert, parent,
+                                    &m.data.vertex_joints[size_t(vert) * slots], &m.data.vertex_weights[size_t(vert) * slots]))
+        return bad(s, "bad influences");
     }
+    for (uint32_t k = m.data.split_triangle_offsets[s]; k < m.data.split_triangle_offsets[s + 1]; ++k) {
+      const uint32_t mat = i.material_count > 1 ? materials_s.u8() : 0;
+      if (!materials_s.ok || mat >= i.material_count) return bad(s, "bad triangle material");
+      const uint32_t slot = m.data.material_offsets[mat] + live[mat];
+      if (slot >= m.data.material_offsets[mat + 1]) return bad(s, "more triangles than the material holds");
+      ++live[mat];
+      m.data.added_triangle_slots[k] = slot;
+      uint32_t* tri = &m.data.added_triangle_indices[size_t(k) * 3];
+      const uint8_t form = triangles_s.u8();
+      if (form < kPlodTriangleExplicit) {
+        uint32_t cn, cp, co;
+        plod_triangle_form(form, &cn, &cp, &co);
+        const uint32_t offset = triangle_refs_s.varint(), ref = triangle_refs_s.varint();
+        if (!triangle_refs_s.ok || offset >= v1 - v0) return bad(s, "triangle's new vertex out of range");
+        tri[cn] = first_new + offset;
+        tri[cp] = m.data.vertex_parent[v0 + offset];
+        const uint32_t corner = m.rings.at(tri[cp], ref / 2);
+        if (corner == PlodCornerRings::kNone) return bad(s, "triangle's third vertex past its ring");
+        tri[co] = m.state_indices[corner / 3 * 3 + (corner % 3 + 1 + ref % 2) % 3];
+      } else {
+        if (form != kPlodTriangleExplicit) return bad(s, "bad triangle form");
+        for (uint32_t e = 0; e < 3; ++e) {
+          tri[e] = first_new + uint32_t(plod_unzigzag32(triangle_refs_s.varint()));
+          if (!triangle_refs_s.ok || tri[e] >= end_vertex) return bad(s, "triangle index out of range");
+        }
+      }
+      if (!triangles_s.ok) return bad(s, "SPLITS chunk too short");
+      for (uint32_t e = 0; e < 3; ++e) {
+        m.state_indices[size_t(slot) * 3 + e] = tri[e];
+        m.rings.add(tri[e], slot * 3 + e);
+      }
+    }
+    for (uint32_t k = m.data.split_corner_offsets[s]; k < m.data.split_corner_offsets[s + 1]; ++k) {
+      const uint32_t fine = first_new + uint32_t(plod_unzigzag32(corners_s.varint())), place = corners_s.varint();
+      if (!corners_s.ok || fine >= end_vertex) return bad(s, "corner's vertex out of range");
+      uint32_t corner = PlodCornerRings::kNone;
+      if (place > 0) {
+        if (fine < bv) return bad(s, "corner named in the ring of a base vertex's parent");
+        corner = m.rings.at(m.data.vertex_parent[fine - bv], place - 1);
+        if (corner == PlodCornerRings::kNone) return bad(s, "corner's place past its ring");
+      } else {
+        corner = corners_s.varint();
+        if (!corners_s.ok || corner >= triangle_corners) return bad(s, "corner out of range");
+        const uint32_t slot = corner / 3;
+        uint32_t mat = 0;
+        while (mat + 1 < i.material_count && m.data.material_offsets[mat + 1] <= slot) ++mat;
+        if (slot >= m.data.material_offsets[mat] + live[mat]) return bad(s, "corner of a triangle not drawn");
+      }
+      const uint32_t coarse = m.state_indices[corner];
+      m.data.corner_index[k] = corner;
+      m.data.corner_fine[k] = fine;
+      m.data.corner_coarse[k] = coarse;
+      m.rings.remove(coarse, corner);
+      m.state_indices[corner] = fine;
+      m.rings.add(fine, corner);
+    }
+    const uint32_t parent0 = v1 > v0 ? m.data.vertex_parent[v0] : kEntry;
     for (uint32_t k = m.data.split_update_offsets[s]; k < m.data.split_update_offsets[s + 1]; ++k) {
-      const uint32_t w = m.data.update_vertex[k], last = m.last_update[w];
+      const uint32_t which = update_vertices_s.varint();
+      if (!update_vertices_s.ok || (which == 0 && parent0 == kEntry)) return bad(s, "bad updated vertex");
+      const uint32_t w = which == 0 ? parent0 : first_new + uint32_t(plod_unzigzag32(which - 1));
+      if (w >= end_vertex) return bad(s, "updated vertex out of range");
+      m.data.update_vertex[k] = w;
+      const uint32_t last = m.last_update[w];
       const float* floats = last == kEntry ? &m.data.vertex_floats[size_t(w) * stride] : &m.data.update_fine_floats[size_t(last) * stride];
       std::memcpy(&m.data.update_coarse_floats[size_t(k) * stride], floats, stride * 4);
       if (slots) {
@@ -462,9 +659,23 @@ Status PlodDecoder::splits_chunk(Mesh& m, const uint8_t* p, size_t n) {
         std::memcpy(&m.data.update_coarse_joints[size_t(k) * slots], joints, slots * 2);
         std::memcpy(&m.data.update_coarse_weights[size_t(k) * slots], weights, slots * 4);
       }
+      if (!read_vertex(update_records_s, code, m.lanes, w, w, &m.data.update_fine_floats[size_t(k) * stride]))
+        return bad(s, "bad update data");
+      if (slots && !read_influences(update_joints_s, update_weights_s, wide, uint32_t(slots), i.joint_count, code.weight_bits, m.joints, m.weights, w, w,
+                                    &m.data.update_fine_joints[size_t(k) * slots], &m.data.update_fine_weights[size_t(k) * slots]))
+        return bad(s, "bad update influences");
       m.last_update[w] = k;
     }
+    const uint32_t drop = errors_s.varint();
+    if (!errors_s.ok || drop > error) return bad(s, "bad error");
+    error = uint16_t(error - drop);
+    m.data.split_error[s] = plod_decode_error(error);
   }
+  for (const Reader* sec : {&counts_s, &parents_s, &joints_s, &weights_s, &materials_s, &triangles_s, &triangle_refs_s, &corners_s,
+                            &update_vertices_s, &update_joints_s, &update_weights_s, &errors_s})
+    if (!sec->done()) return fail(Status::kCorruptData, "SPLITS chunk's sections do not match its splits");
+  if (!records_s.done() || !update_records_s.done())
+    return fail(Status::kCorruptData, "SPLITS chunk's sections do not match its splits");
   uint32_t counts[256];
   std::memcpy(counts, m.counts, sizeof(counts));
   if (m.data.view(first + count).validate_splits(first, first + count, counts) != Status::kOk)

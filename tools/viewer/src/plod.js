@@ -19,6 +19,8 @@
 // makes). Work is proportional to the splits crossed. Not thread-safe; one playback per mesh.
 
 import { decompress } from 'fzstd';
+import { CornerRings, Planes, Section, decodeError, decodeVertex, decodeWeight, finishVertexCode, kErrorStart,
+         kTriangleExplicit, unzigzag16, unzigzag32 } from './plod_codec.js';
 
 export class PlodError extends Error {
   constructor(message) {
@@ -163,6 +165,30 @@ function readMesh(r, skins) {
   m.worldScale = extra[0];
   m.boundsCenter = [extra[1], extra[2], extra[3]];
   m.boundsRadius = extra[4];
+  // Version 3: the quantization error and the vertex code.
+  const q = new Float32Array(1);
+  r.words(q, 0, 1);
+  m.quantizationError = q[0];
+  const code = { positionBits: r.u32(), weightBits: r.u32(), origin: [0, 0, 0], step: 0, attributes: [] };
+  const f = new Float32Array(4);
+  r.words(f, 0, 4);
+  code.origin = [f[0], f[1], f[2]];
+  code.step = f[3];
+  for (const a of m.attributes) {
+    const packed = r.u32();
+    if ((packed & 0xff) > 3 || packed >>> 16 !== 0) throw new PlodError(`${r.what}: bad attribute code`);
+    const c = { encoding: packed & 0xff, bits: (packed >>> 8) & 0xff, components: a.componentCount, lo: [], step: [] };
+    if (c.encoding === 0) {
+      const g = new Float32Array(2 * c.components);
+      r.words(g, 0, 2 * c.components);
+      for (let k = 0; k < c.components; ++k) c.lo.push(g[2 * k]), c.step.push(g[2 * k + 1]);
+    }
+    code.attributes.push(c);
+  }
+  if (!(m.quantizationError >= 0) || !Number.isFinite(m.quantizationError) || finishVertexCode(code) === null ||
+      code.floatStride !== m.floatStride)
+    throw new PlodError(`${r.what}: bad vertex code`);
+  m.vertexCode = code;
   r.end();
   const n = m.declaredSplitCount, slots = m.influenceCount, added = m.vertexCount - m.baseVertexCount;
   Object.assign(m, {
@@ -189,8 +215,50 @@ function readMesh(r, skins) {
     updateFineWeights: new Float32Array(m.updates * slots),
     splitError: new Float32Array(n),
     regionCounts: new Uint32Array(m.materialCount),  // triangles per material after the received splits
+    // The reader's state at the finest level received: what the next split is predicted from.
+    lanes: new Uint16Array(m.vertexCount * code.lanes),
+    curJoints: new Uint16Array(m.vertexCount * slots),
+    curWeights: new Uint16Array(m.vertexCount * slots),
+    stateIndices: new Uint32Array(m.triangleCount * 3),
+    rings: new CornerRings(m.vertexCount, m.triangleCount * 3),
   });
   return m;
+}
+
+// Vertex v's lanes as residuals against those of `pred` (-1: against 0), decoded into floats[o..].
+function readVertex(planes, m, v, pred, floats, o, fail) {
+  const n = m.vertexCode.lanes, lanes = m.lanes;
+  for (let k = 0; k < n; ++k) lanes[v * n + k] = unzigzag16(planes.u16(), pred < 0 ? 0 : lanes[pred * n + k]);
+  if (!decodeVertex(m.vertexCode, lanes, v * n, floats, o)) fail();
+}
+
+// Vertex v's influences as differences from `pred`'s (-1: from 0); joints below the skin's,
+// weights summing to 2^weightBits - 1.
+function readInfluences(js, ws, m, v, pred, joints, weights, o, fail) {
+  const slots = m.influenceCount, wide = m.jointCount > 256, w16 = m.vertexCode.weightBits > 8;
+  const total = 2 ** m.vertexCode.weightBits - 1;
+  let sum = 0;
+  for (let k = 0; k < slots; ++k) {
+    const pj = pred < 0 ? 0 : m.curJoints[pred * slots + k], pw = pred < 0 ? 0 : m.curWeights[pred * slots + k];
+    const j = wide ? (js.u16() + pj) & 0xffff : (js.u8() + pj) & 0xff;
+    const w = w16 ? (ws.u16() + pw) & 0xffff : (ws.u8() + pw) & 0xff;
+    if (j >= m.jointCount) fail();
+    m.curJoints[v * slots + k] = j;
+    m.curWeights[v * slots + k] = w;
+    joints[o + k] = j;
+    weights[o + k] = decodeWeight(w, total);
+    sum += w;
+  }
+  if (sum !== total) fail();
+}
+
+// The next section of a payload: its u32 byte length, then its bytes.
+function section(r) {
+  const n = r.u32();
+  r.need(n);
+  const bytes = r.bytes.subarray(r.pos, r.pos + n);
+  r.pos += n;
+  return bytes;
 }
 
 function readLevels(r, m) {
@@ -220,18 +288,29 @@ function readBase(r, m) {
     triangles += m.baseTriangleCounts[k];
   }
   if (triangles + m.addedTriangles !== m.triangleCount) throw new PlodError(`${r.what}: triangle totals disagree`);
-  const bv = m.baseVertexCount, slots = m.influenceCount;
-  m.baseIndices = new Uint32Array(triangles * 3);
-  r.words(m.baseIndices, 0, triangles * 3);
-  r.words(m.vertexFloats, 0, bv * m.floatStride);
-  r.halves(m.vertexJoints, 0, bv * slots);
-  r.words(m.vertexWeights, 0, bv * slots);
+  const tooShort = () => { throw new PlodError(`${r.what}: base sections do not match the base mesh`); };
+  const indices = new Section(section(r), tooShort), records = new Planes(section(r), tooShort);
+  const joints = new Section(section(r), tooShort), weights = new Section(section(r), tooShort);
   r.end();
+  const bv = m.baseVertexCount, slots = m.influenceCount, stride = m.floatStride;
+  m.baseIndices = new Uint32Array(triangles * 3);
+  let last = 0;
+  for (let k = 0; k < triangles * 3; ++k) m.baseIndices[k] = last = (last + unzigzag32(indices.varint())) >>> 0;
+  for (let v = 0; v < bv; ++v) {
+    const bad = () => { throw new PlodError(`${r.what}: bad base vertex ${v}`); };
+    readVertex(records, m, v, v > 0 ? v - 1 : -1, m.vertexFloats, v * stride, bad);
+    if (slots) readInfluences(joints, weights, m, v, -1, m.vertexJoints, m.vertexWeights, v * slots, bad);
+  }
+  if (!indices.done() || !records.done() || !joints.done() || !weights.done()) tooShort();
   for (const i of m.baseIndices) if (i >= bv) throw new PlodError(`${r.what}: base index past the base vertices`);
-  if (!allFinite(m.vertexFloats, 0, bv * m.floatStride) || !allFinite(m.vertexWeights, 0, bv * slots))
-    throw new PlodError(`${r.what}: base vertex data not finite`);
-  for (let k = 0; k < bv * slots; ++k)
-    if (m.vertexJoints[k] >= m.jointCount) throw new PlodError(`${r.what}: joint past the skin`);
+  let t = 0;
+  for (let k = 0; k < m.materialCount; ++k)
+    for (let j = 0; j < m.baseTriangleCounts[k]; ++j, ++t)
+      for (let c = 0; c < 3; ++c) {
+        const corner = (m.materialOffsets[k] + j) * 3 + c;
+        m.stateIndices[corner] = m.baseIndices[t * 3 + c];
+        m.rings.add(m.baseIndices[t * 3 + c], corner);
+      }
   m.regionCounts.set(m.baseTriangleCounts);
   m.hasBase = true;
 }
@@ -240,70 +319,122 @@ function readSplits(r, m) {
   const first = r.u32(), count = r.u32();
   if (first !== m.splitCount || count === 0 || count > m.declaredSplitCount - first)
     throw new PlodError(`${r.what}: splits out of order`);
-  const stride = m.floatStride, slots = m.influenceCount;
+  const short = () => { throw new PlodError(`${r.what}: sections do not match the splits`); };
+  const sec = () => new Section(section(r), short), planes = () => new Planes(section(r), short);
+  const countsS = sec(), parentsS = sec(), recordsS = planes(), jointsS = sec(), weightsS = sec(), materialsS = sec();
+  const trianglesS = sec(), triangleRefsS = sec(), cornersS = sec(), updateVerticesS = sec(), updateRecordsS = planes();
+  const updateJointsS = sec(), updateWeightsS = sec(), errorsS = sec();
+  r.end();
+  const stride = m.floatStride, slots = m.influenceCount, bv = m.baseVertexCount;
   // Per-split counts become the CSR offsets.
   for (let s = first; s < first + count; ++s) {
-    const v = r.u32(), t = r.u32(), c = r.u32(), u = r.u32();
-    m.splitVertexOffsets[s + 1] = m.splitVertexOffsets[s] + v;
-    m.splitTriangleOffsets[s + 1] = m.splitTriangleOffsets[s] + t;
-    m.splitCornerOffsets[s + 1] = m.splitCornerOffsets[s] + c;
-    m.splitUpdateOffsets[s + 1] = m.splitUpdateOffsets[s] + u;
+    m.splitVertexOffsets[s + 1] = m.splitVertexOffsets[s] + countsS.varint();
+    m.splitTriangleOffsets[s + 1] = m.splitTriangleOffsets[s] + countsS.varint();
+    m.splitCornerOffsets[s + 1] = m.splitCornerOffsets[s] + countsS.varint();
+    m.splitUpdateOffsets[s + 1] = m.splitUpdateOffsets[s] + countsS.varint();
+    if (m.splitVertexOffsets[s + 1] > m.vertexCount - bv || m.splitTriangleOffsets[s + 1] > m.addedTriangles ||
+        m.splitCornerOffsets[s + 1] > m.corners || m.splitUpdateOffsets[s + 1] > m.updates)
+      throw new PlodError(`${r.what}: splits add more than the mesh declares`);
   }
   const e = first + count;
-  const v0 = m.splitVertexOffsets[first], v1 = m.splitVertexOffsets[e];
-  const t0 = m.splitTriangleOffsets[first], t1 = m.splitTriangleOffsets[e];
-  const c0 = m.splitCornerOffsets[first], c1 = m.splitCornerOffsets[e];
-  const u0 = m.splitUpdateOffsets[first], u1 = m.splitUpdateOffsets[e];
-  if (v1 > m.vertexCount - m.baseVertexCount || t1 > m.addedTriangles || c1 > m.corners || u1 > m.updates)
-    throw new PlodError(`${r.what}: splits add more than the mesh declares`);
-  const bv = m.baseVertexCount;
-  r.words(m.vertexParent, v0, v1 - v0);
-  r.words(m.vertexFloats, (bv + v0) * stride, (v1 - v0) * stride);
-  r.halves(m.vertexJoints, (bv + v0) * slots, (v1 - v0) * slots);
-  r.words(m.vertexWeights, (bv + v0) * slots, (v1 - v0) * slots);
-  r.words(m.addedTriangleSlots, t0, t1 - t0);
-  r.words(m.addedTriangleIndices, t0 * 3, (t1 - t0) * 3);
-  r.words(m.cornerIndex, c0, c1 - c0);
-  r.words(m.cornerFine, c0, c1 - c0);
-  r.words(m.updateVertex, u0, u1 - u0);
-  r.words(m.updateFineFloats, u0 * stride, (u1 - u0) * stride);
-  r.halves(m.updateFineJoints, u0 * slots, (u1 - u0) * slots);
-  r.words(m.updateFineWeights, u0 * slots, (u1 - u0) * slots);
-  r.words(m.splitError, first, count);
-  r.end();
-  // Every split checked before it is kept: vertices, slots, indices and corners in range.
   const counts = m.regionCounts.slice();
+  const triangleCorners = m.triangleCount * 3;
+  let error = kErrorStart;
+  // Each split applied, in playback's order, to the finest level so far (as PlodDecoder does).
+  for (let s = first; s < e; ++s) {
+    const bad = (what) => () => { throw new PlodError(`${r.what}: split ${s}: ${what}`); };
+    const v0 = m.splitVertexOffsets[s], v1 = m.splitVertexOffsets[s + 1];
+    const firstNew = bv + v0, endVertex = bv + v1;
+    for (let k = v0; k < v1; ++k) {
+      const vert = bv + k, back = parentsS.varint();
+      if (back === 0 || back > vert || vert - back >= firstNew) bad('bad vertex parent')();
+      const parent = vert - back;
+      m.vertexParent[k] = parent;
+      readVertex(recordsS, m, vert, parent, m.vertexFloats, vert * stride, bad('bad vertex data'));
+      if (slots) readInfluences(jointsS, weightsS, m, vert, parent, m.vertexJoints, m.vertexWeights, vert * slots, bad('bad influences'));
+    }
+    for (let k = m.splitTriangleOffsets[s]; k < m.splitTriangleOffsets[s + 1]; ++k) {
+      const mat = m.materialCount > 1 ? materialsS.u8() : 0;
+      if (mat >= m.materialCount) bad('bad triangle material')();
+      const slot = m.materialOffsets[mat] + counts[mat];
+      if (slot >= m.materialOffsets[mat + 1]) bad('more triangles than the material holds')();
+      ++counts[mat];
+      m.addedTriangleSlots[k] = slot;
+      const form = trianglesS.u8(), t = k * 3, tri = m.addedTriangleIndices;
+      if (form < kTriangleExplicit) {
+        const cn = form >> 1, cp = (cn + 1 + (form & 1)) % 3, co = 3 - cn - cp;
+        const offset = triangleRefsS.varint(), ref = triangleRefsS.varint();
+        if (offset >= v1 - v0) bad("triangle's new vertex out of range")();
+        tri[t + cn] = firstNew + offset;
+        tri[t + cp] = m.vertexParent[v0 + offset];
+        const corner = m.rings.at(tri[t + cp], Math.floor(ref / 2));
+        if (corner < 0) bad("triangle's third vertex past its ring")();
+        tri[t + co] = m.stateIndices[Math.floor(corner / 3) * 3 + ((corner % 3) + 1 + (ref % 2)) % 3];
+      } else {
+        if (form !== kTriangleExplicit) bad('bad triangle form')();
+        for (let c = 0; c < 3; ++c) {
+          tri[t + c] = (firstNew + unzigzag32(triangleRefsS.varint())) >>> 0;
+          if (tri[t + c] >= endVertex) bad('triangle index out of range')();
+        }
+      }
+      for (let c = 0; c < 3; ++c) {
+        m.stateIndices[slot * 3 + c] = tri[t + c];
+        m.rings.add(tri[t + c], slot * 3 + c);
+      }
+    }
+    for (let k = m.splitCornerOffsets[s]; k < m.splitCornerOffsets[s + 1]; ++k) {
+      const fine = (firstNew + unzigzag32(cornersS.varint())) >>> 0, place = cornersS.varint();
+      if (fine >= endVertex) bad("corner's vertex out of range")();
+      let corner;
+      if (place > 0) {
+        if (fine < bv) bad("corner named in the ring of a base vertex's parent")();
+        corner = m.rings.at(m.vertexParent[fine - bv], place - 1);
+        if (corner < 0) bad("corner's place past its ring")();
+      } else {
+        corner = cornersS.varint();
+        if (corner >= triangleCorners) bad('corner out of range')();
+        const slot = Math.floor(corner / 3), mat = materialOfSlot(m.materialOffsets, slot);
+        if (slot >= m.materialOffsets[mat] + counts[mat]) bad('corner of a triangle not drawn')();
+      }
+      m.cornerIndex[k] = corner;
+      m.cornerFine[k] = fine;
+      m.rings.remove(m.stateIndices[corner], corner);
+      m.stateIndices[corner] = fine;
+      m.rings.add(fine, corner);
+    }
+    const parent0 = v1 > v0 ? m.vertexParent[v0] : -1;
+    for (let k = m.splitUpdateOffsets[s]; k < m.splitUpdateOffsets[s + 1]; ++k) {
+      const which = updateVerticesS.varint();
+      if (which === 0 && parent0 < 0) bad('bad updated vertex')();
+      const w = which === 0 ? parent0 : (firstNew + unzigzag32(which - 1)) >>> 0;
+      if (w >= endVertex) bad('updated vertex out of range')();
+      m.updateVertex[k] = w;
+      readVertex(updateRecordsS, m, w, w, m.updateFineFloats, k * stride, bad('bad update data'));
+      if (slots) readInfluences(updateJointsS, updateWeightsS, m, w, w, m.updateFineJoints, m.updateFineWeights, k * slots, bad('bad update influences'));
+    }
+    const drop = errorsS.varint();
+    if (drop > error) bad('bad error')();
+    error -= drop;
+    m.splitError[s] = decodeError(error);
+  }
+  for (const x of [countsS, parentsS, recordsS, jointsS, weightsS, materialsS, trianglesS, triangleRefsS, cornersS, updateVerticesS,
+                   updateRecordsS, updateJointsS, updateWeightsS, errorsS])
+    if (!x.done()) short();
+  // The rest checked as before: parents, slots, indices and corners in range (the decode above
+  // already bounds every index it used).
+  const check = m.regionCounts.slice();
   for (let s = first; s < e; ++s) {
     const vertices = bv + m.splitVertexOffsets[s + 1];  // the level after split s
-    for (let k = m.splitVertexOffsets[s]; k < m.splitVertexOffsets[s + 1]; ++k)
-      if (m.vertexParent[k] >= bv + m.splitVertexOffsets[s]) throw new PlodError(`${r.what}: split ${s}: bad vertex parent`);
     for (let k = m.splitTriangleOffsets[s]; k < m.splitTriangleOffsets[s + 1]; ++k) {
-      const slot = m.addedTriangleSlots[k];
-      if (slot >= m.triangleCount) throw new PlodError(`${r.what}: split ${s}: triangle slot out of range`);
-      const mat = materialOfSlot(m.materialOffsets, slot);
-      if (slot !== m.materialOffsets[mat] + counts[mat]) throw new PlodError(`${r.what}: split ${s}: triangle slot out of order`);
-      ++counts[mat];
+      const slot = m.addedTriangleSlots[k], mat = materialOfSlot(m.materialOffsets, slot);
+      if (slot !== m.materialOffsets[mat] + check[mat]) throw new PlodError(`${r.what}: split ${s}: triangle slot out of order`);
+      ++check[mat];
       for (let c = 0; c < 3; ++c)
         if (m.addedTriangleIndices[k * 3 + c] >= vertices) throw new PlodError(`${r.what}: split ${s}: index out of range`);
     }
-    for (let k = m.splitCornerOffsets[s]; k < m.splitCornerOffsets[s + 1]; ++k) {
-      const slot = Math.floor(m.cornerIndex[k] / 3), mat = m.cornerIndex[k] < m.triangleCount * 3 ? materialOfSlot(m.materialOffsets, slot) : -1;
-      if (mat < 0 || slot >= m.materialOffsets[mat] + counts[mat] || m.cornerFine[k] >= vertices)
-        throw new PlodError(`${r.what}: split ${s}: corner out of range`);
-    }
-    for (let k = m.splitUpdateOffsets[s]; k < m.splitUpdateOffsets[s + 1]; ++k)
-      if (m.updateVertex[k] >= vertices) throw new PlodError(`${r.what}: split ${s}: update of a vertex out of range`);
     if (!Number.isFinite(m.splitError[s]) || m.splitError[s] < 0 || (s > 0 && m.splitError[s] > m.splitError[s - 1]))
       throw new PlodError(`${r.what}: split ${s}: bad error`);
   }
-  for (let k = (bv + v0) * slots; k < (bv + v1) * slots; ++k)
-    if (m.vertexJoints[k] >= m.jointCount) throw new PlodError(`${r.what}: joint past the skin`);
-  for (let k = u0 * slots; k < u1 * slots; ++k)
-    if (m.updateFineJoints[k] >= m.jointCount) throw new PlodError(`${r.what}: joint past the skin`);
-  if (!allFinite(m.vertexFloats, (bv + v0) * stride, (bv + v1) * stride) ||
-      !allFinite(m.updateFineFloats, u0 * stride, u1 * stride) || !allFinite(m.vertexWeights, (bv + v0) * slots, (bv + v1) * slots) ||
-      !allFinite(m.updateFineWeights, u0 * slots, u1 * slots))
-    throw new PlodError(`${r.what}: split data not finite`);
   m.regionCounts = counts;
   m.splitCount = e;
 }
@@ -435,10 +566,10 @@ export class PlodReader {
     const view = new DataView(h.buffer, h.byteOffset, 48);
     if (crc32(h.subarray(0, 44)) !== view.getUint32(44, true)) throw new PlodError('header checksum mismatch');
     const version = view.getUint16(4, true), flags = view.getUint16(6, true);
-    if (version === 1)
-      throw new PlodError('a version 1 .plod stream, which this reader no longer reads (version 2 compresses its chunks): ' +
-                          'bake it again with this poselod (poselod bake IN.glb -o OUT.glb --stream OUT.plod)');
-    if (version !== 2) throw new PlodError(`unsupported .plod version ${version}`);
+    if (version === 1 || version === 2)
+      throw new PlodError(`a version ${version} .plod stream, which this reader no longer reads (version 3 quantizes and ` +
+                          'compresses its chunks): bake it again with this poselod (poselod bake IN.glb -o OUT.glb --stream OUT.plod)');
+    if (version !== 3) throw new PlodError(`unsupported .plod version ${version}`);
     if (view.getUint32(8, true) !== 48) throw new PlodError('bad header size');
     const header = {
       meshCount: view.getUint32(12, true), skinCount: view.getUint32(16, true), chunkCount: view.getUint32(20, true),

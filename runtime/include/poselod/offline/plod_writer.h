@@ -4,9 +4,13 @@
 // Writes progressive meshes and their skins as a `.plod` stream (runtime/docs/plod_format.md),
 // the format PlodDecoder reads incrementally.
 //
-// Inputs are borrowed for the call. The splits of each mesh are cut into SPLITS chunks of about
-// `first_chunk_bytes`, doubling up to `chunk_bytes` payload bytes before compression (at least one
-// split each); every payload is then one zstd frame (`compression_level`). The
+// Inputs are borrowed for the call. Each mesh's vertex data is quantized (options.quantization,
+// plod_quantize.h; one position grid over the box of every mesh's positions, so that pieces that
+// meet stay joined): a reader decodes exactly plod_quantized() of it, and the error that adds,
+// measured over the mesh's poses, is added to every entry of its level table and stored with the
+// mesh. The splits of each mesh are cut into SPLITS chunks of about `first_chunk_bytes`,
+// doubling up to `chunk_bytes` payload bytes before compression (at least one split each); every
+// payload is then one zstd frame (`compression_level`). The
 // chunks of all meshes are interleaved largest error first, so that any prefix of the stream has
 // refined where the error is largest: a chunk's key is the largest split error (world units: the
 // mesh's split_error times its error_scale) from its first split to the mesh's end, which never
@@ -14,8 +18,9 @@
 // Output is deterministic: the same inputs give the same bytes. Fails with kInvalidArgument,
 // naming the problem in `out_message`, if a mesh does not validate, refers to a skin that is not
 // given, has a level table that is not ordered (splits increasing, error non-increasing, finite),
-// an error_scale that is not positive and finite, a bounding sphere that is not finite, or counts
-// the format cannot hold; `out` is then
+// an error_scale that is not positive and finite, a bounding sphere that is not finite, poses
+// that do not cover its joints, or counts the format cannot hold, or if the options are out of
+// range; `out` is then
 // left empty. Thread-safe for distinct outputs.
 
 #include <array>
@@ -24,6 +29,7 @@
 #include <vector>
 
 #include "poselod/base/status.h"
+#include "poselod/offline/plod_quantize.h"
 #include "poselod/offline/progressive_mesh_data.h"
 #include "poselod/offline/skinning_poses.h"
 #include "poselod/playback/lod_select.h"
@@ -45,6 +51,9 @@ struct PlodMeshSource {
   // meshes after skinning) over the poses the mesh is expected in, which LOD selection measures
   // distances to (plod_bounds). A negative radius (the default): plod_bounds without poses.
   std::array<float, 4> bounds = {0, 0, 0, -1};
+  // The poses the mesh is baked for (null: the bind pose), over which the quantization error is
+  // measured; borrowed for the call.
+  const SkinningPoses* poses = nullptr;
 };
 
 struct PlodWriteOptions {
@@ -53,6 +62,9 @@ struct PlodWriteOptions {
                                           // so the first refinements arrive soon after the base
                                           // (both before compression)
   int compression_level = 9;              // zstd's level for every chunk (1..19; 9 measured: 0.1 s per 5 MB)
+  PlodQuantization quantization;          // bits per position, normal, weight and other attribute
+  bool ring_connectivity = true;          // false: every moved corner and added triangle given whole
+                                          // (the escape forms; what naming them in rings saves)
 };
 
 // The sphere (centre xyz, radius; model units) around every position `d` holds (vertices as they

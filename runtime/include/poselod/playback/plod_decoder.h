@@ -31,6 +31,7 @@
 #include "poselod/base/status.h"
 #include "poselod/playback/lod_select.h"
 #include "poselod/playback/progressive_mesh.h"
+#include "poselod/playback/impl/plod_codec.h"
 #include "poselod/playback/impl/plod_format.h"
 #include "poselod/playback/impl/progressive_mesh_storage.h"
 
@@ -38,7 +39,7 @@ struct ZSTD_DCtx_s;  // zstd's decompression context (zstd.h)
 
 namespace poselod {
 
-constexpr uint32_t kPlodVersion = 2;
+constexpr uint32_t kPlodVersion = 3;
 
 struct PlodSkin {
   std::vector<std::string> joints;
@@ -64,6 +65,10 @@ struct PlodMeshInfo {
   // measure the camera's distance from (transform it with the instance).
   float world_scale = 1.0f;
   float bounds[4] = {0, 0, 0, 0};
+  // How the vertex data was quantized, and the largest distance (model units, over the poses the
+  // bake sampled) between a decoded vertex and the one baked, which every level error includes.
+  PlodVertexCode vertex_code;
+  float quantization_error = 0.0f;
   std::vector<PlodAttribute> attributes;
   std::vector<LevelError> levels;
 };
@@ -133,6 +138,10 @@ class PlodDecoder {
     // and vertex updates is rebuilt: its index buffer, and per vertex the last update that set
     // its data (kEntry: the data it entered with).
     std::vector<uint32_t> state_indices, last_update;
+    // Each vertex's current quantized data (the prediction of the next split's), and the rings
+    // that name moved corners (plod_codec.h).
+    std::vector<uint16_t> lanes, joints, weights;
+    PlodCornerRings rings;
     std::vector<LevelError> available;  // the level table cut at the splits received (capacity from LEVELS)
   };
 
