@@ -201,6 +201,34 @@ TEST_CASE("bake --stream writes a .plod that decodes to the bake's progressive m
   CHECK(output.find(a.meshes[0].name) != std::string::npos);
 }
 
+TEST_CASE("bake --stream-*-bits choose the stream's quantization, and its error follows", "[tools][bake][stream]") {
+  const std::string dir = test::temp_dir("bake_stream_bits");
+  const std::string in = test::write_figure(dir, 16);
+  std::string output;
+  float error[2] = {0, 0};
+  for (int coarse = 0; coarse < 2; ++coarse) {
+    std::vector<std::string> args = {"bake", in, "-o", dir + "/o.glb", "--stream", dir + "/s.plod", "--quiet"};
+    if (coarse) args.insert(args.end(), {"--stream-position-bits", "10", "--stream-normal-bits", "6", "--stream-attribute-bits", "8",
+                                         "--stream-weight-bits", "8"});
+    REQUIRE(test::run_poselod(args, &output) == 0);
+    const std::string bytes = test::read_file(dir + "/s.plod");
+    PlodDecoder d;
+    REQUIRE(d.feed(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size()) == Status::kOk);
+    REQUIRE(d.complete());
+    const PlodVertexCode& code = d.mesh_info(0).vertex_code;
+    CHECK(code.position_bits == (coarse ? 10u : 14u));
+    CHECK(code.weight_bits == (coarse ? 8u : 12u));
+    for (const PlodAttributeCode& a : code.attributes) {
+      if (a.encoding == PlodEncoding::kOctahedral || a.encoding == PlodEncoding::kOctahedralSign) CHECK(a.bits == (coarse ? 6 : 10));
+      if (a.encoding == PlodEncoding::kGrid) CHECK(a.bits == (coarse ? 8 : 12));
+    }
+    error[coarse] = d.mesh_info(0).quantization_error;
+    // The full mesh's level error is the quantization's.
+    CHECK(d.mesh_info(0).levels.back().error == error[coarse]);
+  }
+  CHECK(error[1] > 4 * error[0]);  // a 16x coarser grid and 8-bit weights
+}
+
 TEST_CASE("inspect names what is wrong with a stream", "[tools][inspect]") {
   const std::string dir = test::temp_dir("inspect");
   const std::string in = test::write_figure(dir, 24);
@@ -235,6 +263,12 @@ TEST_CASE("bake --lods and --stream reject bad usage and write nothing on failur
   CHECK(test::run_poselod({"bake", in, "-o", dir + "/o.glb", "--lods", "0.5,,0.1"}, &output) == 2);
   CHECK(test::run_poselod({"bake", in, "-o", dir + "/o.glb", "--stream", dir + "/o.glb"}, &output) == 2);
   CHECK(test::run_poselod({"bake", in, "-o", dir + "/o.glb", "--lod-pixels", "0"}, &output) == 2);
+  for (const char* bad : {"--stream-position-bits=17", "--stream-normal-bits=1", "--stream-weight-bits=7",
+                          "--stream-attribute-bits=0"}) {
+    CHECK(test::run_poselod({"bake", in, "-o", dir + "/o.glb", "--stream", dir + "/s.plod", bad}, &output) == 2);
+    CHECK(output.find(std::string(bad).substr(0, std::string(bad).find('='))) != std::string::npos);
+    CHECK(output.find("needs an integer") != std::string::npos);
+  }
   // The stream cannot be written: neither output appears.
   CHECK(test::run_poselod({"bake", in, "-o", dir + "/o.glb", "--stream", dir + "/no/such/dir/s.plod"}, &output) == 1);
   CHECK(output.find("s.plod") != std::string::npos);

@@ -185,6 +185,15 @@ void declare(CommandLine& cli, BakeOptions* o, std::vector<std::string>* positio
             integer(1, 256, "needs an integer in [1, 256]"));
   cli.value("--stream-chunk", &o->stream_chunk_bytes, "BYTES", "target size of a refinement chunk, before compression",
             integer(256, size_t(1) << 28, "needs a size in bytes in [256, 2^28]"));
+  cli.value("--stream-position-bits", &o->stream_quantization.position_bits, "N",
+            "bits of the stream's position grid (one grid over every mesh's box)", integer(1, 16, "needs an integer in [1, 16]"));
+  cli.value("--stream-normal-bits", &o->stream_quantization.normal_bits, "N",
+            "bits per octahedral lane of the stream's normals and tangents", integer(2, 16, "needs an integer in [2, 16]"));
+  cli.value("--stream-attribute-bits", &o->stream_quantization.generic_bits, "N",
+            "bits of the stream's UVs, colours and other attributes, over each component's range",
+            integer(1, 16, "needs an integer in [1, 16]"));
+  cli.value("--stream-weight-bits", &o->stream_quantization.weight_bits, "N",
+            "bits of the stream's influence weights (integers summing to 2^N - 1)", integer(8, 16, "needs an integer in [8, 16]"));
 
   cli.group("run:");
   cli.value("--threads", &o->threads, "N", "worker threads, 0 = all", integer(0, 1024, "needs an integer in [0, 1024]"));

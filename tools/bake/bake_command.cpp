@@ -381,7 +381,7 @@ bool stage_outputs(const BakeOptions& options, BakeInput* in, BakeResults* r, St
     std::vector<const SkinningPoses*> poses;
     for (const MeshReport& rep : r->reports) names.push_back(rep.name), scales.push_back(rep.error_scale);
     for (const MeshSource& src : in->scene.meshes) poses.push_back(src.skin >= 0 ? skin_poses_of(*in, src) : nullptr);
-    if (!encode_stream(in->model, in->scene, names, scales, poses, r->chains, r->tables, options.stream_chunk_bytes, &stream,
+    if (!encode_stream(in->model, in->scene, names, scales, poses, r->chains, r->tables, options.stream_chunk_bytes, options.stream_quantization, &stream,
                        error)) {
       *error = options.input + ": " + *error;
       return false;

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "poses/pose_setup.h"
+#include "poselod/offline/plod_quantize.h"
 #include "poselod/offline/simplify_job.h"
 
 namespace poselod {
@@ -61,6 +62,7 @@ struct BakeOptions {
   uint32_t level_error_levels = 24; // levels measured for the error table
   uint32_t level_error_poses = 8;   // of the sampled poses, used to measure them
   uint32_t stream_chunk_bytes = 64 * 1024;
+  PlodQuantization stream_quantization;  // bits of the stream's positions, normals, other attributes, weights
   int threads = 0;              // 0: all hardware threads
   uint64_t max_memory = 0;      // refuse bakes estimated above this many bytes; 0: default_memory_limit()
   std::string batch;            // --batch LIST.txt or DIR (batch_command.h); output, stream, report are folders

@@ -8,7 +8,8 @@ namespace poselod {
 bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, const std::vector<std::string>& names,
                    const std::vector<double>& error_scales, const std::vector<const SkinningPoses*>& poses,
                    const std::vector<ProgressiveMeshData>& progressive, const std::vector<std::vector<LevelError>>& levels,
-                   uint32_t chunk_bytes, std::vector<uint8_t>* out, std::string* error) {
+                   uint32_t chunk_bytes, const PlodQuantization& quantization, std::vector<uint8_t>* out,
+                   std::string* error) {
   if (names.size() != scene.meshes.size() || error_scales.size() != scene.meshes.size() || poses.size() != scene.meshes.size()) {
     *error = "internal error: one name, error scale and pose set per mesh expected";
     return false;
@@ -40,6 +41,7 @@ bool encode_stream(const tinygltf::Model& model, const ImportedScene& scene, con
   }
   PlodWriteOptions options;
   options.chunk_bytes = chunk_bytes;
+  options.quantization = quantization;
   std::string message;
   if (write_plod(skins, meshes, options, out, &message) != Status::kOk) {
     *error = "cannot write the stream: " + message;
