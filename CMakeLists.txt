@@ -26,6 +26,8 @@ find_package(glm REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(zstd REQUIRED)  # the .plod stream's chunk codec (runtime/docs/plod_format.md)
+# meshoptimizer: EXT_meshopt_compression's codecs for `bake --compress`, and the baseline in bench/.
+find_package(meshoptimizer REQUIRED)
 # The command-line parser of `poselod` (header-only; Debian: libcli11-dev, in scripts/install-deps).
 find_package(CLI11 2.1 CONFIG QUIET)
 if(NOT CLI11_FOUND)

@@ -3,7 +3,6 @@
 add_executable(bench_bake bench_bake.cpp)
 target_link_libraries(bench_bake PRIVATE poselod_offline poselod_procedural TBB::tbb poselod_warnings)
 
-find_package(meshoptimizer REQUIRED)
 add_executable(bench_quality bench_quality.cpp quality_cases.cpp quality_report.cpp meshopt_baseline.cpp)
 target_include_directories(bench_quality PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(bench_quality PRIVATE poselod_commands meshoptimizer::meshoptimizer nlohmann_json::nlohmann_json

@@ -52,6 +52,7 @@ add_executable(poselod_tests_tools
   tools/test_bake.cpp
   tools/test_character_budget.cpp
   tools/test_character_parts.cpp
+  tools/test_compressed_outputs.cpp
   tools/test_level_samples.cpp
   tools/test_batch.cpp
   tools/test_gltf_import.cpp
@@ -73,7 +74,7 @@ add_executable(poselod_tests_tools
   tools/test_viewer_page.cpp
   tools/view_client.cpp)
 target_link_libraries(poselod_tests_tools PRIVATE poselod_test_support poselod_commands poselod_preview
-  nlohmann_json::nlohmann_json poselod_warnings)
+  nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer poselod_warnings)
 add_dependencies(poselod_tests_tools poselod)
 catch_discover_tests(poselod_tests_tools)
 

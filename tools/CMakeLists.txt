@@ -9,12 +9,14 @@ target_link_libraries(poselod_files PRIVATE poselod_warnings)
 
 add_library(poselod_gltf STATIC
   gltf/gltf_accessors.cpp
+  gltf/gltf_compress.cpp
   gltf/gltf_export.cpp
   gltf/gltf_import.cpp
   gltf/gltf_io.cpp
   gltf/gltf_read_mesh.cpp)
 target_include_directories(poselod_gltf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(poselod_gltf PUBLIC poselod_offline poselod_files TinyGLTF::TinyGLTF PRIVATE nlohmann_json::nlohmann_json poselod_warnings)
+target_link_libraries(poselod_gltf PUBLIC poselod_offline poselod_files TinyGLTF::TinyGLTF
+  PRIVATE nlohmann_json::nlohmann_json meshoptimizer::meshoptimizer poselod_warnings)
 
 add_library(poselod_procedural STATIC
   procedural/character_parts.cpp

@@ -77,6 +77,13 @@ TEST_CASE("Every glTF the bake writes passes the Khronos glTF-Validator with zer
       {dir + "/leg.glb", "-o", dir + "/leg_lods.glb", "--method", "pose", "--lods", "0.6,0.3"},
       {dir + "/parts.glb", "-o", dir + "/parts_out.glb", "--ratio", "0.01"},
       {dir + "/parts.glb", "-o", dir + "/parts_lods.glb", "--lods", "0.3,0.05,0.01"},  // 1%: studs left out
+      // Quantized and compressed (KHR_mesh_quantization, EXT_meshopt_compression).
+      {in, "-o", dir + "/dsd_q.glb", "--ratio", "0.2", "--quantize"},
+      {in, "-o", dir + "/dsd_c.glb", "--ratio", "0.2", "--compress"},
+      {in, "-o", dir + "/figure_c.gltf", "--ratio", "0.2", "--compress"},
+      {in, "-o", dir + "/lods_c.glb", "--lods", "0.5,0.25,0.1,0.03", "--compress"},
+      {dir + "/still.glb", "-o", dir + "/still_c.glb", "--ratio", "0.4", "--compress"},
+      {dir + "/parts.glb", "-o", dir + "/parts_lods_c.glb", "--lods", "0.3,0.05", "--compress"},
   };
   std::vector<std::string> outputs = {in, dir + "/parts.glb"};  // the procedural inputs themselves, too
   for (const std::vector<std::string>& b : bakes) {
@@ -123,8 +130,13 @@ TEST_CASE("The shared characters' bakes and LOD chains pass the validator with n
     REQUIRE(test::run_poselod({"bake", in, "-o", single, "--method", "pose", "--poses", "8", "--quiet"}, &output) == 0);
     REQUIRE(test::run_poselod({"bake", in, "-o", lods, "--method", "pose", "--poses", "8", "--lods", "0.5,0.1", "--quiet"},
                               &output) == 0);
+    const std::string compressed = dir + "/" + name + "_lods_c.glb";
+    REQUIRE(test::run_poselod({"bake", in, "-o", compressed, "--method", "pose", "--poses", "8", "--lods", "0.5,0.1",
+                               "--compress", "--quiet"},
+                              &output) == 0);
     outputs.push_back(single);
     outputs.push_back(lods);
+    outputs.push_back(compressed);
   }
   std::string output;
   const int code = validate(outputs, &output);

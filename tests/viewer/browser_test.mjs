@@ -317,6 +317,41 @@ const originalTriangles = sceneTriangles(original);
   view.child.kill('SIGTERM');
 }
 
+// 3b. A compressed LOD chain (bake --compress: KHR_mesh_quantization and EXT_meshopt_compression),
+// read through three.js's MeshoptDecoder: every level as the file gives it, and at full detail the
+// picture of the original in every pose (the quantization moves vertices by far less than a pixel;
+// positions come back through the skin's inverse bind matrices).
+{
+  const file = join(dir, 'figure_lods_cc.glb');
+  const json = glbJson(file);
+  check(['EXT_meshopt_compression', 'KHR_mesh_quantization'].every((e) => (json.extensionsRequired || []).includes(e)),
+        `compressed chain: extensions required ${json.extensionsRequired}`);
+  const view = await startView([file, '--original', join(dir, 'figure.glb')]);
+  const { page, problems } = await openPage(view.url, 'compressed chain');
+  const s = await info(page);
+  const expected = chainLevels(json);
+  check(s.source === 'glb' && s.maxPosition === expected.length - 1,
+        `compressed chain: ${s.source}, ${s.maxPosition + 1} slider positions for ${expected.length} levels`);
+  for (let position = 0; position <= s.maxPosition; ++position) {
+    await slide(page, position);
+    const t = await number(page, '#tri-baked'), want = expected[expected.length - 1 - position].triangles;
+    check(t === want, `compressed chain position ${position}: ${t} triangles, the file has ${want}`);
+  }
+  await slide(page, s.maxPosition);
+  await page.click('#play');  // pause
+  for (const t of ['0', '333', '750']) {
+    await page.locator('#time').fill(t);
+    const d = await page.evaluate(() => window.poselodViewer.paneDifference());
+    check(d < 0.01, `compressed chain at full detail, clip time ${t}/1000: ${d} of the pixels differ from the original's`);
+  }
+  const c = await coverage(page);
+  check(c.left > 0.02 && c.right > 0.02, `compressed chain drawn: ${JSON.stringify(c)}`);
+  await page.screenshot({ path: join(args.out, 'viewer_compressed.png') });
+  check(problems.length === 0, `compressed chain: ${problems.join('; ')}`);
+  await page.close();
+  view.child.kill('SIGTERM');
+}
+
 // 4. Morph targets: the leg's "Swell" clip animates a target's weight from 0 to 1; the stream's
 // mesh follows it exactly as the original does (full detail, same pixels), and the swelling shows.
 if (args.morph) {

@@ -1,6 +1,7 @@
 #!/bin/sh
 # run_browser_test.sh POSELOD WORKDIR SHARED_MODELS MORPH.glb
-# Writes the demo's outputs with `poselod demo` into WORKDIR/demo, bakes MORPH.glb (a leg with a
+# Writes the demo's outputs with `poselod demo` into WORKDIR/demo (and the figure as a compressed
+# LOD chain, figure_lods_cc.glb), bakes MORPH.glb (a leg with a
 # morph target and a clip animating it) to a stream in WORKDIR/morph and, when SHARED_MODELS
 # holds Soldier.glb, that to a LOD chain and a stream in WORKDIR/shared; then runs
 # browser_test.mjs on them (headless Chromium through Playwright); its screenshots go to
@@ -22,6 +23,7 @@ if [ ! -x "${CHROMIUM:-/usr/bin/chromium}" ] || [ ! -f "$here/../../tools/viewer
 fi
 mkdir -p "$work/morph"
 "$poselod" demo "$work/demo" --quiet
+"$poselod" bake "$work/demo/figure.glb" -o "$work/demo/figure_lods_cc.glb" --lods 0.5,0.2,0.05 --compress --quiet
 cp "$morph" "$work/morph/leg_morph.glb"
 "$poselod" bake "$work/morph/leg_morph.glb" -o "$work/morph/leg_morph_out.glb" --stream "$work/morph/leg_morph.plod" --quiet
 set -- --poselod "$poselod" --dir "$work/demo" --out "$work/screenshots" --morph "$work/morph"

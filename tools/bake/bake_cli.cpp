@@ -195,6 +195,14 @@ void declare(CommandLine& cli, BakeOptions* o, std::vector<std::string>* positio
   cli.value("--stream-weight-bits", &o->stream_quantization.weight_bits, "N",
             "bits of the stream's influence weights (integers summing to 2^N - 1)", integer(8, 16, "needs an integer in [8, 16]"));
 
+  cli.group("glTF output:");
+  cli.flag("--quantize", &o->quantize,
+           "write OUT.glb with quantized vertex data (KHR_mesh_quantization: 14-bit positions, 8-bit normals, 12-bit "
+           "UVs, 16-bit weights), for the simplified meshes or the LOD chain");
+  cli.flag("--compress", &o->compress,
+           "also code its buffers with meshoptimizer (EXT_meshopt_compression, as gltfpack's compression writes; "
+           "three.js needs MeshoptDecoder)");
+
   cli.group("run:");
   cli.value("--threads", &o->threads, "N", "worker threads, 0 = all", integer(0, 1024, "needs an integer in [0, 1024]"));
   cli.value("--max-memory", &o->max_memory, "SIZE",

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "gltf/gltf_compress.h"
 #include "gltf/gltf_export.h"
 #include "gltf/gltf_import.h"
 #include "gltf/gltf_io.h"
@@ -367,6 +368,13 @@ bool stage_outputs(const BakeOptions& options, BakeInput* in, BakeResults* r, St
   }
   if (!exported) {
     *error = options.input + ": " + *error;
+    return false;
+  }
+  GltfCompression compression;
+  compression.quantize = options.quantize;
+  compression.compress = options.compress;
+  if (!compress_gltf(&out, compression, error)) {
+    *error = options.output + ": " + *error;
     return false;
   }
   std::string bytes;

@@ -62,7 +62,9 @@ struct BakeOptions {
   uint32_t level_error_levels = 24; // levels measured for the error table
   uint32_t level_error_poses = 8;   // of the sampled poses, used to measure them
   uint32_t stream_chunk_bytes = 64 * 1024;
-  PlodQuantization stream_quantization;  // bits of the stream's positions, normals, other attributes, weights
+  PlodQuantization stream_quantization;
+  bool quantize = false;  // the glTF output's vertex data with KHR_mesh_quantization (gltf_compress.h)
+  bool compress = false;  // ... and its buffer views with EXT_meshopt_compression  // bits of the stream's positions, normals, other attributes, weights
   int threads = 0;              // 0: all hardware threads
   uint64_t max_memory = 0;      // refuse bakes estimated above this many bytes; 0: default_memory_limit()
   std::string batch;            // --batch LIST.txt or DIR (batch_command.h); output, stream, report are folders

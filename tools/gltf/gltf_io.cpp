@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: MIT
 #include "gltf_io.h"
 
+#include "gltf_compress.h"
+
 #include <algorithm>
 #include <cerrno>
 #include <climits>
@@ -13,6 +15,8 @@
 #include <sstream>
 
 #include <nlohmann/json.hpp>
+
+#include "gltf_compress.h"
 
 namespace poselod {
 namespace {
@@ -562,11 +566,13 @@ bool serialize_gltf(const tinygltf::Model& model, const std::string& path, std::
   *out = stream.str();
   if (json) {
     mend_null_objects(out, 2);
+    mend_compressed_json(out, 2);
   } else if (out->size() >= 20 && out->compare(16, 4, "JSON") == 0 && u32_at(bytes_of(*out), 12) <= out->size() - 20) {
     // .glb: mend the JSON chunk, then frame it again (padded with spaces to 4 bytes).
     const uint32_t json_size = u32_at(bytes_of(*out), 12);
     std::string text = out->substr(20, json_size);
-    if (mend_null_objects(&text, -1)) {
+    const bool nulls = mend_null_objects(&text, -1);
+    if (mend_compressed_json(&text, -1) || nulls) {
       while (text.size() % 4) text += ' ';
       const std::string rest = out->substr(20 + json_size);
       std::string glb = out->substr(0, 8);

@@ -3,6 +3,7 @@
 // the glTF files, reading a stream as its bytes arrive, and setting the page up for what loaded.
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+import { MeshoptDecoder } from 'three/addons/libs/meshopt_decoder.module.js';
 import { PlodReader } from './plod.js';
 import { LodChain } from './lod_chain.js';
 import { PlodMesh } from './plod_mesh.js';
@@ -11,7 +12,8 @@ import { applyLevel, setupSource } from './level.js';
 import { frameCamera, left, right } from './stage.js';
 import { $, api, kindOf, setStatus, view, warn } from './viewer_state.js';
 
-const loader = new GLTFLoader();
+// MeshoptDecoder reads EXT_meshopt_compression (bake --compress, gltfpack -cc).
+const loader = new GLTFLoader().setMeshoptDecoder(MeshoptDecoder);
 
 // A file's bytes, fetched once per load even when two panes parse it (the stream's host is a
 // second copy of the original).
