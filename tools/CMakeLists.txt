@@ -10,6 +10,7 @@ target_link_libraries(poselod_files PRIVATE poselod_warnings)
 add_library(poselod_gltf STATIC
   gltf/gltf_accessors.cpp
   gltf/gltf_compress.cpp
+  gltf/gltf_quantize.cpp
   gltf/gltf_export.cpp
   gltf/gltf_import.cpp
   gltf/gltf_io.cpp

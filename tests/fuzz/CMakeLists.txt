@@ -62,7 +62,7 @@ else()
   set(plod_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_plod_decoder.cpp ${playback_sources})
   set(gltf_sources ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_gltf_import.cpp ${CMAKE_CURRENT_SOURCE_DIR}/tinygltf_impl.cpp
     ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_accessors.cpp ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_import.cpp
-    ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_export.cpp ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_compress.cpp
+    ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_export.cpp ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_compress.cpp ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_quantize.cpp
     ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_io.cpp ${CMAKE_SOURCE_DIR}/tools/gltf/gltf_read_mesh.cpp
     ${CMAKE_SOURCE_DIR}/tools/files/staged_files.cpp
     ${CMAKE_SOURCE_DIR}/tools/bake/memory_budget.cpp

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "gltf_accessors.h"
+#include "gltf_quantize.h"
 #include "nlohmann/json.hpp"
 
 namespace poselod {
@@ -37,32 +38,7 @@ enum class Role {
   kVector  // animation translations and scales
 };
 
-// One vertex's 4 weights as 16-bit normalized integers summing to exactly 65535: each but the
-// largest on a 12-bit grid (multiples of 16, which the codec stores in fewer bits), the largest
-// taking the rest.
-void quantize_weights(const float* w, uint16_t q[4]) {
-  double sum = 0;
-  int largest = 0;
-  for (int k = 0; k < 4; ++k) {
-    sum += std::max(0.0f, w[k]);
-    if (w[k] > w[largest]) largest = k;
-  }
-  uint32_t others = 0;
-  for (int k = 0; k < 4; ++k) {
-    if (k == largest) continue;
-    const double x = sum > 0 ? std::max(0.0f, w[k]) / sum * 65535.0 : 0.0;
-    q[k] = uint16_t(std::min(65520L, std::lround(x / 16.0) * 16));
-    others += q[k];
-  }
-  if (others > 65535) {  // cannot happen with the largest weight left out, but stay exact
-    for (int k = 0; k < 4; ++k) q[k] = k == largest ? 65535 : 0;
-    return;
-  }
-  q[largest] = uint16_t(65535 - others);
-}
-
-struct Grid {  // a skin's position grid: p = origin + q * step
-  double origin[3] = {0, 0, 0}, step = 0;
+struct Grid : PositionGrid {  // a skin's position grid, if its meshes have float positions
   bool used = false;
 };
 
@@ -86,12 +62,6 @@ void put(std::vector<unsigned char>* b, const void* p, size_t n) {
 
 void pad(std::vector<unsigned char>* b, size_t to) {
   while (b->size() % to) b->push_back(0);
-}
-
-bool unit_range(const std::vector<float>& v) {
-  for (float x : v)
-    if (!(x >= 0.0f && x <= 1.0f)) return false;
-  return true;
 }
 
 class Rewriter {
@@ -174,127 +144,53 @@ class Rewriter {
       }
       return true;
     };
-    // Quantized forms of float vertex data; anything else is copied in its own type.
-    if (is_float && role == Role::kPosition && skin >= 0 && grids[size_t(skin)].used && nc == 3) {
+    // Quantized forms of float data (gltf_quantize.h); anything else is copied in its own type.
+    const bool grid = skin >= 0 && grids[size_t(skin)].used;
+    const bool direction = (role == Role::kNormal && nc == 3) || (role == Role::kTangent && nc == 4);
+    QuantizedElements qe;
+    bool quantized = true;
+    if (role == Role::kInverseBind && grid && !(is_float && a.type == TINYGLTF_TYPE_MAT4)) {
+      error = "inverse bind matrices of skin " + std::to_string(skin) + " are not float 4x4 matrices";
+      return -1;
+    }
+    if (!is_float) {
+      quantized = false;
+    } else if (role == Role::kPosition && grid && nc == 3) {
       if (!read_floats()) return -1;
-      const Grid& g = grids[size_t(skin)];
-      const double top = double((1 << o_.position_bits) - 1);
-      uint16_t lo[3] = {65535, 65535, 65535}, hi[3] = {0, 0, 0};
-      e.stride = 8;
-      for (size_t v = 0; v < e.count; ++v) {
-        uint16_t q[4] = {0, 0, 0, 0};
-        for (int k = 0; k < 3; ++k) {
-          const double t = g.step > 0 ? std::round((double(f[v * 3 + size_t(k)]) - g.origin[k]) / g.step) : 0.0;
-          q[k] = uint16_t(std::clamp(t, 0.0, top));
-          lo[k] = std::min(lo[k], q[k]);
-          hi[k] = std::max(hi[k], q[k]);
-        }
-        put(&e.bytes, q, 8);
-      }
-      out.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
-      for (int k = 0; k < 3; ++k) out.minValues.push_back(lo[k]), out.maxValues.push_back(hi[k]);
-      if (e.count == 0) out.minValues.clear(), out.maxValues.clear();
-    } else if (is_float && role == Role::kTargetPosition && skin >= 0 && grids[size_t(skin)].used && nc == 3) {
+      qe = grid_positions(f, grids[size_t(skin)]);
+    } else if (role == Role::kTargetPosition && grid && nc == 3) {
       if (!read_floats()) return -1;
-      const double step = grids[size_t(skin)].step;
-      e.stride = 12;
-      std::vector<double> lo(3, HUGE_VAL), hi(3, -HUGE_VAL);
-      for (size_t i = 0; i < f.size(); ++i) {
-        const float d = step > 0 ? float(double(f[i]) / step) : 0.0f;
-        put(&e.bytes, &d, 4);
-        lo[i % 3] = std::min(lo[i % 3], double(d));
-        hi[i % 3] = std::max(hi[i % 3], double(d));
-      }
-      out.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-      if (e.count > 0) out.minValues = lo, out.maxValues = hi;
-    } else if (is_float && o_.compress && (role == Role::kNormal || role == Role::kTangent) && nc == (role == Role::kNormal ? 3 : 4)) {
-      // Octahedral, 8 bits (meshopt's OCTAHEDRAL filter: the decoder gives back normalized bytes).
+      qe = grid_position_deltas(f, grids[size_t(skin)].step);
+    } else if (direction && o_.quantize) {
       if (!read_floats()) return -1;
-      std::vector<float> v4(e.count * 4, 0.0f);
-      for (size_t v = 0; v < e.count; ++v) {
-        const float* n = &f[v * size_t(nc)];
-        const double len = std::sqrt(double(n[0]) * n[0] + double(n[1]) * n[1] + double(n[2]) * n[2]);
-        for (int k = 0; k < 3; ++k) v4[v * 4 + size_t(k)] = len > 0 ? float(n[k] / len) : (k == 2 ? 1.0f : 0.0f);
-        v4[v * 4 + 3] = nc == 4 ? (n[3] < 0 ? -1.0f : 1.0f) : 0.0f;
-      }
-      e.stride = 4;
-      e.bytes.resize(e.count * 4);
-      if (e.count) meshopt_encodeFilterOct(e.bytes.data(), e.count, 4, 8, v4.data());
-      e.filter = "OCTAHEDRAL";
-      out.componentType = TINYGLTF_COMPONENT_TYPE_BYTE;
-      out.normalized = true;
-    } else if (is_float && o_.compress && role == Role::kRotation && nc == 4) {
-      // Rotations: 12-bit quaternions (meshopt's QUATERNION filter, normalized shorts).
+      qe = unit_vectors(f, nc, o_.compress);
+    } else if (role == Role::kRotation && o_.compress && nc == 4) {
       if (!read_floats()) return -1;
-      e.stride = 8;
-      e.bytes.resize(e.count * 8);
-      if (e.count) meshopt_encodeFilterQuat(e.bytes.data(), e.count, 8, 12, f.data());
-      e.filter = "QUATERNION";
-      out.componentType = TINYGLTF_COMPONENT_TYPE_SHORT;
-      out.normalized = true;
-    } else if (is_float && o_.compress && role == Role::kVector && (nc == 3 || nc == 4)) {
-      // Translations and scales: a 15-bit mantissa with one exponent per vector (EXPONENTIAL filter).
+      qe = quaternions(f);
+    } else if (role == Role::kVector && o_.compress && (nc == 3 || nc == 4)) {
       if (!read_floats()) return -1;
-      e.stride = size_t(nc) * 4;
-      e.bytes.resize(e.count * e.stride);
-      if (e.count) meshopt_encodeFilterExp(e.bytes.data(), e.count, e.stride, 15, f.data());
-      e.filter = "EXPONENTIAL";
-      out.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
-      out.minValues = a.minValues;
-      out.maxValues = a.maxValues;
-    } else if (is_float && o_.quantize && (role == Role::kNormal || role == Role::kTangent) && nc == (role == Role::kNormal ? 3 : 4)) {
+      qe = exponent_vectors(f, nc);
+      qe.min = a.minValues, qe.max = a.maxValues;
+    } else if (role == Role::kUnit && o_.quantize && nc >= 2 && nc <= 4) {
       if (!read_floats()) return -1;
-      e.stride = 4;
-      for (size_t v = 0; v < e.count; ++v) {
-        const float* n = &f[v * size_t(nc)];
-        const double len = std::sqrt(double(n[0]) * n[0] + double(n[1]) * n[1] + double(n[2]) * n[2]);
-        int8_t q[4] = {0, 0, 0, 0};
-        for (int k = 0; k < 3; ++k) q[k] = int8_t(std::lround(std::clamp(len > 0 ? n[k] / len : (k == 2 ? 1.0 : 0.0), -1.0, 1.0) * 127.0));
-        if (nc == 4) q[3] = n[3] < 0 ? -127 : 127;
-        put(&e.bytes, q, 4);
-      }
-      out.componentType = TINYGLTF_COMPONENT_TYPE_BYTE;
-      out.normalized = true;
-    } else if (is_float && o_.quantize && role == Role::kUnit && nc >= 2 && nc <= 4 && read_floats() && unit_range(f)) {
-      e.stride = size_t(nc) * 2 % 4 == 0 ? size_t(nc) * 2 : size_t(nc) * 2 + 2;
-      for (size_t v = 0; v < e.count; ++v) {
-        uint16_t q[4] = {0, 0, 0, 0};
-        // A 12-bit grid (multiples of 16) held in 16-bit normalized values: error at most 1.2e-4.
-        for (int k = 0; k < nc; ++k)
-          q[k] = uint16_t(std::min(65535L, std::lround(double(f[v * size_t(nc) + size_t(k)]) * 65535.0 / 16.0) * 16));
-        put(&e.bytes, q, e.stride);
-      }
-      out.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
-      out.normalized = true;
-    } else if (is_float && o_.quantize && role == Role::kWeights && nc == 4) {
+      quantized = unit_range_values(f, nc, &qe);
+    } else if (role == Role::kWeights && o_.quantize && nc == 4) {
       if (!read_floats()) return -1;
-      e.stride = 8;
-      for (size_t v = 0; v < e.count; ++v) {
-        uint16_t q[4];
-        quantize_weights(&f[v * 4], q);
-        put(&e.bytes, q, 8);
-      }
-      out.componentType = TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
-      out.normalized = true;
-    } else if (role == Role::kInverseBind && skin >= 0 && grids[size_t(skin)].used) {
-      if (!is_float || a.type != TINYGLTF_TYPE_MAT4 || !read_floats()) {
-        if (error.empty()) error = "inverse bind matrices of skin " + std::to_string(skin) + " are not float 4x4 matrices";
-        return -1;
-      }
-      // IBM' = IBM * T(origin) * S(step): the grid's integers skin to the same place.
-      const Grid& g = grids[size_t(skin)];
-      e.stride = 64;
-      for (size_t j = 0; j < a.count; ++j) {
-        const float* m = &f[j * 16];  // column-major
-        float r[16];
-        for (int c = 0; c < 3; ++c)
-          for (int k = 0; k < 4; ++k) r[c * 4 + k] = float(double(m[c * 4 + k]) * g.step);
-        for (int k = 0; k < 4; ++k)
-          r[12 + k] = float(double(m[k]) * g.origin[0] + double(m[4 + k]) * g.origin[1] + double(m[8 + k]) * g.origin[2] +
-                            double(m[12 + k]));
-        put(&e.bytes, r, 64);
-      }
-      out.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+      qe = skin_weights(f);
+    } else if (role == Role::kInverseBind && grid) {
+      if (!read_floats()) return -1;
+      qe = grid_inverse_binds(f, grids[size_t(skin)]);
+    } else {
+      quantized = false;
+    }
+    if (quantized) {
+      e.bytes = std::move(qe.bytes);
+      e.stride = qe.stride;
+      e.filter = qe.filter;
+      out.componentType = qe.component_type;
+      out.normalized = qe.normalized;
+      out.minValues = qe.min;
+      out.maxValues = qe.max;
     } else {
       // As it was, densely: floats as floats, integers in their own type (normalized ones too).
       out.componentType = a.componentType;
@@ -534,6 +430,7 @@ bool compress_gltf(tinygltf::Model* model, const GltfCompression& options, std::
     if (!any || !all_float) continue;
     const double side = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
     for (int k = 0; k < 3; ++k) g.origin[k] = lo[k];
+    g.bits = o.position_bits;
     g.step = side > 0 ? side / double((1 << o.position_bits) - 1) : 1.0;
     g.used = true;
   }

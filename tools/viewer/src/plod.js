@@ -225,16 +225,17 @@ function readMesh(r, skins) {
   return m;
 }
 
-// Vertex v's lanes as residuals against those of `pred` (-1: against 0), decoded into floats[o..].
-function readVertex(planes, m, v, pred, floats, o, fail) {
+// Vertex v's lanes as residuals against those of `pred` (-1: against 0), decoded into floats[o..];
+// false if a lane is out of range.
+function readVertex(planes, m, v, pred, floats, o) {
   const n = m.vertexCode.lanes, lanes = m.lanes;
   for (let k = 0; k < n; ++k) lanes[v * n + k] = unzigzag16(planes.u16(), pred < 0 ? 0 : lanes[pred * n + k]);
-  if (!decodeVertex(m.vertexCode, lanes, v * n, floats, o)) fail();
+  return decodeVertex(m.vertexCode, lanes, v * n, floats, o);
 }
 
 // Vertex v's influences as differences from `pred`'s (-1: from 0); joints below the skin's,
-// weights summing to 2^weightBits - 1.
-function readInfluences(js, ws, m, v, pred, joints, weights, o, fail) {
+// weights summing to 2^weightBits - 1 (else false).
+function readInfluences(js, ws, m, v, pred, joints, weights, o) {
   const slots = m.influenceCount, wide = m.jointCount > 256, w16 = m.vertexCode.weightBits > 8;
   const total = 2 ** m.vertexCode.weightBits - 1;
   let sum = 0;
@@ -242,14 +243,14 @@ function readInfluences(js, ws, m, v, pred, joints, weights, o, fail) {
     const pj = pred < 0 ? 0 : m.curJoints[pred * slots + k], pw = pred < 0 ? 0 : m.curWeights[pred * slots + k];
     const j = wide ? (js.u16() + pj) & 0xffff : (js.u8() + pj) & 0xff;
     const w = w16 ? (ws.u16() + pw) & 0xffff : (ws.u8() + pw) & 0xff;
-    if (j >= m.jointCount) fail();
+    if (j >= m.jointCount) return false;
     m.curJoints[v * slots + k] = j;
     m.curWeights[v * slots + k] = w;
     joints[o + k] = j;
     weights[o + k] = decodeWeight(w, total);
     sum += w;
   }
-  if (sum !== total) fail();
+  return sum === total;
 }
 
 // The next section of a payload: its u32 byte length, then its bytes.
@@ -296,11 +297,10 @@ function readBase(r, m) {
   m.baseIndices = new Uint32Array(triangles * 3);
   let last = 0;
   for (let k = 0; k < triangles * 3; ++k) m.baseIndices[k] = last = (last + unzigzag32(indices.varint())) >>> 0;
-  for (let v = 0; v < bv; ++v) {
-    const bad = () => { throw new PlodError(`${r.what}: bad base vertex ${v}`); };
-    readVertex(records, m, v, v > 0 ? v - 1 : -1, m.vertexFloats, v * stride, bad);
-    if (slots) readInfluences(joints, weights, m, v, -1, m.vertexJoints, m.vertexWeights, v * slots, bad);
-  }
+  for (let v = 0; v < bv; ++v)
+    if (!readVertex(records, m, v, v > 0 ? v - 1 : -1, m.vertexFloats, v * stride) ||
+        (slots && !readInfluences(joints, weights, m, v, -1, m.vertexJoints, m.vertexWeights, v * slots)))
+      throw new PlodError(`${r.what}: bad base vertex ${v}`);
   if (!indices.done() || !records.done() || !joints.done() || !weights.done()) tooShort();
   for (const i of m.baseIndices) if (i >= bv) throw new PlodError(`${r.what}: base index past the base vertices`);
   let t = 0;
@@ -339,42 +339,42 @@ function readSplits(r, m) {
   const e = first + count;
   const counts = m.regionCounts.slice();
   const triangleCorners = m.triangleCount * 3;
+  const bad = (s, what) => { throw new PlodError(`${r.what}: split ${s}: ${what}`); };
   let error = kErrorStart;
   // Each split applied, in playback's order, to the finest level so far (as PlodDecoder does).
   for (let s = first; s < e; ++s) {
-    const bad = (what) => () => { throw new PlodError(`${r.what}: split ${s}: ${what}`); };
     const v0 = m.splitVertexOffsets[s], v1 = m.splitVertexOffsets[s + 1];
     const firstNew = bv + v0, endVertex = bv + v1;
     for (let k = v0; k < v1; ++k) {
       const vert = bv + k, back = parentsS.varint();
-      if (back === 0 || back > vert || vert - back >= firstNew) bad('bad vertex parent')();
+      if (back === 0 || back > vert || vert - back >= firstNew) bad(s, 'bad vertex parent');
       const parent = vert - back;
       m.vertexParent[k] = parent;
-      readVertex(recordsS, m, vert, parent, m.vertexFloats, vert * stride, bad('bad vertex data'));
-      if (slots) readInfluences(jointsS, weightsS, m, vert, parent, m.vertexJoints, m.vertexWeights, vert * slots, bad('bad influences'));
+      if (!readVertex(recordsS, m, vert, parent, m.vertexFloats, vert * stride)) bad(s, 'bad vertex data');
+      if (slots && !readInfluences(jointsS, weightsS, m, vert, parent, m.vertexJoints, m.vertexWeights, vert * slots)) bad(s, 'bad influences');
     }
     for (let k = m.splitTriangleOffsets[s]; k < m.splitTriangleOffsets[s + 1]; ++k) {
       const mat = m.materialCount > 1 ? materialsS.u8() : 0;
-      if (mat >= m.materialCount) bad('bad triangle material')();
+      if (mat >= m.materialCount) bad(s, 'bad triangle material');
       const slot = m.materialOffsets[mat] + counts[mat];
-      if (slot >= m.materialOffsets[mat + 1]) bad('more triangles than the material holds')();
+      if (slot >= m.materialOffsets[mat + 1]) bad(s, 'more triangles than the material holds');
       ++counts[mat];
       m.addedTriangleSlots[k] = slot;
       const form = trianglesS.u8(), t = k * 3, tri = m.addedTriangleIndices;
       if (form < kTriangleExplicit) {
         const cn = form >> 1, cp = (cn + 1 + (form & 1)) % 3, co = 3 - cn - cp;
         const offset = triangleRefsS.varint(), ref = triangleRefsS.varint();
-        if (offset >= v1 - v0) bad("triangle's new vertex out of range")();
+        if (offset >= v1 - v0) bad(s, "triangle's new vertex out of range");
         tri[t + cn] = firstNew + offset;
         tri[t + cp] = m.vertexParent[v0 + offset];
         const corner = m.rings.at(tri[t + cp], Math.floor(ref / 2));
-        if (corner < 0) bad("triangle's third vertex past its ring")();
+        if (corner < 0) bad(s, "triangle's third vertex past its ring");
         tri[t + co] = m.stateIndices[Math.floor(corner / 3) * 3 + ((corner % 3) + 1 + (ref % 2)) % 3];
       } else {
-        if (form !== kTriangleExplicit) bad('bad triangle form')();
+        if (form !== kTriangleExplicit) bad(s, 'bad triangle form');
         for (let c = 0; c < 3; ++c) {
           tri[t + c] = (firstNew + unzigzag32(triangleRefsS.varint())) >>> 0;
-          if (tri[t + c] >= endVertex) bad('triangle index out of range')();
+          if (tri[t + c] >= endVertex) bad(s, 'triangle index out of range');
         }
       }
       for (let c = 0; c < 3; ++c) {
@@ -384,17 +384,17 @@ function readSplits(r, m) {
     }
     for (let k = m.splitCornerOffsets[s]; k < m.splitCornerOffsets[s + 1]; ++k) {
       const fine = (firstNew + unzigzag32(cornersS.varint())) >>> 0, place = cornersS.varint();
-      if (fine >= endVertex) bad("corner's vertex out of range")();
+      if (fine >= endVertex) bad(s, "corner's vertex out of range");
       let corner;
       if (place > 0) {
-        if (fine < bv) bad("corner named in the ring of a base vertex's parent")();
+        if (fine < bv) bad(s, "corner named in the ring of a base vertex's parent");
         corner = m.rings.at(m.vertexParent[fine - bv], place - 1);
-        if (corner < 0) bad("corner's place past its ring")();
+        if (corner < 0) bad(s, "corner's place past its ring");
       } else {
         corner = cornersS.varint();
-        if (corner >= triangleCorners) bad('corner out of range')();
+        if (corner >= triangleCorners) bad(s, 'corner out of range');
         const slot = Math.floor(corner / 3), mat = materialOfSlot(m.materialOffsets, slot);
-        if (slot >= m.materialOffsets[mat] + counts[mat]) bad('corner of a triangle not drawn')();
+        if (slot >= m.materialOffsets[mat] + counts[mat]) bad(s, 'corner of a triangle not drawn');
       }
       m.cornerIndex[k] = corner;
       m.cornerFine[k] = fine;
@@ -405,36 +405,22 @@ function readSplits(r, m) {
     const parent0 = v1 > v0 ? m.vertexParent[v0] : -1;
     for (let k = m.splitUpdateOffsets[s]; k < m.splitUpdateOffsets[s + 1]; ++k) {
       const which = updateVerticesS.varint();
-      if (which === 0 && parent0 < 0) bad('bad updated vertex')();
+      if (which === 0 && parent0 < 0) bad(s, 'bad updated vertex');
       const w = which === 0 ? parent0 : (firstNew + unzigzag32(which - 1)) >>> 0;
-      if (w >= endVertex) bad('updated vertex out of range')();
+      if (w >= endVertex) bad(s, 'updated vertex out of range');
       m.updateVertex[k] = w;
-      readVertex(updateRecordsS, m, w, w, m.updateFineFloats, k * stride, bad('bad update data'));
-      if (slots) readInfluences(updateJointsS, updateWeightsS, m, w, w, m.updateFineJoints, m.updateFineWeights, k * slots, bad('bad update influences'));
+      if (!readVertex(updateRecordsS, m, w, w, m.updateFineFloats, k * stride)) bad(s, 'bad update data');
+      if (slots && !readInfluences(updateJointsS, updateWeightsS, m, w, w, m.updateFineJoints, m.updateFineWeights, k * slots))
+        bad(s, 'bad update influences');
     }
     const drop = errorsS.varint();
-    if (drop > error) bad('bad error')();
+    if (drop > error) bad(s, 'bad error');
     error -= drop;
     m.splitError[s] = decodeError(error);
   }
   for (const x of [countsS, parentsS, recordsS, jointsS, weightsS, materialsS, trianglesS, triangleRefsS, cornersS, updateVerticesS,
                    updateRecordsS, updateJointsS, updateWeightsS, errorsS])
     if (!x.done()) short();
-  // The rest checked as before: parents, slots, indices and corners in range (the decode above
-  // already bounds every index it used).
-  const check = m.regionCounts.slice();
-  for (let s = first; s < e; ++s) {
-    const vertices = bv + m.splitVertexOffsets[s + 1];  // the level after split s
-    for (let k = m.splitTriangleOffsets[s]; k < m.splitTriangleOffsets[s + 1]; ++k) {
-      const slot = m.addedTriangleSlots[k], mat = materialOfSlot(m.materialOffsets, slot);
-      if (slot !== m.materialOffsets[mat] + check[mat]) throw new PlodError(`${r.what}: split ${s}: triangle slot out of order`);
-      ++check[mat];
-      for (let c = 0; c < 3; ++c)
-        if (m.addedTriangleIndices[k * 3 + c] >= vertices) throw new PlodError(`${r.what}: split ${s}: index out of range`);
-    }
-    if (!Number.isFinite(m.splitError[s]) || m.splitError[s] < 0 || (s > 0 && m.splitError[s] > m.splitError[s - 1]))
-      throw new PlodError(`${r.what}: split ${s}: bad error`);
-  }
   m.regionCounts = counts;
   m.splitCount = e;
 }

@@ -114,12 +114,18 @@ export class Section {
   }
   // LEB128, at most 5 bytes and 32 bits.
   varint() {
-    let v = 0;
-    for (let shift = 0; shift < 35; shift += 7) {
-      const b = this.u8();
-      if (shift === 28 && b > 0x0f) break;
-      v += (b & 0x7f) * 2 ** shift;
-      if (!(b & 0x80)) return v >>> 0;
+    const b = this.bytes;
+    let p = this.pos, v = 0, scale = 1;
+    for (let k = 0; k < 5; ++k) {
+      if (p >= b.length) return this.fail();
+      const x = b[p++];
+      if (k === 4 && x > 0x0f) break;
+      v += (x & 0x7f) * scale;
+      if (x < 0x80) {
+        this.pos = p;
+        return v >>> 0;
+      }
+      scale *= 128;
     }
     return this.fail();
   }
