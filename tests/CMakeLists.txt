@@ -124,3 +124,9 @@ add_test(NAME viewer_browser
     ${CMAKE_SOURCE_DIR}/../shared/models ${CMAKE_CURRENT_BINARY_DIR}/fuzz/gltf_seeds/leg_morph.glb)
 set_tests_properties(viewer_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 FIXTURES_REQUIRED gltf_seeds)
 endif()
+
+# A compressed LOD chain loads in Babylon.js as the plain one does (tests/loaders).
+add_test(NAME babylon_loads_compressed_chain
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/loaders/run_babylon_test.sh $<TARGET_FILE:poselod> ${CMAKE_CURRENT_BINARY_DIR}/babylon
+    ${CMAKE_CURRENT_BINARY_DIR}/fuzz/gltf_seeds/figure.glb)
+set_tests_properties(babylon_loads_compressed_chain PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300 FIXTURES_REQUIRED gltf_seeds)
