@@ -4,7 +4,8 @@
 // quantized, each split predicted from the vertex it splits from, and the arrays entropy-coded
 // with zstd or with meshoptimizer's vertex and index codecs: the measurements behind stream
 // format versions 2 and 3; then what version 3 writes, by part against gltfpack's meshes and
-// skins, and how soon a reader can draw (written_breakdown). Each character is baked as a user would (`poselod bake IN -o OUT --stream
+// skins, and how soon a reader can draw (written_breakdown); with --gltfpack also the --compress
+// glTF outputs (the 10% bake and a four-level LOD chain) against gltfpack -cc of the source. Each character is baked as a user would (`poselod bake IN -o OUT --stream
 // OUT.plod`, defaults), the stream decoded with PlodDecoder, and its arrays re-encoded here:
 //
 //  - positions on a grid over the mesh's box, one step for the three axes (--position-bits, 16;
@@ -667,7 +668,8 @@ int main(int argc, char** argv) {
   }
   std::printf("machine: %s; meshoptimizer %d; zstd %s\n\n%s", bench::cpu_model().c_str(), MESHOPTIMIZER_VERSION,
               ZSTD_versionString(), notes.c_str());
-  std::string summary;  // one row per character: the stream as written
+  std::string summary;     // one row per character: the stream as written
+  std::string compressed;  // ... and the compressed glTF outputs
   for (const quality::ModelCase& c : cases) {
     BakeOptions o;
     o.input = c.path;
@@ -788,6 +790,28 @@ int main(int argc, char** argv) {
                   kb(double(wr.base_bytes) / double(std::max<size_t>(wr.meshes, 1))).c_str(),
                   100.0 * double(wr.ten_percent_bytes) / double(file.size()));
     summary += row;
+    // The compressed glTF outputs against gltfpack -cc of the source (LOD 0 alone): the 10% bake
+    // and a four-level LOD chain, both with --compress.
+    if (packed) {
+      BakeOptions q = o;
+      q.stream.clear();
+      q.compress = true;
+      q.output = dir + "/" + c.name + "_compressed.glb";
+      BakeOptions chain = q;
+      chain.output = dir + "/" + c.name + "_lods_compressed.glb";
+      chain.lods = {0.5, 0.25, 0.1, 0.03};
+      if (run_bake(q) != 0 || run_bake(chain) != 0) {
+        std::fprintf(stderr, "%s: compressed bake failed\n", c.name.c_str());
+        return 1;
+      }
+      const size_t single = read_file(q.output).size(), lods = read_file(chain.output).size();
+      std::printf("\n--compress: the 10%% bake %s KB, the LOD chain 0.5,0.25,0.1,0.03 %s KB = %.2fx gltfpack -cc of the source\n",
+                  kb(double(single)).c_str(), kb(double(lods)).c_str(), double(lods) / double(packed_file));
+      char line[256];
+      std::snprintf(line, sizeof(line), "| %s | %s | %s | %s | %.2fx |\n", c.name.c_str(), kb(double(packed_file)).c_str(),
+                    kb(double(single)).c_str(), kb(double(lods)).c_str(), double(lods) / double(packed_file));
+      compressed += line;
+    }
     std::fflush(stdout);
   }
   std::printf("\n### Version 3 as written\n\n| character | source glb KB | `.plod` KB | gltfpack -cc KB (meshes and skins) | x gltfpack "
@@ -795,5 +819,9 @@ int main(int argc, char** argv) {
               "split records | tables and chunk headers | "
               "base KB per mesh | 10%% level after |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n%s",
               summary.c_str());
+  if (!compressed.empty())
+    std::printf("\n### Compressed glTF (--compress)\n\n| character | gltfpack -cc of the source KB | 10%% bake KB | LOD chain "
+                "(0.5, 0.25, 0.1, 0.03) KB | chain x gltfpack |\n|---|---|---|---|---|\n%s",
+                compressed.c_str());
   return 0;
 }
