@@ -125,6 +125,14 @@ add_test(NAME viewer_browser
 set_tests_properties(viewer_browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 FIXTURES_REQUIRED gltf_seeds)
 endif()
 
+# The viewer's JavaScript stream reader agrees with the C++ decoder on corrupted streams whose
+# checksums are valid, and throws nothing but PlodError.
+add_test(NAME viewer_js_reader_agrees_on_corrupt_streams
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/viewer/run_mutants_check.sh $<TARGET_FILE:make_plod_mutants>
+    ${CMAKE_CURRENT_BINARY_DIR}/fuzz/seeds_raw ${CMAKE_CURRENT_BINARY_DIR}/plod_mutants)
+set_tests_properties(viewer_js_reader_agrees_on_corrupt_streams PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300
+  FIXTURES_REQUIRED plod_seeds)
+
 # A compressed LOD chain loads in Babylon.js as the plain one does (tests/loaders).
 add_test(NAME babylon_loads_compressed_chain
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/loaders/run_babylon_test.sh $<TARGET_FILE:poselod> ${CMAKE_CURRENT_BINARY_DIR}/babylon

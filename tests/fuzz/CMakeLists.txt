@@ -11,6 +11,8 @@
 
 add_executable(make_plod_seeds make_plod_seeds.cpp)
 target_link_libraries(make_plod_seeds PRIVATE poselod_offline poselod_procedural zstd::libzstd_shared poselod_warnings)
+add_executable(make_plod_mutants make_plod_mutants.cpp)
+target_link_libraries(make_plod_mutants PRIVATE poselod_playback zstd::libzstd_shared poselod_warnings)
 add_executable(make_gltf_seeds make_gltf_seeds.cpp)
 target_link_libraries(make_gltf_seeds PRIVATE poselod_gltf poselod_procedural poselod_warnings)
 
