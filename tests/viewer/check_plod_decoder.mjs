@@ -6,7 +6,7 @@
 // must give byte-identical packed indices and vertex data. Also: the level table's triangle
 // counts and measured errors (interpolated as error_for_splits does), the stream fed in pieces of
 // 1 byte to 64 KiB (the same meshes, a playback following the refinement), a stream cut at several places (meshes as far as the last complete chunk, never an
-// exception), a flipped byte (a PlodError), and headers a version 2 reader refuses by name (version 1, a
+// exception), a flipped byte (a PlodError), and headers a version 3 reader refuses by name (versions 1 and 2, a
 // chunk larger uncompressed than the header allows, reserved words set). Exit code 0 and "levels match" when all hold.
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
@@ -154,7 +154,7 @@ try {
   if (!(e instanceof PlodError)) fail(`a flipped byte gave: ${e.message}`);
 }
 
-// The header edited (checksum fixed): a version 1 stream is named, with how to bake it again; a
+// The header edited (checksum fixed): a version 1 or 2 stream is named, with how to bake it again; a
 // header whose largest uncompressed chunk is smaller than a chunk's declared size stops there.
 const withHeader = (edit) => {
   const b = bytes.slice(), v = new DataView(b.buffer);
@@ -164,6 +164,8 @@ const withHeader = (edit) => {
 };
 const refusals = [
   [withHeader((v) => v.setUint16(4, 1, true)), 'a version 1 .plod stream', 'poselod bake IN.glb -o OUT.glb --stream OUT.plod'],
+  [withHeader((v) => v.setUint16(4, 2, true)), 'a version 2 .plod stream', 'poselod bake IN.glb -o OUT.glb --stream OUT.plod'],
+  [withHeader((v) => v.setUint16(4, 4, true)), 'unsupported .plod version 4', 'version 4'],
   [withHeader((v) => v.setUint32(32, 8, true)), "more than the header's largest chunk (8)", 'declares'],
   [withHeader((v) => v.setUint32(40, 1, true)), 'reserved header words', 'not 0'],
 ];
