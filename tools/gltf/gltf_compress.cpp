@@ -145,7 +145,9 @@ class Rewriter {
       return true;
     };
     // Quantized forms of float data (gltf_quantize.h); anything else is copied in its own type.
-    const bool grid = skin >= 0 && grids[size_t(skin)].used;
+    // `skin` names a skin only for the roles that use a grid (for kJoints it is the weights' accessor).
+    const bool grid_role = role == Role::kPosition || role == Role::kTargetPosition || role == Role::kInverseBind;
+    const bool grid = grid_role && skin >= 0 && size_t(skin) < grids.size() && grids[size_t(skin)].used;
     const bool direction = (role == Role::kNormal && nc == 3) || (role == Role::kTangent && nc == 4);
     QuantizedElements qe;
     bool quantized = true;
