@@ -556,7 +556,7 @@ struct Written {
 Written written_breakdown(const std::vector<uint8_t>& f, const PlodDecoder& whole) {
   Written w;
   w.meshes = whole.mesh_count();
-  static const char* kSplitParts[14] = {"split records", "connectivity", "records", "skin", "skin", "connectivity", "connectivity",
+  static const char* kSplitParts[kPlodSplitSections] = {"split records", "connectivity", "records", "skin", "skin", "connectivity", "connectivity",
                                         "connectivity", "connectivity", "connectivity", "records", "skin", "skin", "split records"};
   std::vector<uint32_t> ten(whole.mesh_count(), 0);  // splits of each mesh's 10% level
   for (uint32_t m = 0; m < whole.mesh_count(); ++m) {
@@ -592,7 +592,7 @@ Written written_breakdown(const std::vector<uint8_t>& f, const PlodDecoder& whol
         size_t pos = type == 5 ? 8 : size_t(whole.mesh_info(mesh).material_count) * 4;
         groups[type == 5 ? "split records" : "connectivity"].insert(groups[type == 5 ? "split records" : "connectivity"].end(),
                                                                    raw.begin(), raw.begin() + ptrdiff_t(pos));
-        const int sections = type == 5 ? 14 : 4;
+        const int sections = type == 5 ? int(kPlodSplitSections) : 4;
         for (int k = 0; k < sections && pos + 4 <= raw.size(); ++k) {
           const uint32_t len = le32(raw, pos);
           pos += 4;

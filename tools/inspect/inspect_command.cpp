@@ -96,9 +96,8 @@ void read_splits_fields(const std::vector<uint8_t>& bytes, uint32_t max_raw, std
   r->first_split = u32(*scratch, 0);
   r->split_count = u32(*scratch, 4);
   if (r->split_count == 0) return;
-  constexpr int kSections = 14;  // plod_format.md, SPLITS
   size_t at = 8;
-  for (int k = 0; k + 1 < kSections; ++k) {
+  for (size_t k = 0; k + 1 < kPlodSplitSections; ++k) {
     if (raw - at < 4 || u32(*scratch, at) > raw - at - 4) return;
     at += 4 + u32(*scratch, at);
   }

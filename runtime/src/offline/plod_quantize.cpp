@@ -116,16 +116,24 @@ ProgressiveMeshData plod_quantized(const ProgressiveMeshData& d, const PlodVerte
   return out;
 }
 
-double plod_quantization_error(const ProgressiveMeshData& a, const ProgressiveMeshData& b, const SkinningPoses* poses) {
-  const uint32_t stride = a.float_stride, slots = a.influence_count;
+double plod_quantization_error(const ProgressiveMeshData& d, const PlodVertexCode& code, const SkinningPoses* poses) {
+  const uint32_t stride = d.float_stride, slots = d.influence_count;
   const bool skinned = poses && poses->pose_count > 0 && slots > 0;
   const size_t pose_count = skinned ? poses->pose_count : 1;
+  std::vector<uint16_t> lanes(code.lanes);
+  std::vector<float> r(stride);  // a record as decoded
+  float wb[8];
+  uint16_t q[8];
   double worst = 0;
-  const auto records = [&](const std::vector<float>& fa, const std::vector<float>& fb, const std::vector<uint16_t>& ja,
-                           const std::vector<uint16_t>& jb, const std::vector<float>& wa, const std::vector<float>& wb) {
-    for (size_t v = 0; (v + 1) * stride <= fa.size() && (v + 1) * stride <= fb.size(); ++v) {
+  const auto records = [&](const std::vector<float>& fa, const std::vector<uint16_t>& ja, const std::vector<float>& wa) {
+    for (size_t v = 0; (v + 1) * stride <= fa.size(); ++v) {
       const float* p = &fa[v * stride];
-      const float* r = &fb[v * stride];
+      code.encode(p, lanes.data());
+      code.decode(lanes.data(), r.data());
+      if (skinned) {
+        plod_encode_weights(&wa[v * slots], slots, code.weight_total(), q);
+        for (uint32_t k = 0; k < slots; ++k) wb[k] = plod_decode_weight(q[k], code.weight_total());
+      }
       for (size_t k = 0; k < pose_count; ++k) {
         double d2 = 0;
         if (!skinned) {
@@ -133,7 +141,7 @@ double plod_quantization_error(const ProgressiveMeshData& a, const ProgressiveMe
         } else {
           double ma[12], mb[12];
           poses->blend(k, &ja[v * slots], &wa[v * slots], slots, ma);
-          poses->blend(k, &jb[v * slots], &wb[v * slots], slots, mb);
+          poses->blend(k, &ja[v * slots], wb, slots, mb);
           for (int e = 0; e < 3; ++e) {
             const double x = ma[e * 4] * p[0] + ma[e * 4 + 1] * p[1] + ma[e * 4 + 2] * p[2] + ma[e * 4 + 3];
             const double y = mb[e * 4] * r[0] + mb[e * 4 + 1] * r[1] + mb[e * 4 + 2] * r[2] + mb[e * 4 + 3];
@@ -144,9 +152,8 @@ double plod_quantization_error(const ProgressiveMeshData& a, const ProgressiveMe
       }
     }
   };
-  records(a.vertex_floats, b.vertex_floats, a.vertex_joints, b.vertex_joints, a.vertex_weights, b.vertex_weights);
-  records(a.update_fine_floats, b.update_fine_floats, a.update_fine_joints, b.update_fine_joints, a.update_fine_weights,
-          b.update_fine_weights);
+  records(d.vertex_floats, d.vertex_joints, d.vertex_weights);
+  records(d.update_fine_floats, d.update_fine_joints, d.update_fine_weights);
   return std::sqrt(worst);
 }
 

@@ -237,7 +237,7 @@ class MeshEncoder {
     last_error_ = e;
   }
 
-  size_t pending_bytes() const {
+  size_t pending_bytes() {
     size_t n = 8;
     for (const Bytes* b : sections()) n += 4 + b->b.size();
     return n;
@@ -260,13 +260,11 @@ class MeshEncoder {
  private:
   static constexpr uint32_t kNone = 0xFFFFFFFFu;
 
-  std::vector<Bytes*> sections() const {
-    MeshEncoder* self = const_cast<MeshEncoder*>(this);
-    return {&self->counts_s_,         &self->parents_s_,          &self->records_s_,       &self->joints_s_,
-            &self->weights_s_,        &self->materials_s_,        &self->triangles_s_,     &self->triangle_refs_s_,
-            &self->corners_s_,
-            &self->update_vertices_s_, &self->update_records_s_, &self->update_joints_s_, &self->update_weights_s_,
-            &self->errors_s_};
+  // The SPLITS sections in the order plod_format.md gives (kPlodSplitSections of them).
+  std::array<Bytes*, kPlodSplitSections> sections() {
+    return {&counts_s_,  &parents_s_,         &records_s_,        &joints_s_,        &weights_s_,
+            &materials_s_, &triangles_s_,     &triangle_refs_s_,  &corners_s_,       &update_vertices_s_,
+            &update_records_s_, &update_joints_s_, &update_weights_s_, &errors_s_};
   }
 
   // An added triangle: its form and the third vertex's place in the parent's ring when it has a
@@ -463,7 +461,7 @@ Status write_plod(const std::vector<PlodSkinSource>& skins, const std::vector<Pl
     const ProgressiveMeshData& d = *meshes[i].data;
     const PlodVertexCode code = plod_vertex_code(d, options.quantization, box);
     const float quantization_error = [&] {
-      const double e = plod_quantization_error(d, plod_quantized(d, code), meshes[i].poses);
+      const double e = plod_quantization_error(d, code, meshes[i].poses);
       const float f = float(e);
       return double(f) < e ? std::nextafter(f, HUGE_VALF) : f;
     }();

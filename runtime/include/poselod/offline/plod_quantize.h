@@ -46,10 +46,10 @@ PlodVertexCode plod_vertex_code(const ProgressiveMeshData& d, const PlodQuantiza
 // 16 bits (plod_encode_error). Joints and connectivity unchanged.
 ProgressiveMeshData plod_quantized(const ProgressiveMeshData& d, const PlodVertexCode& code);
 
-// The largest distance between a position of `a` and the same position of `b` (same counts and
-// connectivity, as plod_quantized gives), each skinned with its own influences into every pose of
-// `poses` (unskinned when null or without influences), over every vertex record. The Hausdorff
-// distance between the two meshes at any level is at most this, in every pose.
-double plod_quantization_error(const ProgressiveMeshData& a, const ProgressiveMeshData& b, const SkinningPoses* poses);
+// The largest distance between a position of `d` and the same position as plod_quantized(d, code)
+// holds it, each skinned with its own influences into every pose of `poses` (unskinned when null
+// or without influences), over every vertex record (entering and updated); no copy is made. The
+// Hausdorff distance between the two meshes at any level is at most this, in every pose.
+double plod_quantization_error(const ProgressiveMeshData& d, const PlodVertexCode& code, const SkinningPoses* poses);
 
 }  // namespace poselod

@@ -25,6 +25,7 @@
 namespace poselod {
 
 constexpr uint32_t kPlodRingPlaces = 256;  // a ring place is named only below this (else the corner is given whole)
+constexpr size_t kPlodSplitSections = 14;  // sections of a SPLITS payload, the split errors last
 
 enum class PlodEncoding : uint8_t {
   kGrid = 0,            // per component: lo + q * step, q < 2^bits (bits 1..16)
@@ -130,7 +131,6 @@ class PlodCornerRings {
   uint32_t place(uint32_t vertex, uint32_t corner) const;
   // The corner at `place` in the vertex's ring, or kNone if the ring is shorter.
   uint32_t at(uint32_t vertex, uint32_t place) const;
-  size_t bytes() const { return (head_.capacity() + next_.capacity() + prev_.capacity()) * 4; }
 
  private:
   std::vector<uint32_t> head_, next_, prev_;
