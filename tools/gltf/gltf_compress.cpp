@@ -13,6 +13,7 @@
 #include "gltf_accessors.h"
 #include "gltf_quantize.h"
 #include "nlohmann/json.hpp"
+#include "poselod/playback/impl/crc32.h"
 
 namespace poselod {
 namespace {
@@ -38,9 +39,29 @@ enum class Role {
   kVector  // animation translations and scales
 };
 
+// One use of an accessor: what it is written as, and what that needs.
+struct Use {
+  Role role = Role::kCopy;
+  int target = 0;          // the buffer view's target (vertex attributes, indices, none)
+  int skin = -1;           // kPosition, kTargetPosition, kInverseBind: the skin whose grid applies
+  int weights = -1;        // kJoints: the float WEIGHTS accessor whose quantized zeros they follow
+  bool triangles = false;  // kIndices: of a triangle list (the codec's TRIANGLES mode)
+
+  auto key() const { return std::make_tuple(int(role), target, skin, weights, triangles); }
+};
+
 struct Grid : PositionGrid {  // a skin's position grid, if its meshes have float positions
   bool used = false;
 };
+
+// `v` (elements of `nc` values) in the order `order` gives (new element -> old), if any.
+template <class T>
+void reorder(std::vector<T>* v, int nc, const std::vector<uint32_t>* order) {
+  if (!order) return;
+  std::vector<T> r(order->size() * size_t(nc));
+  for (size_t e = 0; e < order->size(); ++e) std::copy_n(&(*v)[size_t((*order)[e]) * size_t(nc)], nc, &r[e * size_t(nc)]);
+  v->swap(r);
+}
 
 // A new accessor's elements, tightly laid out at `stride` bytes each.
 struct Elements {
@@ -73,11 +94,12 @@ class Rewriter {
   std::vector<Grid> grids;  // per skin
   std::vector<tinygltf::Accessor> accessors;
   std::vector<NewView> views;
-  std::map<std::tuple<int, int, int>, int> done;  // (old accessor, role, skin) -> new accessor
+  std::map<std::pair<int, decltype(Use().key())>, int> done;  // (old accessor, use) -> new accessor
   // Primitives reordered for the codecs: each vertex accessor's new order (new vertex -> old),
   // each index accessor's new indices.
   std::map<int, std::vector<uint32_t>> order, indices;
-  std::map<std::string, int> by_content;  // an accessor's type, layout and bytes -> the one made
+  // An accessor's type, layout and the CRC-32 of its bytes -> the accessors made with them.
+  std::map<std::string, std::vector<int>> by_content;
   std::string error;
 
   int add_view(Elements e, int target, bool vertex, bool triangles) {
@@ -85,35 +107,38 @@ class Rewriter {
     return int(views.size() - 1);
   }
 
-  // The accessor `old` as `role` (skin: the grid of a position or the skin of inverse binds).
-  int map(int old, Role role, int skin, int target) {
-    const auto key = std::make_tuple(old, int(role), skin);
+  // The accessor `old` as `use` says.
+  int map(int old, const Use& use) {
+    const auto key = std::make_pair(old, use.key());
     const auto it = done.find(key);
     if (it != done.end()) return it->second;
-    int made = make(old, role, skin, target);
+    int made = make(old, use);
     if (made < 0) return made;
     // An accessor with the same elements as one made before is that one (files that repeat a UV
     // set or share data between meshes).
     const tinygltf::Accessor& a = accessors[size_t(made)];
     const NewView& v = views[size_t(a.bufferView)];
-    std::string sig = std::to_string(a.componentType) + "/" + std::to_string(a.type) + "/" + std::to_string(a.normalized) + "/" +
-                      std::to_string(v.data.stride) + "/" + (v.data.filter ? v.data.filter : "") + "/" + std::to_string(v.target) +
-                      "/" + std::to_string(v.triangles) + "/";
-    sig.append(v.data.bytes.begin(), v.data.bytes.end());
-    const auto same = by_content.find(sig);
-    if (same != by_content.end() && a.minValues == accessors[size_t(same->second)].minValues &&
-        a.maxValues == accessors[size_t(same->second)].maxValues) {
-      views.pop_back();
-      accessors.pop_back();
-      made = same->second;
-    } else {
-      by_content.emplace(std::move(sig), made);
+    const std::string sig = std::to_string(a.componentType) + "/" + std::to_string(a.type) + "/" +
+                            std::to_string(a.normalized) + "/" + std::to_string(v.data.stride) + "/" +
+                            (v.data.filter ? v.data.filter : "") + "/" + std::to_string(v.target) + "/" +
+                            std::to_string(v.triangles) + "/" + std::to_string(v.data.bytes.size()) + "/" +
+                            std::to_string(crc32(v.data.bytes.data(), v.data.bytes.size()));
+    std::vector<int>& same = by_content[sig];
+    for (int other : same) {
+      const tinygltf::Accessor& b = accessors[size_t(other)];
+      if (a.minValues == b.minValues && a.maxValues == b.maxValues && v.data.bytes == views[size_t(b.bufferView)].data.bytes) {
+        views.pop_back();
+        accessors.pop_back();
+        return done[key] = other;
+      }
     }
-    done[key] = made;
-    return made;
+    same.push_back(made);
+    return done[key] = made;
   }
 
-  int make(int old, Role role, int skin, int target) {
+  int make(int old, const Use& use) {
+    const Role role = use.role;
+    const int target = use.target;
     if (old < 0 || size_t(old) >= in_.accessors.size()) {
       error = "accessor " + std::to_string(old) + " does not exist";
       return -1;
@@ -136,18 +161,12 @@ class Rewriter {
     // Reads the floats, in the new order if the primitive was reordered.
     const auto read_floats = [&]() {
       if (!read_accessor_floats(in_, old, {a.type}, &f, &components, &error)) return false;
-      if (reorder) {
-        std::vector<float> g(reorder->size() * size_t(nc));
-        for (size_t v = 0; v < reorder->size(); ++v)
-          std::copy_n(&f[size_t((*reorder)[v]) * size_t(nc)], nc, &g[v * size_t(nc)]);
-        f.swap(g);
-      }
+      poselod::reorder(&f, nc, reorder);
       return true;
     };
     // Quantized forms of float data (gltf_quantize.h); anything else is copied in its own type.
-    // `skin` names a skin only for the roles that use a grid (for kJoints it is the weights' accessor).
-    const bool grid_role = role == Role::kPosition || role == Role::kTargetPosition || role == Role::kInverseBind;
-    const bool grid = grid_role && skin >= 0 && size_t(skin) < grids.size() && grids[size_t(skin)].used;
+    const int skin = use.skin;
+    const bool grid = skin >= 0 && size_t(skin) < grids.size() && grids[size_t(skin)].used;
     const bool direction = (role == Role::kNormal && nc == 3) || (role == Role::kTangent && nc == 4);
     QuantizedElements qe;
     bool quantized = true;
@@ -238,17 +257,15 @@ class Rewriter {
         std::vector<uint32_t> u;
         if (!read_accessor_uints(in_, old, {a.type}, &u, &components, &error)) return -1;
         if (reorder) {
-          std::vector<uint32_t> g(reorder->size() * size_t(nc));
-          for (size_t v = 0; v < reorder->size(); ++v)
-            std::copy_n(&u[size_t((*reorder)[v]) * size_t(nc)], nc, &g[v * size_t(nc)]);
-          u.swap(g);
+          poselod::reorder(&u, nc, reorder);
           out.minValues.clear(), out.maxValues.clear();
         }
         // Joints whose weight the quantization made 0 become joint 0, as glTF asks.
-        if (role == Role::kJoints && skin >= 0 && nc == 4 && in_.accessors[size_t(skin)].count == a.count) {
+        const int wa = use.weights;
+        if (role == Role::kJoints && wa >= 0 && nc == 4 && in_.accessors[size_t(wa)].count == a.count) {
           std::vector<float> wf;
           int wc = 0;
-          if (!read_accessor_floats(in_, skin, {TINYGLTF_TYPE_VEC4}, &wf, &wc, &error)) return -1;
+          if (!read_accessor_floats(in_, wa, {TINYGLTF_TYPE_VEC4}, &wf, &wc, &error)) return -1;
           for (size_t v = 0; v < e.count; ++v) {
             uint16_t q[4];
             quantize_weights(&wf[size_t(reorder ? (*reorder)[v] : v) * 4], q);
@@ -271,7 +288,7 @@ class Rewriter {
     }
     const bool vertex = target == TINYGLTF_TARGET_ARRAY_BUFFER;
     out.count = e.count;
-    out.bufferView = add_view(std::move(e), target, vertex, role == Role::kIndices);
+    out.bufferView = add_view(std::move(e), target, vertex, role == Role::kIndices && use.triangles);
     out.byteOffset = 0;
     accessors.push_back(out);
     return int(accessors.size() - 1);
@@ -443,28 +460,35 @@ bool compress_gltf(tinygltf::Model* model, const GltfCompression& options, std::
       const int skin = skin_of[i] >= 0 ? skin_of[i] : -1;
       const std::map<std::string, int> attributes = p.attributes;  // as in the input, for pairing
       for (auto& [semantic, index] : p.attributes) {
-        Role role = role_of(semantic);
-        int with = role == Role::kPosition ? skin : -1;
+        Use use;
+        use.role = role_of(semantic);
+        use.target = TINYGLTF_TARGET_ARRAY_BUFFER;
+        if (use.role == Role::kPosition) use.skin = skin;
         // JOINTS_n with its float WEIGHTS_n: zero weights after quantization take joint 0.
         if (semantic.rfind("JOINTS_", 0) == 0) {
           const auto it = attributes.find("WEIGHTS_" + semantic.substr(7));
           if (it != attributes.end() && it->second >= 0 && size_t(it->second) < m.accessors.size() &&
               m.accessors[size_t(it->second)].componentType == TINYGLTF_COMPONENT_TYPE_FLOAT)
-            role = Role::kJoints, with = it->second;
+            use.role = Role::kJoints, use.weights = it->second;
         }
-        index = w.map(index, role, with, TINYGLTF_TARGET_ARRAY_BUFFER);
+        index = w.map(index, use);
         if (index < 0) return *error = w.error, false;
       }
       for (auto& target : p.targets)
         for (auto& [semantic, index] : target) {
-          const bool position = semantic == "POSITION";
-          index = w.map(index, position ? Role::kTargetPosition : Role::kCopy, position ? skin : -1, TINYGLTF_TARGET_ARRAY_BUFFER);
+          Use use;
+          use.target = TINYGLTF_TARGET_ARRAY_BUFFER;
+          if (semantic == "POSITION") use.role = Role::kTargetPosition, use.skin = skin;
+          index = w.map(index, use);
           if (index < 0) return *error = w.error, false;
         }
       if (p.indices >= 0) {
-        p.indices = w.map(p.indices, Role::kIndices, p.mode == TINYGLTF_MODE_TRIANGLES ? 1 : 0, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
+        Use use;
+        use.role = Role::kIndices;
+        use.target = TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER;
+        use.triangles = p.mode == TINYGLTF_MODE_TRIANGLES;
+        p.indices = w.map(p.indices, use);
         if (p.indices < 0) return *error = w.error, false;
-        if (p.mode != TINYGLTF_MODE_TRIANGLES) w.views[size_t(w.accessors[size_t(p.indices)].bufferView)].triangles = false;
       }
     }
   std::vector<tinygltf::Skin> skins = m.skins;
@@ -474,7 +498,10 @@ bool compress_gltf(tinygltf::Model* model, const GltfCompression& options, std::
       return false;
     }
     if (skins[s].inverseBindMatrices >= 0) {
-      skins[s].inverseBindMatrices = w.map(skins[s].inverseBindMatrices, Role::kInverseBind, int(s), 0);
+      Use use;
+      use.role = Role::kInverseBind;
+      use.skin = int(s);
+      skins[s].inverseBindMatrices = w.map(skins[s].inverseBindMatrices, use);
       if (skins[s].inverseBindMatrices < 0) return *error = w.error, false;
     }
   }
@@ -487,17 +514,18 @@ bool compress_gltf(tinygltf::Model* model, const GltfCompression& options, std::
         rotation[size_t(c.sampler)] |= c.target_path == "rotation" ? 1 : c.target_path == "translation" || c.target_path == "scale" ? 2 : 4;
     for (size_t k = 0; k < a.samplers.size(); ++k) {
       tinygltf::AnimationSampler& s = a.samplers[k];
-      s.input = w.map(s.input, Role::kCopy, -1, 0);
+      s.input = w.map(s.input, Use());
       // CUBICSPLINE outputs hold tangents, which are not unit quaternions.
       const bool quat = rotation[k] == 1 && s.interpolation != "CUBICSPLINE";
-      const Role role = quat ? Role::kRotation : rotation[k] == 2 ? Role::kVector : Role::kCopy;
-      s.output = w.map(s.output, role, -1, 0);
+      Use use;
+      use.role = quat ? Role::kRotation : rotation[k] == 2 ? Role::kVector : Role::kCopy;
+      s.output = w.map(s.output, use);
       if (s.input < 0 || s.output < 0) return *error = w.error, false;
     }
   }
   // Every accessor must have been reached through a known use.
   std::vector<uint8_t> reached(m.accessors.size(), 0);
-  for (const auto& [key, made] : w.done) reached[size_t(std::get<0>(key))] = 1;
+  for (const auto& [key, made] : w.done) reached[size_t(key.first)] = 1;
   for (size_t a = 0; a < reached.size(); ++a)
     if (!reached[a]) {
       *error = "cannot compress: accessor " + std::to_string(a) + " is used by something other than meshes, skins and animations";
